@@ -1,0 +1,119 @@
+"""What a run returns and how it resumes: ``SimulationResult``, ``Checkpoint``, ``UpdateReport``.
+
+Plain NumPy containers (no Taichi), so the service can store and reload them without a runtime.
+A ``Checkpoint`` holds the complete loop state after a geometry update; resuming from it gives
+the same result as an uninterrupted run, to floating-point round-off.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from schemas.results import FIELD_UNITS, SERIES_UNITS
+
+
+@dataclass
+class Checkpoint:
+    """Loop state after ``updates_done`` geometry updates (``cycles_done`` cycles).
+
+    Attributes:
+        updates_done: geometry updates completed [-].
+        cycles_done: cycles simulated so far [cycles].
+        wear_mm: (n,) accumulated wear depth per node [mm].
+        creep_mm: (n,) current creep depth per node [mm].
+        history_pressure_mpa: (n,) history-mean pressure p' per node [MPa].
+        head_displacement_mm: (n_t, 3) last head-centre displacements (solver warm start) [mm].
+        series: time series so far, name -> list of values (see ``SERIES_UNITS``).
+    """
+
+    updates_done: int
+    cycles_done: int
+    wear_mm: np.ndarray
+    creep_mm: np.ndarray
+    history_pressure_mpa: np.ndarray
+    head_displacement_mm: np.ndarray
+    series: dict[str, list[float]] = field(default_factory=dict)
+
+    def to_bytes(self) -> bytes:
+        """Serialise to a compressed ``.npz`` byte string (no pickle)."""
+        buf = io.BytesIO()
+        arrays = {
+            "updates_done": np.array(self.updates_done),
+            "cycles_done": np.array(self.cycles_done),
+            "wear_mm": self.wear_mm,
+            "creep_mm": self.creep_mm,
+            "history_pressure_mpa": self.history_pressure_mpa,
+            "head_displacement_mm": self.head_displacement_mm,
+        }
+        for name, values in self.series.items():
+            arrays[f"series.{name}"] = np.asarray(values, dtype=np.float64)
+        np.savez_compressed(buf, **arrays)
+        return buf.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> Checkpoint:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            series = {
+                k.removeprefix("series."): z[k].tolist() for k in z.files if k.startswith("series.")
+            }
+            return cls(
+                updates_done=int(z["updates_done"]),
+                cycles_done=int(z["cycles_done"]),
+                wear_mm=z["wear_mm"].copy(),
+                creep_mm=z["creep_mm"].copy(),
+                history_pressure_mpa=z["history_pressure_mpa"].copy(),
+                head_displacement_mm=z["head_displacement_mm"].copy(),
+                series=series,
+            )
+
+
+@dataclass
+class UpdateReport:
+    """Passed to the ``on_update`` callback after every geometry update."""
+
+    updates_done: int
+    updates_total: int
+    cycles_done: int
+    cycles_total: int
+    phase: str  # "initial" (log-time creep phase) or "steady"
+    elapsed_s: float  # wall time of the loop so far [s]
+    checkpoint: Checkpoint
+    latest: dict[str, float]  # the last row of the series
+
+
+@dataclass
+class SimulationResult:
+    """Everything a run produces.
+
+    Attributes:
+        series: name -> (n_updates,) array, one value per geometry update (``SERIES_UNITS``).
+        fields: name -> (n,) nodal field at the end of the run (``FIELD_UNITS``).
+        points_mm: (n, 3) worn bearing-surface node positions in the cup frame [mm].
+        triangles: (m, 3) triangle node indices.
+        summary: headline scalars (see ``kernels.loop.summarise``).
+        completed: False when the run was stopped early by ``should_stop``.
+        arch: the Taichi arch actually used.
+        loop_wall_s: wall time of the simulation loop, excluding set-up and compilation [s].
+    """
+
+    series: dict[str, np.ndarray]
+    fields: dict[str, np.ndarray]
+    points_mm: np.ndarray
+    triangles: np.ndarray
+    summary: dict[str, float | list[float]]
+    completed: bool
+    arch: str
+    loop_wall_s: float
+    checkpoint: Checkpoint | None = None
+
+    def series_json(self) -> dict[str, list[float]]:
+        return {k: np.asarray(v, dtype=float).tolist() for k, v in self.series.items()}
+
+    def fields_json(self) -> dict[str, list[float]]:
+        return {k: np.asarray(v, dtype=float).tolist() for k, v in self.fields.items()}
+
+
+__all__ = ["FIELD_UNITS", "SERIES_UNITS", "Checkpoint", "SimulationResult", "UpdateReport"]

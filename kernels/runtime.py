@@ -1,0 +1,73 @@
+"""The project's only ``ti.init``: one Taichi runtime per process, f64, chosen arch, no fallback.
+
+Call ``init_runtime`` once, after any fork (queue workers call it in their start-up hook): a
+process that forks after ``ti.init`` hangs on its first kernel. Nothing here runs at import time.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import taichi as ti
+
+logger = logging.getLogger(__name__)
+
+#: Real type of every field and kernel argument.
+REAL = ti.f64
+
+_ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda}
+_active: dict[str, object] | None = None
+
+
+class RuntimeConfigError(RuntimeError):
+    """The Taichi runtime cannot be (re)initialised as asked."""
+
+
+def init_runtime(arch: str = "cpu", precision: str = "f64", debug: bool = False) -> str:
+    """Initialise Taichi once for this process and return the arch actually in use.
+
+    Idempotent: a second call with the same options returns at once; with other options it
+    raises, because ``ti.init`` would silently reset every field already made.
+
+    Args:
+        arch: "cpu" or "cuda". Asking for cuda on a machine without it raises instead of
+            falling back to the CPU.
+        precision: only "f64" is supported (accumulators need it; see STYLE.md §2.7).
+        debug: Taichi debug mode (bounds checks, in-kernel asserts); used by the tests.
+
+    Raises:
+        RuntimeConfigError: unknown arch/precision, a conflicting second call, or no CUDA.
+    """
+    global _active
+    options = {"arch": arch, "precision": precision, "debug": bool(debug)}
+    if _active is not None:
+        if _active != options:
+            raise RuntimeConfigError(
+                f"Taichi is already initialised with {_active}; cannot re-initialise with {options}"
+            )
+        return arch
+    if arch not in _ARCHS:
+        raise RuntimeConfigError(f"arch={arch!r} is not one of {sorted(_ARCHS)}")
+    if precision != "f64":
+        raise RuntimeConfigError(f"precision={precision!r} is not supported; use 'f64'")
+    ti.init(
+        arch=_ARCHS[arch],
+        default_fp=ti.f64,
+        default_ip=ti.i32,
+        debug=bool(debug),
+        offline_cache=True,
+        log_level=ti.WARN,
+    )
+    used = ti.lang.impl.current_cfg().arch
+    used_name = "cuda" if used == ti.cuda else "cpu" if used in (ti.x64, ti.arm64) else str(used)
+    if used_name != arch:
+        ti.reset()
+        raise RuntimeConfigError(f"arch={arch!r} was asked for but Taichi started on {used_name}")
+    _active = options
+    logger.info("Taichi runtime: arch=%s precision=%s debug=%s", used_name, precision, debug)
+    return used_name
+
+
+def active_arch() -> str | None:
+    """The arch of the running runtime, or None before ``init_runtime``."""
+    return None if _active is None else str(_active["arch"])

@@ -1,0 +1,69 @@
+"""``CupState``: one Taichi field per nodal or per-time-point quantity; no physics here.
+
+Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`` triangles.
+Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import taichi as ti
+
+from .mesh import BearingMesh
+from .runtime import REAL
+
+
+@ti.data_oriented
+class CupState:
+    """Fields of the wear loop. Make it after ``init_runtime`` (``ti.init`` resets fields)."""
+
+    def __init__(self, mesh: BearingMesh, n_t: int):
+        n, m = mesh.n_nodes, mesh.n_triangles
+        self.n_nodes, self.n_t, self.n_triangles = n, n_t, m
+        vec3 = ti.types.vector(3, REAL)
+        # geometry (unworn reference and current)
+        self.normal = ti.Vector.field(3, REAL, shape=n)  # unit outward normal, unworn [-]
+        self.point_ref_mm = ti.Vector.field(3, REAL, shape=n)  # unworn position [mm]
+        self.point_mm = ti.Vector.field(3, REAL, shape=n)  # worn position [mm]
+        self.area_mm2 = ti.field(REAL, shape=n)  # nodal area, unworn [mm^2]
+        self.thickness_ref_mm = ti.field(REAL, shape=n)  # unworn PE thickness [mm]
+        self.thickness_mm = ti.field(REAL, shape=n)  # current PE thickness [mm]
+        self.triangles = ti.Vector.field(3, ti.i32, shape=m)
+        # accumulated state
+        self.wear_mm = ti.field(REAL, shape=n)  # accumulated wear depth [mm]
+        self.creep_mm = ti.field(REAL, shape=n)  # creep depth [mm]
+        self.penetration_mm = ti.field(REAL, shape=n)  # wear + creep [mm]
+        self.history_pressure_mpa = ti.field(REAL, shape=n)  # p', history-mean pressure [MPa]
+        # one gait cycle
+        self.load_n = vec3.field(shape=n_t)  # load on the head, cup frame [N]
+        self.head_disp_mm = vec3.field(shape=n_t)  # head-centre displacement, cup frame [mm]
+        self.force_residual_n = vec3.field(shape=n_t)  # sum p A n - F [N]
+        self.pressure_mpa = ti.field(REAL, shape=(n_t, n))  # contact pressure [MPa]
+        self.contact_level_mm = ti.field(REAL, shape=(n_t, n))  # >0 in contact, <0 open [mm]
+        self.slide_mm = ti.field(REAL, shape=(n_t, n))  # sliding distance of interval k [mm]
+        self.slide_dir = vec3.field(shape=(n_t, n))  # unit sliding direction, interval k [-]
+        # per-cycle results
+        self.cross_shear = ti.field(REAL, shape=n)  # CSR [-]
+        self.wear_per_cycle_mm = ti.field(REAL, shape=n)  # wear depth per cycle [mm]
+        self.mean_pressure_mpa = ti.field(REAL, shape=n)  # cycle-mean pressure [MPa]
+        self.contact_area_mm2 = ti.field(REAL, shape=n_t)  # contact area at time point [mm^2]
+        self._load_mesh(mesh)
+
+    def _load_mesh(self, mesh: BearingMesh) -> None:
+        self.normal.from_numpy(mesh.normals.astype(np.float64))
+        self.point_ref_mm.from_numpy(mesh.points_mm.astype(np.float64))
+        self.point_mm.from_numpy(mesh.points_mm.astype(np.float64))
+        self.area_mm2.from_numpy(mesh.node_area_mm2.astype(np.float64))
+        self.thickness_ref_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
+        self.thickness_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
+        self.triangles.from_numpy(mesh.triangles.astype(np.int32))
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """NumPy copies of the accumulated nodal state."""
+        return {
+            "wear_mm": self.wear_mm.to_numpy(),
+            "creep_mm": self.creep_mm.to_numpy(),
+            "penetration_mm": self.penetration_mm.to_numpy(),
+            "history_pressure_mpa": self.history_pressure_mpa.to_numpy(),
+            "head_disp_mm": self.head_disp_mm.to_numpy(),
+        }

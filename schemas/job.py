@@ -1,0 +1,98 @@
+"""``JobSpec``: one simulation job, and ``to_kernel_inputs()``, the one place units convert."""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import Field, model_validator
+
+from .base import SpecModel
+from .geometry import Bearing, MeshSpec
+from .kernel_inputs import GaitInputs, KernelInputs
+from .loading import Gait
+from .material import Material, WearLaw
+from .solver import ContactSpec, Schedule
+
+#: mm^3/(N m) -> mm^3/(N mm): a metre of sliding is 1000 mm.
+MM3_PER_NM_TO_MM3_PER_NMM = 1.0e-3
+DEG_TO_RAD = math.pi / 180.0
+
+
+class JobSpec(SpecModel):
+    """A bearing design and how to simulate it. Defaults: the paper's 28 mm / 0.04 mm case."""
+
+    name: str | None = Field(None, max_length=200, description="Free label for the job.")
+    bearing: Bearing = Field(default_factory=Bearing)
+    material: Material = Field(default_factory=Material)
+    wear_law: WearLaw = Field(default_factory=WearLaw)
+    gait: Gait = Field(default_factory=Gait)
+    contact: ContactSpec = Field(default_factory=ContactSpec)
+    mesh: MeshSpec = Field(default_factory=MeshSpec)
+    schedule: Schedule = Field(default_factory=Schedule)
+
+    @model_validator(mode="after")
+    def _fe_mesh_fits(self) -> JobSpec:
+        if self.contact.model == "finite_element":
+            size = self.contact.fe.element_size_mm
+            if size > self.bearing.cup_radius_mm / 4.0:
+                raise ValueError(
+                    f"contact.fe.element_size_mm={size} is too coarse for a cup of radius "
+                    f"{self.bearing.cup_radius_mm:.4g} mm (at most R_c/4)"
+                )
+        return self
+
+    def to_kernel_inputs(self) -> KernelInputs:
+        b, m, w, g, c, s = (
+            self.bearing,
+            self.material,
+            self.wear_law,
+            self.gait,
+            self.contact,
+            self.schedule,
+        )
+        if g.table is None:
+            gait = GaitInputs(preset=g.preset)
+        else:
+            t = g.table
+            abd = t.abduction_deg if t.abduction_deg is not None else [0.0] * len(t.time_s)
+            gait = GaitInputs(
+                preset=None,
+                time_s=tuple(t.time_s),
+                load_n=tuple(t.load_n),
+                flexion_rad=tuple(v * DEG_TO_RAD for v in t.flexion_deg),
+                abduction_rad=tuple(v * DEG_TO_RAD for v in abd),
+                rotation_rad=tuple(v * DEG_TO_RAD for v in t.rotation_deg),
+                period_s=t.period_s,
+            )
+        return KernelInputs(
+            head_radius_mm=b.head_diameter_mm / 2.0,
+            radial_clearance_mm=b.radial_clearance_mm,
+            cup_outer_radius_mm=b.cup_outer_diameter_mm / 2.0,
+            inclination_rad=b.inclination_deg * DEG_TO_RAD,
+            elastic_modulus_mpa=m.elastic_modulus_mpa,
+            poisson_ratio=m.poisson_ratio,
+            creep_coefficient_per_mpa=m.creep_coefficient_per_mpa,
+            yield_stress_mpa=m.yield_stress_mpa,
+            wear_law=w.kind,
+            archard_factor_mm3_per_nmm=w.archard_factor_mm3_per_nm * MM3_PER_NM_TO_MM3_PER_NMM,
+            csr_offset=w.csr_offset,
+            csr_slope=w.csr_slope,
+            csr_exponent=w.csr_exponent,
+            csr_scale=w.csr_scale,
+            gait=gait,
+            contact_model=c.model,
+            force_tolerance=c.force_tolerance,
+            max_iterations=c.max_iterations,
+            fe_element_size_mm=c.fe.element_size_mm,
+            fe_layers=c.fe.layers,
+            fe_grading=c.fe.grading,
+            bearing_nodes=self.mesh.bearing_nodes,
+            cycles=s.cycles,
+            time_points_per_cycle=s.time_points_per_cycle,
+            creep=s.creep,
+            initial_phase_minutes=s.initial_phase_minutes,
+            initial_phase_steps=s.initial_phase_steps,
+            cycles_per_minute=s.cycles_per_minute,
+            update_interval_cycles=s.update_interval_cycles,
+            interval_pressure=s.interval_pressure,
+        )

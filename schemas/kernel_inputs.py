@@ -1,0 +1,71 @@
+"""``KernelInputs``: everything the solver needs, in kernel units (mm, N, MPa, s, rad).
+
+It is a frozen stdlib dataclass so that ``kernels/`` never depends on pydantic, and it is the
+only thing ``kernels.loop.run_simulation`` accepts. Build it with ``JobSpec.to_kernel_inputs()``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class GaitInputs:
+    """One gait cycle, either a named preset or tabulated samples (angles in rad)."""
+
+    preset: str | None
+    time_s: tuple[float, ...] = ()
+    load_n: tuple[float, ...] = ()
+    flexion_rad: tuple[float, ...] = ()
+    abduction_rad: tuple[float, ...] = ()
+    rotation_rad: tuple[float, ...] = ()
+    period_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class KernelInputs:
+    # geometry [mm], [rad]
+    head_radius_mm: float
+    radial_clearance_mm: float
+    cup_outer_radius_mm: float
+    inclination_rad: float
+    # material
+    elastic_modulus_mpa: float
+    poisson_ratio: float
+    creep_coefficient_per_mpa: float
+    yield_stress_mpa: float
+    # wear law
+    wear_law: str  # "contact_area" | "archard"
+    archard_factor_mm3_per_nmm: float
+    csr_offset: float
+    csr_slope: float
+    csr_exponent: float
+    csr_scale: float
+    # gait
+    gait: GaitInputs
+    # contact
+    contact_model: str  # "elastic_foundation" | "finite_element"
+    force_tolerance: float
+    max_iterations: int
+    fe_element_size_mm: float
+    fe_layers: int
+    fe_grading: float
+    # mesh
+    bearing_nodes: int
+    # schedule
+    cycles: int
+    time_points_per_cycle: int
+    creep: bool
+    initial_phase_minutes: float
+    initial_phase_steps: int
+    cycles_per_minute: float
+    update_interval_cycles: int
+    interval_pressure: str  # "trapezoid" | "start"
+
+    @property
+    def cup_radius_mm(self) -> float:
+        return self.head_radius_mm + self.radial_clearance_mm
+
+    @property
+    def thickness_mm(self) -> float:
+        return self.cup_outer_radius_mm - self.cup_radius_mm

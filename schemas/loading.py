@@ -1,0 +1,106 @@
+"""Gait over one cycle (MODEL.md §2): a named preset or a user table of load and angles.
+
+Convention for tables (the ProSim two-axis convention of the paper): ``flexion_deg`` and
+``abduction_deg`` rotate the **head** about the medial-lateral (x) and anterior-posterior (y)
+axes; ``rotation_deg`` rotates the **cup** about the load line (z). ``load_n`` acts on the head
+centre along the load line, towards the cup.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from .base import SpecModel
+
+MAX_TABLE_ROWS = 10_000
+
+
+class GaitTable(SpecModel):
+    """One gait cycle sampled at increasing times, periodic with period ``period_s``."""
+
+    time_s: list[float] = Field(
+        description="Sample times from 0, strictly increasing, all below or at period_s [s]."
+    )
+    load_n: list[float] = Field(description="Resultant load on the head, >= 0 [N].")
+    flexion_deg: list[float] = Field(description="Head flexion(+)/extension(-) [deg].")
+    rotation_deg: list[float] = Field(description="Cup internal/external rotation [deg].")
+    abduction_deg: list[float] | None = Field(
+        None, description="Head abduction(+)/adduction(-); zero when omitted [deg]."
+    )
+    period_s: float = Field(1.0, gt=0.0, le=100.0, description="Cycle period [s].")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> GaitTable:
+        n = len(self.time_s)
+        if n < 4 or n > MAX_TABLE_ROWS:
+            raise ValueError(f"time_s has {n} samples; between 4 and {MAX_TABLE_ROWS} are required")
+        columns = {
+            "load_n": self.load_n,
+            "flexion_deg": self.flexion_deg,
+            "rotation_deg": self.rotation_deg,
+        }
+        if self.abduction_deg is not None:
+            columns["abduction_deg"] = self.abduction_deg
+        for name, col in columns.items():
+            if len(col) != n:
+                raise ValueError(f"{name} has {len(col)} samples but time_s has {n}")
+        for name, col in {"time_s": self.time_s, **columns}.items():
+            for j, v in enumerate(col):
+                if not math.isfinite(v):
+                    raise ValueError(f"{name}[{j}] = {v} is not a finite number")
+        if self.time_s[0] != 0.0:
+            raise ValueError(f"time_s[0] = {self.time_s[0]}; the table must start at 0")
+        for j in range(1, n):
+            if not self.time_s[j] > self.time_s[j - 1]:
+                raise ValueError(
+                    f"time_s[{j}] = {self.time_s[j]} does not exceed time_s[{j - 1}] = "
+                    f"{self.time_s[j - 1]}; times must increase strictly"
+                )
+        if self.time_s[-1] > self.period_s:
+            raise ValueError(
+                f"time_s[-1] = {self.time_s[-1]} exceeds period_s = {self.period_s}"
+            )
+        for j, v in enumerate(self.load_n):
+            if v < 0.0:
+                raise ValueError(f"load_n[{j}] = {v} is negative; loads push the head into the cup")
+            if v > 50_000.0:
+                raise ValueError(f"load_n[{j}] = {v} exceeds 50000 N")
+        if max(self.load_n) <= 0.0:
+            raise ValueError("load_n is zero throughout; the cycle must load the cup")
+        for name, col in columns.items():
+            if name.endswith("_deg"):
+                for j, v in enumerate(col):
+                    if abs(v) > 180.0:
+                        raise ValueError(f"{name}[{j}] = {v} is outside [-180, 180] degrees")
+        if self.time_s[-1] == self.period_s:
+            for name, col in columns.items():
+                if not math.isclose(col[-1], col[0], rel_tol=1e-6, abs_tol=1e-9):
+                    raise ValueError(
+                        f"{name}[-1] = {col[-1]} at t = period_s must equal {name}[0] = {col[0]} "
+                        "(the cycle is periodic)"
+                    )
+        return self
+
+
+class Gait(SpecModel):
+    """The gait cycle: a named preset, or a table (which then replaces the preset)."""
+
+    preset: Literal["prosim_walking", "iso14242_1"] = Field(
+        "prosim_walking",
+        description=(
+            "'prosim_walking': the paper's two-axis ProSim walking cycle; 'iso14242_1': the "
+            "ISO 14242-1 three-axis walking cycle. Ignored when table is given."
+        ),
+    )
+    table: GaitTable | None = Field(None, description="User waveform for one cycle.")
+
+    @model_validator(mode="after")
+    def _preset_or_table(self) -> Gait:
+        if self.table is not None and "preset" in self.model_fields_set:
+            raise ValueError(
+                f"gait gives both preset={self.preset!r} and a table; give one of them"
+            )
+        return self

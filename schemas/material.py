@@ -1,0 +1,62 @@
+"""UHMWPE material: elasticity, the creep law (MODEL.md §5) and the wear laws (MODEL.md §4)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from .base import SpecModel
+
+
+class Material(SpecModel):
+    """Linear-elastic UHMWPE with the Lee & Pienkowski log-time creep law."""
+
+    elastic_modulus_mpa: float = Field(
+        500.0, gt=0.0, le=1.0e5, description="Young's modulus E of the polyethylene [MPa]."
+    )
+    poisson_ratio: float = Field(
+        0.4, ge=0.0, lt=0.5, description="Poisson's ratio nu of the polyethylene [-]."
+    )
+    creep_coefficient_per_mpa: float = Field(
+        7.97e-4,
+        ge=0.0,
+        le=1.0,
+        description=(
+            "Creep constant B of delta_cr = B p' log10(t) d: creep strain per MPa of "
+            "history-mean pressure per decade of loading minutes [1/(MPa decade)]."
+        ),
+    )
+    yield_stress_mpa: float = Field(
+        10.8,
+        gt=0.0,
+        description="Von Mises yield stress, used only by the finite-element plasticity option [MPa].",
+    )
+
+
+class WearLaw(SpecModel):
+    """Which wear law turns contact and sliding into wear depth, and its coefficients."""
+
+    kind: Literal["contact_area", "archard"] = Field(
+        "contact_area",
+        description=(
+            "'contact_area': delta = C(CSR) * sliding distance in contact (the paper's Eq. 8); "
+            "'archard': delta = k * pressure * sliding distance."
+        ),
+    )
+    archard_factor_mm3_per_nm: float = Field(
+        1.0e-6,
+        gt=0.0,
+        le=1.0e-3,
+        description="Archard wear factor k, used when kind='archard' [mm^3/(N m)].",
+    )
+    csr_offset: float = Field(
+        8.5e-5, ge=0.0, description="a in C(CSR) = scale * (a + b CSR)^n [-]."
+    )
+    csr_slope: float = Field(9.3, ge=0.0, description="b in C(CSR) = scale * (a + b CSR)^n [-].")
+    csr_exponent: float = Field(
+        0.15, ge=0.0, le=5.0, description="n in C(CSR) = scale * (a + b CSR)^n [-]."
+    )
+    csr_scale: float = Field(
+        1.0e-9, gt=0.0, le=1.0e-3, description="scale in C(CSR) = scale * (a + b CSR)^n [-]."
+    )

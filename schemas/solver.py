@@ -1,0 +1,110 @@
+"""Contact-model choice and the wear/creep schedule (MODEL.md §3 and §6)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from .base import SpecModel
+
+
+class FiniteElementSpec(SpecModel):
+    """Discretisation of the finite-element cup model (contact.model='finite_element')."""
+
+    element_size_mm: float = Field(
+        0.5,
+        gt=0.05,
+        le=5.0,
+        description="Target element edge length on the bearing surface [mm].",
+    )
+    layers: int = Field(
+        4, ge=1, le=40, description="Elements through the polyethylene thickness [-]."
+    )
+    grading: float = Field(
+        1.5,
+        ge=1.0,
+        le=10.0,
+        description=(
+            "Ratio of the outermost to the innermost layer thickness (>1 refines towards the "
+            "bearing surface) [-]."
+        ),
+    )
+
+
+class ContactSpec(SpecModel):
+    """How contact pressure is computed at each time point."""
+
+    model: Literal["elastic_foundation", "finite_element"] = Field(
+        "elastic_foundation",
+        description=(
+            "'elastic_foundation': p = K max(0, -gap) with K = (1-nu)E/((1+nu)(1-2nu)d); "
+            "'finite_element': linear-elastic hexahedral model of the cup, outer surface fixed."
+        ),
+    )
+    force_tolerance: float = Field(
+        1.0e-10,
+        ge=1.0e-14,
+        le=1.0e-3,
+        description="Relative force-balance tolerance of the head-displacement solve [-].",
+    )
+    max_iterations: int = Field(
+        60, ge=5, le=1000, description="Iteration cap of the head-displacement solve [-]."
+    )
+    fe: FiniteElementSpec = Field(default_factory=FiniteElementSpec)
+
+
+class Schedule(SpecModel):
+    """Cycles, time sampling and the geometry-update schedule of the paper's Fig. 3."""
+
+    cycles: int = Field(
+        5_000_000, ge=1, le=100_000_000, description="Gait cycles to simulate [cycles]."
+    )
+    time_points_per_cycle: int = Field(
+        16, ge=4, le=256, description="Time points sampling one gait cycle [-]."
+    )
+    creep: bool = Field(True, description="Include creep (Lee & Pienkowski log law).")
+    initial_phase_minutes: float = Field(
+        2000.0,
+        gt=0.0,
+        le=1.0e6,
+        description="Length of the initial creep phase in loading minutes [min].",
+    )
+    initial_phase_steps: int = Field(
+        10,
+        ge=0,
+        le=100,
+        description="Geometry updates of the initial phase, equal in log10(minutes) [-].",
+    )
+    cycles_per_minute: float = Field(
+        32.0,
+        gt=0.0,
+        le=1.0e4,
+        description=(
+            "Creep clock: loading cycles per minute (the paper equates 2000 min with 64,000 "
+            "cycles, i.e. 32; a 1 Hz simulator is 60) [cycles/min]."
+        ),
+    )
+    update_interval_cycles: int = Field(
+        250_000,
+        ge=100,
+        le=100_000_000,
+        description="Cycles between geometry updates after the initial phase [cycles].",
+    )
+    interval_pressure: Literal["trapezoid", "start"] = Field(
+        "trapezoid",
+        description=(
+            "Pressure and contact state over the interval between two time points: the mean of "
+            "both ends ('trapezoid') or the value at its start ('start', the paper's reading)."
+        ),
+    )
+
+    @model_validator(mode="after")
+    def _not_too_many_updates(self) -> Schedule:
+        after = max(0, self.cycles) // self.update_interval_cycles
+        if after > 20_000:
+            raise ValueError(
+                f"cycles={self.cycles} with update_interval_cycles={self.update_interval_cycles} "
+                f"needs {after} geometry updates; at most 20000 are allowed"
+            )
+        return self
