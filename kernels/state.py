@@ -4,7 +4,6 @@ Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`
 Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
 """
 
-from __future__ import annotations
 
 import numpy as np
 import taichi as ti

@@ -1,0 +1,291 @@
+"""Nodal contact pressure and contact area: the elastic-foundation model (MODEL.md §3).
+
+With head-centre displacement e [mm] (cup frame), node i of unit outward normal n_i, accumulated
+wear + creep h_i [mm] and radial clearance c [mm], the linearised gap is
+
+    g_i = c + h_i - e . n_i                                             [mm]
+
+and a bonded layer of thickness d_i [mm] on a rigid backing answers with
+
+    p_i = K_i max(0, -g_i),   K_i = (1 - nu) E / ((1 + nu)(1 - 2 nu) d_i)   [MPa]
+
+(E = 500 MPa, nu = 0.4: constrained modulus 1071 MPa). The displacement e solves the load balance
+sum_i p_i A_i n_i = F. It is the minimiser of the convex energy
+
+    Pi(e) = sum_i 1/2 K_i A_i max(0, -g_i)^2 - F . e,
+
+found by damped Newton on the 3 unknowns, all time points of the cycle at once; each Newton step
+is one parallel reduction over (time point, node block). Reference: Liu, Fisher & Jin,
+Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908; the elastic-foundation form is the
+one of their refs. 9/17.
+
+Interface shared by every contact model (see ``kernels.fe`` for the finite-element one):
+``model.mesh`` is the ``BearingMesh`` the wear loop works on and ``model.solve(state)`` reads
+``state.penetration_mm``, ``state.load_n`` and ``state.head_disp_mm`` (warm start) and writes
+``state.pressure_mpa``, ``state.contact_level_mm`` (> 0 in contact), ``state.head_disp_mm``
+and ``state.force_residual_n``.
+"""
+
+
+from typing import Protocol
+
+import numpy as np
+import taichi as ti
+
+from schemas.kernel_inputs import KernelInputs
+
+from .errors import ContactSolveError
+from .mesh import BearingMesh, build_hemisphere_mesh
+from .runtime import REAL
+from .state import CupState
+
+#: Nodes (or triangles) summed serially by one thread before its single atomic add.
+BLOCK = 256
+N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)
+
+
+class ContactModel(Protocol):
+    mesh: BearingMesh
+
+    def solve(self, state: CupState) -> None: ...
+
+
+def constrained_modulus_mpa(elastic_modulus_mpa: float, poisson_ratio: float) -> float:
+    """(1 - nu) E / ((1 + nu)(1 - 2 nu)) [MPa]: the stiffness of a laterally confined layer."""
+    nu = poisson_ratio
+    return (1.0 - nu) * elastic_modulus_mpa / ((1.0 + nu) * (1.0 - 2.0 * nu))
+
+
+@ti.kernel
+def accumulate_foundation_forces(
+    normal: ti.template(),
+    area_mm2: ti.template(),
+    thickness_mm: ti.template(),
+    penetration_mm: ti.template(),
+    head_disp_mm: ti.template(),
+    clearance_mm: REAL,
+    modulus_mpa: REAL,
+    block: ti.i32,
+    pressure_mpa: ti.template(),
+    contact_level_mm: ti.template(),
+    sums: ti.template(),
+):
+    """Foundation pressure at every (time point, node) and its sums per time point.
+
+    Reads: normal, area_mm2, thickness_mm, penetration_mm (n); head_disp_mm (n_t).
+    Writes: pressure_mpa, contact_level_mm (n_t, n); sums (n_t, 10) = force [N], Hessian
+    sum K A n n^T [N/mm], strain energy [N mm].
+    """
+    for k, c in sums:
+        sums[k, c] = 0.0
+    n = normal.shape[0]
+    n_blocks = (n + block - 1) // block
+    for k, b in ti.ndrange(sums.shape[0], n_blocks):
+        e = head_disp_mm[k]
+        acc = ti.Vector.zero(REAL, N_SUMS)
+        for j in range(block):
+            i = b * block + j
+            if i < n:
+                nv = normal[i]
+                overlap = e.dot(nv) - clearance_mm - penetration_mm[i]
+                contact_level_mm[k, i] = overlap
+                p = 0.0
+                if overlap > 0.0:
+                    stiff = modulus_mpa / thickness_mm[i]
+                    p = stiff * overlap
+                    ka = stiff * area_mm2[i]
+                    fa = p * area_mm2[i]
+                    acc += ti.Vector(
+                        [
+                            fa * nv[0],
+                            fa * nv[1],
+                            fa * nv[2],
+                            ka * nv[0] * nv[0],
+                            ka * nv[1] * nv[1],
+                            ka * nv[2] * nv[2],
+                            ka * nv[0] * nv[1],
+                            ka * nv[0] * nv[2],
+                            ka * nv[1] * nv[2],
+                            0.5 * fa * overlap,
+                        ]
+                    )
+                pressure_mpa[k, i] = p
+        for c in ti.static(range(N_SUMS)):
+            sums[k, c] += acc[c]  # atomic: one add per block
+
+
+@ti.func
+def positive_fraction(l0: REAL, l1: REAL, l2: REAL) -> REAL:
+    """Fraction of a triangle where the linear interpolant of the corner values is > 0."""
+    n_pos = ti.cast(l0 > 0.0, ti.i32) + ti.cast(l1 > 0.0, ti.i32) + ti.cast(l2 > 0.0, ti.i32)
+    frac = 0.0
+    if n_pos == 3:
+        frac = 1.0
+    elif n_pos == 1 or n_pos == 2:
+        # a: the corner alone on its side; b, c: the other two.
+        a, b, c = l0, l1, l2
+        if (l1 > 0.0) != (l0 > 0.0) and (l1 > 0.0) != (l2 > 0.0):
+            a, b, c = l1, l2, l0
+        elif (l2 > 0.0) != (l0 > 0.0) and (l2 > 0.0) != (l1 > 0.0):
+            a, b, c = l2, l0, l1
+        corner = a * a / ((a - b) * (a - c))
+        frac = corner if a > 0.0 else 1.0 - corner
+    return frac
+
+
+@ti.kernel
+def compute_contact_area(
+    point_mm: ti.template(),
+    triangles: ti.template(),
+    contact_level_mm: ti.template(),
+    block: ti.i32,
+    contact_area_mm2: ti.template(),
+):
+    """Contact area per time point: the part of each triangle where the level is positive.
+
+    The level is linear on a triangle, so the cut is exact for it; the area converges at second
+    order in the mesh size, where counting whole nodal areas would be first order.
+
+    Reads: point_mm (n), triangles (m), contact_level_mm (n_t, n).
+    Writes: contact_area_mm2 (n_t) [mm^2].
+    """
+    for k in contact_area_mm2:
+        contact_area_mm2[k] = 0.0
+    m = triangles.shape[0]
+    n_blocks = (m + block - 1) // block
+    for k, b in ti.ndrange(contact_area_mm2.shape[0], n_blocks):
+        acc = 0.0
+        for j in range(block):
+            t = b * block + j
+            if t < m:
+                tri = triangles[t]
+                x0, x1, x2 = point_mm[tri[0]], point_mm[tri[1]], point_mm[tri[2]]
+                tri_area = 0.5 * (x1 - x0).cross(x2 - x0).norm()
+                acc += tri_area * positive_fraction(
+                    contact_level_mm[k, tri[0]],
+                    contact_level_mm[k, tri[1]],
+                    contact_level_mm[k, tri[2]],
+                )
+        contact_area_mm2[k] += acc  # atomic: one add per block
+
+
+class ElasticFoundationContact:
+    """Elastic-foundation contact on a quasi-uniform hemisphere mesh.
+
+    Args:
+        inputs: the job in kernel units.
+        mesh: optional mesh to use instead of building one from ``inputs.bearing_nodes``.
+    """
+
+    def __init__(self, inputs: KernelInputs, mesh: BearingMesh | None = None):
+        self.mesh = mesh or build_hemisphere_mesh(
+            inputs.cup_radius_mm, inputs.bearing_nodes, inputs.thickness_mm
+        )
+        self.clearance_mm = inputs.radial_clearance_mm
+        self.modulus_mpa = constrained_modulus_mpa(
+            inputs.elastic_modulus_mpa, inputs.poisson_ratio
+        )
+        self.tolerance = inputs.force_tolerance
+        self.max_iterations = inputs.max_iterations
+        self.iterations = 0  # Newton evaluations of the last solve
+        self._sums = None
+
+    def _evaluate(self, state: CupState, disp: np.ndarray) -> np.ndarray:
+        state.head_disp_mm.from_numpy(disp)
+        accumulate_foundation_forces(
+            state.normal,
+            state.area_mm2,
+            state.thickness_mm,
+            state.penetration_mm,
+            state.head_disp_mm,
+            self.clearance_mm,
+            self.modulus_mpa,
+            BLOCK,
+            state.pressure_mpa,
+            state.contact_level_mm,
+            self._sums,
+        )
+        return self._sums.to_numpy()
+
+    def initial_guess(self, state: CupState, load: np.ndarray) -> np.ndarray:
+        """Head displacement along the load that surely closes the gap near the load line."""
+        mag = np.linalg.norm(load, axis=1)
+        unit = load / np.maximum(mag, 1e-300)[:, None]
+        h_max = float(state.penetration_mm.to_numpy().max(initial=0.0))
+        stiff = self.modulus_mpa / float(self.mesh.thickness_mm.mean())
+        depth = self.clearance_mm + h_max + mag / (stiff * np.pi * self.mesh.radius_mm**2)
+        return unit * depth[:, None]
+
+    def solve(self, state: CupState) -> None:
+        """Solve every time point of the cycle; see the module docstring.
+
+        Raises:
+            ContactSolveError: the load is not balanced to ``force_tolerance`` within
+                ``max_iterations`` Newton evaluations.
+        """
+        if self._sums is None:
+            self._sums = ti.field(REAL, shape=(state.n_t, N_SUMS))
+        load = state.load_n.to_numpy()
+        mag = np.linalg.norm(load, axis=1)
+        loaded = mag > 0.0
+        warm = state.head_disp_mm.to_numpy()
+        guess = self.initial_guess(state, load)
+        cand = np.where((np.linalg.norm(warm, axis=1) > 0.0)[:, None], warm, guess)
+        cand[~loaded] = 0.0
+        acc = cand.copy()
+        energy_acc = np.full(len(load), np.inf)
+        grad_acc = np.zeros_like(load)
+        residual_acc = np.full(len(load), np.inf)
+        done = ~loaded
+        eye = np.eye(3)
+        for it in range(1, self.max_iterations + 1):
+            s = self._evaluate(state, cand)
+            force = s[:, 0:3]
+            hess = np.empty((len(load), 3, 3))
+            hess[:, 0, 0], hess[:, 1, 1], hess[:, 2, 2] = s[:, 3], s[:, 4], s[:, 5]
+            hess[:, 0, 1] = hess[:, 1, 0] = s[:, 6]
+            hess[:, 0, 2] = hess[:, 2, 0] = s[:, 7]
+            hess[:, 1, 2] = hess[:, 2, 1] = s[:, 8]
+            grad = force - load
+            energy = s[:, 9] - np.einsum("ki,ki->k", load, cand)
+            residual = np.linalg.norm(grad, axis=1)
+            step = cand - acc
+            armijo = energy <= energy_acc + 1e-4 * np.einsum("ki,ki->k", grad_acc, step)
+            accept = (~done) & (armijo | (residual < residual_acc))
+            acc[accept] = cand[accept]
+            energy_acc[accept] = energy[accept]
+            grad_acc[accept] = grad[accept]
+            residual_acc[accept] = residual[accept]
+            done |= accept & (residual <= self.tolerance * mag)
+            if done.all():
+                self.iterations = it
+                state.force_residual_n.from_numpy(np.where(loaded[:, None], grad, -load))
+                return
+            nxt = acc.copy()
+            for k in np.flatnonzero(~done):
+                if not accept[k]:
+                    nxt[k] = acc[k] + 0.5 * (cand[k] - acc[k])
+                    continue
+                trace = np.trace(hess[k])
+                if trace <= 0.0:  # no node in contact yet: move along the load until one is
+                    nxt[k] = guess[k] + acc[k]
+                    continue
+                nxt[k] = acc[k] - np.linalg.solve(hess[k] + 1e-12 * trace * eye, grad[k])
+            cand = np.where(done[:, None], acc, nxt)
+        worst = float(np.max(residual_acc[loaded] / mag[loaded]))
+        raise ContactSolveError(
+            f"elastic-foundation contact did not balance the load within "
+            f"{self.max_iterations} iterations: relative force residual {worst:.3g} > "
+            f"{self.tolerance:.3g}"
+        )
+
+
+def make_contact_model(inputs: KernelInputs) -> ContactModel:
+    """The contact model a job asks for."""
+    if inputs.contact_model == "elastic_foundation":
+        return ElasticFoundationContact(inputs)
+    if inputs.contact_model == "finite_element":
+        from .fe.contact import FiniteElementContact
+
+        return FiniteElementContact(inputs)
+    raise ValueError(f"contact model {inputs.contact_model!r} is not known")

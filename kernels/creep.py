@@ -1,0 +1,57 @@
+"""Creep penetration from the pressure history (MODEL.md §5; Lee & Pienkowski's log law).
+
+After an interval of dN cycles at cycle-mean pressure p_bar_i [MPa], the history-mean pressure is
+
+    p'_i = (p_bar_i dN + p'_0,i N_0) / (N_0 + dN)                        [MPa]
+
+and creep is recomputed from the whole history (not accumulated; recovery ignored):
+
+    delta_cr,i = B p'_i log10(t) d_i,   t = (N_0 + dN) / (cycles per minute)   [mm]
+
+with B [1/(MPa decade)] the creep constant (7.97e-4, reconstructed from the paper's garbled
+text), t the loading time in minutes and d_i the unworn polyethylene thickness [mm] (creep is a
+strain of the original layer). The law is fitted from 1 minute on: below 1 minute the creep
+depth is zero (log10(t) < 0 would mean negative creep).
+"""
+
+
+import taichi as ti
+
+from .runtime import REAL
+
+
+@ti.kernel
+def update_pressure_history(
+    mean_pressure_mpa: ti.template(),
+    cycles_before: REAL,
+    cycles_added: REAL,
+    history_pressure_mpa: ti.template(),
+):
+    """Fold one interval's cycle-mean pressure into the history-mean pressure p'.
+
+    Reads: mean_pressure_mpa (n) [MPa]. Writes: history_pressure_mpa (n) [MPa].
+    """
+    total = cycles_before + cycles_added
+    for i in history_pressure_mpa:
+        if total > 0.0:
+            history_pressure_mpa[i] = (
+                mean_pressure_mpa[i] * cycles_added + history_pressure_mpa[i] * cycles_before
+            ) / total
+
+
+@ti.kernel
+def apply_creep(
+    history_pressure_mpa: ti.template(),
+    thickness_ref_mm: ti.template(),
+    creep_per_mpa: REAL,
+    log10_minutes: REAL,
+    creep_mm: ti.template(),
+):
+    """Creep depth from the history-mean pressure and the loading time.
+
+    Reads: history_pressure_mpa (n) [MPa], thickness_ref_mm (n) [mm].
+    Writes: creep_mm (n) [mm].
+    """
+    decades = ti.max(log10_minutes, 0.0)
+    for i in creep_mm:
+        creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades * thickness_ref_mm[i]

@@ -1,0 +1,24 @@
+"""Solver exceptions. Each keeps its fields and pickles (queue workers send them across processes)."""
+
+from __future__ import annotations
+
+
+class SimulationError(Exception):
+    """Base of every solver failure; ``cycle`` is where it happened (None before the loop)."""
+
+    def __init__(self, message: str, cycle: int | None = None):
+        super().__init__(message, cycle)
+        self.message = message
+        self.cycle = cycle
+
+    def __str__(self) -> str:
+        where = "" if self.cycle is None else f" (at cycle {self.cycle})"
+        return f"{self.message}{where}"
+
+
+class ContactSolveError(ArithmeticError, SimulationError):
+    """The head-displacement solve did not balance the load within tolerance."""
+
+
+class SimulationDivergedError(ArithmeticError, SimulationError):
+    """A state field became non-finite."""

@@ -1,0 +1,33 @@
+"""Geometry update: bearing-surface nodes recede along their normals by wear plus creep.
+
+    h_i = delta_w,i + delta_cr,i,   x_i = x_i^0 + h_i n_i,   d_i = d_i^0 - h_i    [mm]
+
+The contact models read h_i through the gap (g_i = c + h_i - e . n_i) and d_i through the
+foundation stiffness; x_i is the worn surface written to the meshes.
+"""
+
+
+import taichi as ti
+
+
+@ti.kernel
+def update_geometry(
+    wear_mm: ti.template(),
+    creep_mm: ti.template(),
+    point_ref_mm: ti.template(),
+    normal: ti.template(),
+    thickness_ref_mm: ti.template(),
+    penetration_mm: ti.template(),
+    point_mm: ti.template(),
+    thickness_mm: ti.template(),
+):
+    """Move every node by its total penetration.
+
+    Reads: wear_mm, creep_mm, point_ref_mm, normal, thickness_ref_mm (n).
+    Writes: penetration_mm [mm], point_mm [mm], thickness_mm [mm] (n).
+    """
+    for i in penetration_mm:
+        h = wear_mm[i] + creep_mm[i]
+        penetration_mm[i] = h
+        point_mm[i] = point_ref_mm[i] + h * normal[i]
+        thickness_mm[i] = thickness_ref_mm[i] - h

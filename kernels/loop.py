@@ -1,0 +1,349 @@
+"""The wear and creep loop of the paper's Fig. 3 (Python driver; all per-node work in kernels).
+
+For every geometry update of the schedule (``kernels.schedule``):
+
+1. contact at every time point of one cycle on the current geometry (``kernels.contact``),
+2. cross-shear ratio per node (``kernels.cross_shear``) and the wear coefficient C(CSR),
+3. wear depth of one cycle times the interval's cycles, accumulated (``kernels.wear``),
+4. history-mean pressure and creep from it (``kernels.creep``),
+5. total penetration = wear + creep along the normals: the new geometry (``kernels.geometry``).
+
+Python loops over updates (about 30 for 5 Mc) and over Newton iterations of the 3-unknown head
+displacement; data crosses between NumPy and Taichi once per update.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import taichi as ti
+
+from schemas.kernel_inputs import KernelInputs
+from schemas.results import SERIES_UNITS
+
+from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
+from .creep import apply_creep, update_pressure_history
+from .cross_shear import INTERVAL_RULES, reduce_cross_shear
+from .errors import ContactSolveError, SimulationDivergedError, SimulationError
+from .gait import interval_rotations, sample_cycle
+from .geometry import update_geometry
+from .measures import N_MEASURES, reduce_measures
+from .results import Checkpoint, SimulationResult, UpdateReport
+from .runtime import REAL, active_arch
+from .schedule import Update, build_schedule
+from .sliding import compute_sliding
+from .state import CupState
+from .wear import WEAR_LAWS, apply_wear, compute_wear_per_cycle
+
+logger = logging.getLogger(__name__)
+
+MILLION = 1.0e6
+
+
+class _Loop:
+    """State and kernel launches of one run; ``run_simulation`` is its public face."""
+
+    def __init__(self, inputs: KernelInputs, model: ContactModel):
+        self.inputs = inputs
+        self.model = model
+        self.cycle = sample_cycle(inputs.gait, inputs.time_points_per_cycle, inputs.inclination_rad)
+        self.state = CupState(model.mesh, self.cycle.n_t)
+        self.state.load_n.from_numpy(self.cycle.load_cup_n)
+        axis, angle = interval_rotations(self.cycle)
+        s = self.state
+        compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
+        self.measures = ti.field(REAL, shape=N_MEASURES)
+        self.rule = INTERVAL_RULES[inputs.interval_pressure]
+        self.law = WEAR_LAWS[inputs.wear_law]
+
+    # -- one step of the paper's loop each -------------------------------------------------
+    def solve_contact(self) -> None:
+        self.model.solve(self.state)
+
+    def wear_rate(self) -> None:
+        s, i = self.state, self.inputs
+        reduce_cross_shear(s.normal, s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear)
+        compute_wear_per_cycle(
+            s.pressure_mpa,
+            s.slide_mm,
+            s.cross_shear,
+            self.rule,
+            self.law,
+            i.csr_offset,
+            i.csr_slope,
+            i.csr_exponent,
+            i.csr_scale,
+            i.archard_factor_mm3_per_nmm,
+            s.wear_per_cycle_mm,
+            s.mean_pressure_mpa,
+        )
+
+    def accumulate(self, cycles_before: int, cycles_added: int) -> None:
+        s, i = self.state, self.inputs
+        apply_wear(s.wear_per_cycle_mm, float(cycles_added), s.wear_mm)
+        update_pressure_history(
+            s.mean_pressure_mpa, float(cycles_before), float(cycles_added), s.history_pressure_mpa
+        )
+        if i.creep:
+            apply_creep(
+                s.history_pressure_mpa,
+                s.thickness_ref_mm,
+                i.creep_coefficient_per_mpa,
+                self.log10_minutes(cycles_before + cycles_added),
+                s.creep_mm,
+            )
+
+    def update_geometry(self) -> None:
+        s = self.state
+        update_geometry(
+            s.wear_mm,
+            s.creep_mm,
+            s.point_ref_mm,
+            s.normal,
+            s.thickness_ref_mm,
+            s.penetration_mm,
+            s.point_mm,
+            s.thickness_mm,
+        )
+        if hasattr(self.model, "update_geometry"):
+            self.model.update_geometry(s)
+
+    def measure(self) -> tuple[np.ndarray, float]:
+        s = self.state
+        compute_contact_area(s.point_ref_mm, s.triangles, s.contact_level_mm, BLOCK, s.contact_area_mm2)
+        reduce_measures(s.area_mm2, s.wear_mm, s.creep_mm, s.pressure_mpa, BLOCK, self.measures)
+        return self.measures.to_numpy(), float(s.contact_area_mm2.to_numpy().mean())
+
+    def log10_minutes(self, cycles: int) -> float:
+        minutes = cycles / self.inputs.cycles_per_minute
+        return math.log10(minutes) if minutes > 0.0 else 0.0
+
+    # -- state in and out ------------------------------------------------------------------
+    def restore(self, cp: Checkpoint) -> None:
+        s = self.state
+        n = s.n_nodes
+        for name in ("wear_mm", "creep_mm", "history_pressure_mpa"):
+            arr = getattr(cp, name)
+            if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+                raise ValueError(f"checkpoint field {name} has shape {arr.shape}, expected ({n},)")
+        if cp.head_displacement_mm.shape != (s.n_t, 3):
+            raise ValueError(
+                f"checkpoint head_displacement_mm has shape {cp.head_displacement_mm.shape}, "
+                f"expected ({s.n_t}, 3)"
+            )
+        s.wear_mm.from_numpy(cp.wear_mm)
+        s.creep_mm.from_numpy(cp.creep_mm)
+        s.history_pressure_mpa.from_numpy(cp.history_pressure_mpa)
+        s.head_disp_mm.from_numpy(cp.head_displacement_mm)
+        self.update_geometry()
+
+    def checkpoint(self, updates_done: int, cycles_done: int, series: dict) -> Checkpoint:
+        s = self.state
+        return Checkpoint(
+            updates_done=updates_done,
+            cycles_done=cycles_done,
+            wear_mm=s.wear_mm.to_numpy(),
+            creep_mm=s.creep_mm.to_numpy(),
+            history_pressure_mpa=s.history_pressure_mpa.to_numpy(),
+            head_displacement_mm=s.head_disp_mm.to_numpy(),
+            series={k: list(v) for k, v in series.items()},
+        )
+
+    def compile_kernels(self, cycles_done: int) -> None:
+        """Launch every kernel once on the current state without changing it, so that the
+        timed loop excludes compilation. The solver's warm start is put back afterwards."""
+        s = self.state
+        warm = s.head_disp_mm.to_numpy()
+        self.solve_contact()
+        self.wear_rate()
+        apply_wear(s.wear_per_cycle_mm, 0.0, s.wear_mm)
+        update_pressure_history(s.mean_pressure_mpa, float(cycles_done), 0.0, s.history_pressure_mpa)
+        if self.inputs.creep:
+            apply_creep(
+                s.history_pressure_mpa,
+                s.thickness_ref_mm,
+                self.inputs.creep_coefficient_per_mpa,
+                self.log10_minutes(cycles_done),
+                s.creep_mm,
+            )
+        self.measure()
+        self.update_geometry()
+        s.head_disp_mm.from_numpy(warm)
+
+    def final_fields(self) -> dict[str, np.ndarray]:
+        """Contact, CSR and pressures on the final geometry, with the accumulated depths."""
+        s = self.state
+        self.solve_contact()
+        self.wear_rate()
+        wear = s.wear_mm.to_numpy()
+        creep = s.creep_mm.to_numpy()
+        return {
+            "wear_depth_mm": wear,
+            "creep_depth_mm": creep,
+            "total_penetration_mm": wear + creep,
+            "pressure_at_peak_load_mpa": s.pressure_mpa.to_numpy()[self.cycle.peak_index],
+            "cycle_mean_pressure_mpa": s.mean_pressure_mpa.to_numpy(),
+            "cross_shear_ratio": s.cross_shear.to_numpy(),
+        }
+
+
+def run_simulation(
+    inputs: KernelInputs,
+    *,
+    on_update: Callable[[UpdateReport], None] | None = None,
+    resume: Checkpoint | None = None,
+    should_stop: Callable[[], bool] | None = None,
+    contact_model: ContactModel | None = None,
+) -> SimulationResult:
+    """Run the wear and creep simulation of one bearing.
+
+    Args:
+        inputs: the job in kernel units (``JobSpec.to_kernel_inputs()``).
+        on_update: called after every geometry update with progress and a checkpoint; an
+            exception it raises aborts the run.
+        resume: a checkpoint of an earlier run of the same inputs to continue from.
+        should_stop: polled after every update; True stops the run early (``completed=False``).
+        contact_model: a prepared contact model (default: the one ``inputs`` asks for).
+
+    Returns:
+        The time series, the nodal fields and the summary.
+
+    Raises:
+        SimulationError: contact not balanced, or a non-finite state; carries the cycle.
+        RuntimeError: ``init_runtime`` was not called.
+    """
+    arch = active_arch()
+    if arch is None:
+        raise RuntimeError("call kernels.init_runtime() before run_simulation()")
+    model = contact_model or make_contact_model(inputs)
+    loop = _Loop(inputs, model)
+    schedule = build_schedule(
+        inputs.cycles,
+        inputs.initial_phase_minutes,
+        inputs.initial_phase_steps,
+        inputs.cycles_per_minute,
+        inputs.update_interval_cycles,
+    )
+    series: dict[str, list[float]] = {name: [] for name in SERIES_UNITS}
+    start_index, cycles_done = 0, 0
+    if resume is not None:
+        if resume.updates_done > len(schedule):
+            raise ValueError(
+                f"checkpoint has {resume.updates_done} updates but the schedule has {len(schedule)}"
+            )
+        loop.restore(resume)
+        start_index, cycles_done = resume.updates_done, resume.cycles_done
+        series = {name: list(resume.series.get(name, [])) for name in SERIES_UNITS}
+
+    loop.compile_kernels(cycles_done)
+    completed = True
+    t0 = time.perf_counter()
+    for index in range(start_index, len(schedule)):
+        upd = schedule[index]
+        try:
+            row = _advance(loop, upd, cycles_done, series)
+        except SimulationError as err:
+            err.cycle = cycles_done if err.cycle is None else err.cycle
+            raise
+        cycles_done = upd.cycles_end
+        if on_update is not None:
+            on_update(
+                UpdateReport(
+                    updates_done=index + 1,
+                    updates_total=len(schedule),
+                    cycles_done=cycles_done,
+                    cycles_total=inputs.cycles,
+                    phase=upd.phase,
+                    elapsed_s=time.perf_counter() - t0,
+                    checkpoint=loop.checkpoint(index + 1, cycles_done, series),
+                    latest=row,
+                )
+            )
+        if should_stop is not None and index + 1 < len(schedule) and should_stop():
+            completed = False
+            break
+    loop_wall_s = time.perf_counter() - t0
+    fields = loop.final_fields()
+    final_cp = loop.checkpoint(
+        start_index if not series["cycles"] else len(series["cycles"]), cycles_done, series
+    )
+    arrays = {k: np.asarray(v, dtype=np.float64) for k, v in series.items()}
+    return SimulationResult(
+        series=arrays,
+        fields=fields,
+        points_mm=loop.state.point_mm.to_numpy(),
+        triangles=model.mesh.triangles.copy(),
+        summary=summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
+        completed=completed,
+        arch=arch,
+        loop_wall_s=loop_wall_s,
+        checkpoint=final_cp,
+    )
+
+
+def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict[str, float]:
+    """One geometry update: contact, wear, creep, geometry; appends and returns the series row."""
+    try:
+        loop.solve_contact()
+    except ContactSolveError as err:
+        err.cycle = cycles_before
+        raise
+    loop.wear_rate()
+    loop.accumulate(cycles_before, upd.cycles_added)
+    (v_w, v_c, m_h, m_w, m_c, p_max), area = loop.measure()
+    loop.update_geometry()
+    if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):
+        raise SimulationDivergedError("wear or creep became non-finite", cycle=upd.cycles_end)
+    prev_w = series["wear_volume_mm3"][-1] if series["wear_volume_mm3"] else 0.0
+    row = {
+        "cycles": float(upd.cycles_end),
+        "wear_volume_mm3": v_w,
+        "creep_volume_mm3": v_c,
+        "total_volume_change_mm3": v_w + v_c,
+        "max_linear_penetration_mm": m_h,
+        "max_wear_depth_mm": m_w,
+        "max_creep_mm": m_c,
+        "peak_pressure_mpa": p_max,
+        "mean_contact_area_mm2": area,
+        "wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION,
+    }
+    for name, value in row.items():
+        series[name].append(float(value))
+    return row
+
+
+def summarise(series: dict[str, np.ndarray], n_nodes: int, n_t: int) -> dict:
+    """Headline numbers of a run: final volumes and depths, and wear rates per million cycles."""
+    if len(series["cycles"]) == 0:
+        return {"cycles": 0, "n_nodes": n_nodes, "time_points_per_cycle": n_t}
+    cyc = series["cycles"]
+    wear = series["wear_volume_mm3"]
+    total = series["total_volume_change_mm3"]
+    creep = series["creep_volume_mm3"]
+    n_end = float(cyc[-1])
+    at = lambda col, n: float(np.interp(n, np.concatenate([[0.0], cyc]), np.concatenate([[0.0], col])))  # noqa: E731
+    n_mc = int(n_end // MILLION)
+    per_mc = [at(wear, (m + 1) * MILLION) - at(wear, m * MILLION) for m in range(n_mc)]
+    out = {
+        "cycles": int(n_end),
+        "n_nodes": n_nodes,
+        "time_points_per_cycle": n_t,
+        "wear_volume_mm3": float(wear[-1]),
+        "creep_volume_mm3": float(creep[-1]),
+        "total_volume_change_mm3": float(total[-1]),
+        "max_linear_penetration_mm": float(series["max_linear_penetration_mm"][-1]),
+        "max_wear_depth_mm": float(series["max_wear_depth_mm"][-1]),
+        "max_creep_mm": float(series["max_creep_mm"][-1]),
+        "wear_rate_mm3_per_mc": float(wear[-1]) / n_end * MILLION,
+        "wear_rate_per_million_mm3": per_mc,
+        "initial_peak_pressure_mpa": float(series["peak_pressure_mpa"][0]),
+        "initial_mean_contact_area_mm2": float(series["mean_contact_area_mm2"][0]),
+    }
+    if n_end >= MILLION:
+        c1, t1 = at(creep, MILLION), at(total, MILLION)
+        out["creep_share_at_1mc"] = c1 / t1 if t1 > 0 else 0.0
+    return out

@@ -1,0 +1,50 @@
+"""Geometry-update schedule (MODEL.md §6, the paper's Fig. 3).
+
+1. Initial phase: ``initial_phase_minutes`` (2000) of loading in ``initial_phase_steps`` (10)
+   steps equal in log10(minutes): t_j = T^(j/steps) min, i.e. N_j = cpm T^(j/steps) cycles with
+   cpm the creep clock's cycles per minute (32: 2000 min = 64,000 cycles, as the paper).
+2. Then one update every ``update_interval_cycles`` (250,000), on multiples of it, up to
+   ``cycles`` (the last interval may be shorter).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Update:
+    """One geometry update: simulate ``cycles_added`` cycles ending at ``cycles_end``."""
+
+    cycles_end: int
+    cycles_added: int
+    phase: str  # "initial" or "steady"
+
+
+def build_schedule(
+    cycles: int,
+    initial_phase_minutes: float,
+    initial_phase_steps: int,
+    cycles_per_minute: float,
+    update_interval_cycles: int,
+) -> list[Update]:
+    """The list of geometry updates of a run, strictly increasing in cycles."""
+    ends: list[tuple[int, str]] = []
+    for j in range(1, initial_phase_steps + 1):
+        n = int(round(cycles_per_minute * initial_phase_minutes ** (j / initial_phase_steps)))
+        n = min(n, cycles)
+        if n >= 1 and (not ends or n > ends[-1][0]):
+            ends.append((n, "initial"))
+        if n >= cycles:
+            break
+    last = ends[-1][0] if ends else 0
+    nxt = (last // update_interval_cycles + 1) * update_interval_cycles
+    while last < cycles:
+        end = min(nxt, cycles)
+        ends.append((end, "steady"))
+        last, nxt = end, nxt + update_interval_cycles
+    out, prev = [], 0
+    for end, phase in ends:
+        out.append(Update(cycles_end=end, cycles_added=end - prev, phase=phase))
+        prev = end
+    return out

@@ -1,0 +1,84 @@
+"""Wear depth per cycle and its accumulation (MODEL.md §4, the paper's Eqs. 4 and 8).
+
+Contact-area law (default): the wear coefficient depends on cross-shear only,
+
+    C(CSR) = scale (a + b CSR)^n,   a = 8.5e-5, b = 9.3, n = 0.15, scale = 1e-9     [-]
+
+and the wear depth per cycle is C times the sliding distance while in contact,
+
+    delta_w,i = C(CSR_i) sum_k chi~_ik L_ik                                       [mm]
+
+where chi~_ik is the interval's contact state (1 in contact, 0 open; trapezoid or start value).
+Pressure decides only *where* there is contact. Archard law (Bevill et al. 2005 style):
+
+    delta_w,i = k sum_k p~_ik L_ik,   k [mm^3/(N mm)]                              [mm]
+
+The depth of one representative cycle is multiplied by the cycles of the update interval, so a
+5 Mc run adds ~30 increments, never 5e6 (STYLE.md §2.8).
+"""
+
+
+import taichi as ti
+
+from .cross_shear import interval_value
+from .runtime import REAL
+
+WEAR_LAWS = {"contact_area": 0, "archard": 1}
+
+
+@ti.func
+def wear_coefficient(csr: REAL, offset: REAL, slope: REAL, exponent: REAL, scale: REAL) -> REAL:
+    """C(CSR) = scale (offset + slope CSR)^exponent [-]."""
+    return scale * ti.pow(offset + slope * csr, exponent)
+
+
+@ti.kernel
+def compute_wear_per_cycle(
+    pressure_mpa: ti.template(),
+    slide_mm: ti.template(),
+    cross_shear: ti.template(),
+    rule: ti.i32,
+    law: ti.i32,
+    csr_offset: REAL,
+    csr_slope: REAL,
+    csr_exponent: REAL,
+    csr_scale: REAL,
+    archard_mm3_per_nmm: REAL,
+    wear_per_cycle_mm: ti.template(),
+    mean_pressure_mpa: ti.template(),
+):
+    """Wear depth of one cycle and the cycle-mean pressure at every node.
+
+    Reads: pressure_mpa, slide_mm (n_t, n); cross_shear (n).
+    Writes: wear_per_cycle_mm (n) [mm/cycle], mean_pressure_mpa (n) [MPa].
+    """
+    n_t = pressure_mpa.shape[0]
+    for i in wear_per_cycle_mm:
+        sliding_in_contact = 0.0
+        work = 0.0
+        p_sum = 0.0
+        for k in range(n_t):
+            p0 = pressure_mpa[k, i]
+            p1 = pressure_mpa[(k + 1) % n_t, i]
+            chi = interval_value(rule, ti.cast(p0 > 0.0, REAL), ti.cast(p1 > 0.0, REAL))
+            sliding_in_contact += chi * slide_mm[k, i]
+            work += interval_value(rule, p0, p1) * slide_mm[k, i]
+            p_sum += p0
+        depth = 0.0
+        if law == 0:
+            c = wear_coefficient(cross_shear[i], csr_offset, csr_slope, csr_exponent, csr_scale)
+            depth = c * sliding_in_contact
+        else:
+            depth = archard_mm3_per_nmm * work
+        wear_per_cycle_mm[i] = depth
+        mean_pressure_mpa[i] = p_sum / n_t
+
+
+@ti.kernel
+def apply_wear(wear_per_cycle_mm: ti.template(), cycles: REAL, wear_mm: ti.template()):
+    """Accumulate ``cycles`` cycles of wear.
+
+    Reads: wear_per_cycle_mm (n) [mm/cycle]. Writes: wear_mm (n) [mm].
+    """
+    for i in wear_mm:
+        wear_mm[i] += wear_per_cycle_mm[i] * cycles
