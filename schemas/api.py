@@ -1,0 +1,180 @@
+"""Request and response models of the REST API (pydantic v2; no FastAPI, no Taichi).
+
+Every number that has a unit names it in its field name and its description, so the OpenAPI
+document at ``/docs`` says what each value means.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .base import SpecModel
+from .job import JobSpec
+from .results import JobStatus
+
+
+class Progress(BaseModel):
+    """How far a job has got."""
+
+    cycles_done: int = Field(description="Gait cycles simulated so far [cycles].")
+    cycles_total: int = Field(description="Gait cycles the job asks for [cycles].")
+    fraction: float = Field(description="cycles_done / cycles_total [-].")
+    updates_done: int = Field(description="Geometry updates completed [-].")
+    updates_total: int | None = Field(None, description="Geometry updates in the run [-].")
+    phase: str | None = Field(
+        None, description="Current phase: 'initial' (log-time creep phase) or 'steady'."
+    )
+    elapsed_s: float | None = Field(None, description="Loop wall time of this attempt [s].")
+    cycles_per_s: float | None = Field(None, description="Simulation speed [cycles/s].")
+    eta_s: float | None = Field(None, description="Estimated time to completion [s].")
+
+
+class JobPublic(BaseModel):
+    """A job record as the API shows it."""
+
+    id: str = Field(description="Job id (32 hex digits).")
+    name: str | None = Field(None, description="The spec's free label.")
+    status: JobStatus = Field(description="queued | running | succeeded | failed | cancelled.")
+    progress: Progress
+    created_at: datetime = Field(description="When the job was submitted (UTC).")
+    started_at: datetime | None = Field(None, description="When a worker first claimed it (UTC).")
+    finished_at: datetime | None = Field(None, description="When it reached a final status (UTC).")
+    heartbeat_at: datetime | None = Field(None, description="Last lease renewal (UTC).")
+    worker: str | None = Field(None, description="host:pid of the worker that runs (ran) it.")
+    arch: str | None = Field(None, description="Taichi arch of that worker: cpu or cuda.")
+    attempts: int = Field(description="Times a worker claimed it (>1 after a crash-resume) [-].")
+    resumed_from_cycle: int | None = Field(
+        None, description="Cycle of the checkpoint the last attempt resumed from [cycles]."
+    )
+    cancel_requested: bool = Field(description="A cancel was asked for.")
+    error: str | None = Field(None, description="Why the job failed (status failed).")
+    error_cycle: int | None = Field(None, description="Cycle at which it failed [cycles].")
+    loop_wall_s: float | None = Field(None, description="Simulation loop wall time [s].")
+    result_available: bool = Field(description="Result, mesh and final series can be fetched.")
+    sweep_id: str | None = Field(None, description="The sweep this job belongs to.")
+    links: dict[str, str] = Field(default_factory=dict, description="Related resources.")
+
+
+class JobPage(BaseModel):
+    items: list[JobPublic]
+    total: int = Field(description="Jobs matching the filter [-].")
+    limit: int
+    offset: int
+
+
+class SeriesPublic(BaseModel):
+    """Time series, one value per geometry update; the series so far while a job runs."""
+
+    job_id: str
+    status: JobStatus
+    final: bool = Field(description="True when this is the finished run's series.")
+    units: dict[str, str] = Field(description="Unit of every column.")
+    series: dict[str, list[float]] = Field(description="Column name -> values.")
+
+
+class FieldPublic(BaseModel):
+    unit: str
+    values: list[float] = Field(description="One value per vertex.")
+
+
+class MeshPublic(BaseModel):
+    """The worn bearing surface in the cup frame, with nodal fields."""
+
+    job_id: str
+    vertices_mm: list[list[float]] = Field(description="(n, 3) vertex positions [mm].")
+    faces: list[list[int]] = Field(description="(m, 3) triangles, zero-based vertex indices.")
+    fields: dict[str, FieldPublic]
+
+
+class ResultPublic(BaseModel):
+    job_id: str
+    status: JobStatus
+    completed: bool = Field(description="False for a cancelled run's partial result.")
+    summary: dict[str, Any] = Field(description="Headline scalars of the run.")
+    series_units: dict[str, str]
+    series: dict[str, list[float]]
+    field_units: dict[str, str]
+    fields: dict[str, list[float]]
+
+
+class SweepCreate(SpecModel):
+    """A base spec and a grid over some of its fields: one job per grid point."""
+
+    name: str | None = Field(None, max_length=200, description="Label of the sweep.")
+    base: JobSpec = Field(default_factory=JobSpec, description="Spec shared by all points.")
+    grid: dict[str, list[float | int | str | bool]] = Field(
+        description=(
+            "Dotted field path of JobSpec -> values, e.g. {'bearing.head_diameter_mm': [28, 32], "
+            "'bearing.radial_clearance_mm': [0.02, 0.04]}; the jobs are the Cartesian product."
+        ),
+        min_length=1,
+    )
+
+
+class SweepMetrics(BaseModel):
+    """Headline metrics of one finished grid point."""
+
+    wear_rate_mm3_per_mc: float | None = Field(
+        None, description="Steady wear rate at the end of the run [mm^3 per million cycles]."
+    )
+    wear_volume_5mc_mm3: float | None = Field(
+        None, description="Wear volume at 5 million cycles (None if the run is shorter) [mm^3]."
+    )
+    wear_volume_mm3: float | None = Field(None, description="Wear volume at the end [mm^3].")
+    creep_volume_mm3: float | None = Field(None, description="Creep volume at the end [mm^3].")
+    max_creep_mm: float | None = Field(None, description="Largest creep depth [mm].")
+    max_linear_penetration_mm: float | None = Field(
+        None, description="Largest linear penetration (wear + creep) at the end [mm]."
+    )
+
+
+class SweepPoint(BaseModel):
+    job_id: str
+    point: dict[str, Any] = Field(description="The grid values of this job.")
+    status: JobStatus
+    metrics: SweepMetrics | None = None
+
+
+class SweepPublic(BaseModel):
+    id: str
+    name: str | None = None
+    created_at: datetime
+    n_points: int
+    status_counts: dict[str, int] = Field(description="Jobs per status.")
+    points: list[SweepPoint]
+
+
+class WorkerPublic(BaseModel):
+    name: str = Field(description="host:pid of a worker process.")
+    arch: str | None = Field(None, description="Taichi arch it runs.")
+    last_seen: datetime
+
+
+class Health(BaseModel):
+    status: str = Field(description="'ok' when store and queue answer, else 'degraded'.")
+    store: bool
+    queue: bool
+    queue_backend: str
+    workers: list[WorkerPublic] = Field(description="Workers seen in the last 30 s.")
+
+
+class ProblemError(BaseModel):
+    loc: str = Field(description="Dotted location of the bad value, e.g. body.mesh.bearing_nodes.")
+    msg: str
+    value: Any = Field(None, description="The rejected value.")
+
+
+class Problem(BaseModel):
+    """An RFC 9457 problem document (media type application/problem+json)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    type: str = "about:blank"
+    title: str
+    status: int
+    detail: str
+    instance: str | None = None
+    errors: list[ProblemError] | None = None

@@ -1,0 +1,68 @@
+"""The FastAPI app factory: lifespan (store, queue, reaper), routers and error handlers."""
+
+from __future__ import annotations
+
+import logging
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+
+from .config import Settings, get_settings
+from .errors import install_handlers
+from .limits import BodySizeLimit
+from .queue import JobQueue, Reaper
+from .routes import health, jobs, sweeps
+from .store import get_store
+
+logger = logging.getLogger(__name__)
+
+DESCRIPTION = """Simulates wear and creep of UHMWPE hip cups (Liu, Fisher & Jin 2012) as jobs.
+
+Submit a `JobSpec` to `POST /jobs`, poll `GET /jobs/{id}`, then fetch the series, the result and
+the worn mesh. Every dimensional field names its unit. Errors are `application/problem+json`
+(RFC 9457). With auth on, send `Authorization: Bearer <token>`; each job belongs to its token.
+"""
+
+
+def create_app(settings: Settings | None = None, *, reaper: bool = True) -> FastAPI:
+    """Build the API; ``settings`` default to the environment, ``reaper`` runs the reaper."""
+    settings = settings or get_settings()
+    settings.data_dir.mkdir(parents=True, exist_ok=True)
+    store = get_store(settings.store_url)
+    queue = JobQueue(settings)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        thread = None
+        if reaper:
+            thread = Reaper(store, queue, settings.reaper_interval_s, settings.max_attempts)
+            thread.start()
+        logger.info(
+            "hipwear API: store %s, queue %s", store.engine.url.render_as_string(), queue.backend
+        )
+        try:
+            yield
+        finally:
+            if thread is not None:
+                thread.stop()
+
+    app = FastAPI(
+        title="hipwear",
+        version="0.1.0",
+        description=DESCRIPTION,
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.store = store
+    app.state.queue = queue
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_bytes)
+    install_handlers(app)
+    app.include_router(jobs.router)
+    app.include_router(sweeps.router)
+    app.include_router(health.router)
+    return app
+
+
+def app_from_env() -> FastAPI:
+    """uvicorn factory (``uvicorn --factory service.main:app_from_env``)."""
+    return create_app()

@@ -1,0 +1,266 @@
+"""``/jobs``: submit, list, read, cancel, and fetch series, mesh and result of a job."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Query, Response
+from fastapi.responses import PlainTextResponse
+
+from schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
+from schemas.api import (
+    FieldPublic,
+    JobPage,
+    JobPublic,
+    MeshPublic,
+    Problem,
+    Progress,
+    ResultPublic,
+    SeriesPublic,
+)
+
+from ..config import Settings
+from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
+from ..errors import ResultNotReadyError, SpecRejectedError
+from ..export import obj_text, series_csv, vtu_bytes
+from ..store import Store
+
+router = APIRouter(prefix="/jobs", tags=["jobs"])
+
+PROBLEM = {"model": Problem, "content": {"application/problem+json": {}}}
+ERRORS_READ = {401: PROBLEM, 404: PROBLEM}
+ERRORS_RESULT = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
+ERRORS_WRITE = {401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
+
+
+def _ts(value: float | None) -> datetime | None:
+    return None if value is None else datetime.fromtimestamp(value, UTC)
+
+
+def job_public(row: dict[str, Any]) -> JobPublic:
+    total = int(row["cycles_total"] or 0)
+    done = int(row["cycles_done"] or 0)
+    jid = row["id"]
+    links = {"self": f"/jobs/{jid}", "series": f"/jobs/{jid}/series"}
+    if row["has_result"]:
+        links.update(result=f"/jobs/{jid}/result", mesh=f"/jobs/{jid}/mesh")
+    if row.get("sweep_id"):
+        links["sweep"] = f"/sweeps/{row['sweep_id']}"
+    return JobPublic(
+        id=jid,
+        name=row["name"],
+        status=row["status"],
+        progress=Progress(
+            cycles_done=done,
+            cycles_total=total,
+            fraction=min(1.0, done / total) if total else 0.0,
+            updates_done=int(row["updates_done"] or 0),
+            updates_total=row["updates_total"],
+            phase=row["phase"],
+            elapsed_s=row["elapsed_s"],
+            cycles_per_s=row["cycles_per_s"] if row["status"] == "running" else None,
+            eta_s=row["eta_s"] if row["status"] == "running" else None,
+        ),
+        created_at=_ts(row["created_at"]),
+        started_at=_ts(row["started_at"]),
+        finished_at=_ts(row["finished_at"]),
+        heartbeat_at=_ts(row["heartbeat_at"]),
+        worker=row["worker"],
+        arch=row["arch"],
+        attempts=int(row["attempts"] or 0),
+        resumed_from_cycle=row["resumed_from_cycle"],
+        cancel_requested=bool(row["cancel_requested"]),
+        error=row["error"],
+        error_cycle=row["error_cycle"],
+        loop_wall_s=row["loop_wall_s"],
+        result_available=bool(row["has_result"]),
+        sweep_id=row["sweep_id"],
+        links=links,
+    )
+
+
+def check_limits(spec: JobSpec, settings: Settings, prefix: str = "body") -> None:
+    """Service limits on top of the schema's own ranges (settings, so operators can tune them)."""
+    errors = []
+    if spec.mesh.bearing_nodes > settings.max_bearing_nodes:
+        errors.append(
+            {
+                "loc": f"{prefix}.mesh.bearing_nodes",
+                "msg": f"must be at most {settings.max_bearing_nodes} on this service",
+                "value": spec.mesh.bearing_nodes,
+            }
+        )
+    if spec.schedule.cycles > settings.max_cycles:
+        errors.append(
+            {
+                "loc": f"{prefix}.schedule.cycles",
+                "msg": f"must be at most {settings.max_cycles} on this service",
+                "value": spec.schedule.cycles,
+            }
+        )
+    if errors:
+        raise SpecRejectedError(errors)
+
+
+@router.post(
+    "",
+    status_code=202,
+    response_model=JobPublic,
+    responses=ERRORS_WRITE,
+    summary="Submit a job",
+)
+def submit_job(
+    spec: JobSpec,
+    response: Response,
+    settings: SettingsDep,
+    store: StoreDep,
+    queue: QueueDep,
+    owner: OwnerDep,
+) -> JobPublic:
+    """Queue one simulation; answers 202 with the job record and ``Location: /jobs/{id}``."""
+    check_limits(spec, settings)
+    job_id = store.create_job(
+        spec.model_dump_json(), cycles_total=spec.schedule.cycles, owner=owner, name=spec.name
+    )
+    queue.submit([job_id], store)
+    response.headers["Location"] = f"/jobs/{job_id}"
+    return job_public(store.get_job(job_id))
+
+
+@router.get("", response_model=JobPage, responses={401: PROBLEM, 422: PROBLEM}, summary="List jobs")
+def list_jobs(
+    settings: SettingsDep,
+    store: StoreDep,
+    owner: OwnerDep,
+    status: Annotated[JobStatus | None, Query(description="Only jobs with this status.")] = None,
+    limit: Annotated[int, Query(ge=1, le=1000, description="Page size [-].")] = 50,
+    offset: Annotated[int, Query(ge=0, le=10**9, description="Jobs to skip [-].")] = 0,
+) -> JobPage:
+    limit = min(limit, settings.page_size_max)
+    rows, total = store.list_jobs(
+        owner=owner, status=status.value if status else None, limit=limit, offset=offset
+    )
+    return JobPage(items=[job_public(r) for r in rows], total=total, limit=limit, offset=offset)
+
+
+@router.get("/{job_id}", response_model=JobPublic, responses=ERRORS_READ, summary="Read a job")
+def get_job(job_id: str, store: StoreDep, owner: OwnerDep) -> JobPublic:
+    return job_public(store.get_job(job_id, owner))
+
+
+@router.delete(
+    "/{job_id}",
+    status_code=202,
+    response_model=JobPublic,
+    responses={401: PROBLEM, 404: PROBLEM, 409: PROBLEM},
+    summary="Cancel a job",
+)
+def cancel_job(job_id: str, store: StoreDep, owner: OwnerDep) -> JobPublic:
+    """Cancel a queued job at once, or ask a running one to stop after its current update
+    (it keeps what it computed). A finished job answers 409."""
+    return job_public(store.request_cancel(job_id, owner))
+
+
+@router.get(
+    "/{job_id}/series",
+    response_model=SeriesPublic,
+    responses={**ERRORS_READ, 422: PROBLEM, 200: {"content": {"text/csv": {}}}},
+    summary="Time series (so far, while running)",
+)
+def get_series(
+    job_id: str,
+    store: StoreDep,
+    owner: OwnerDep,
+    format: Annotated[Literal["json", "csv"], Query(description="json or csv")] = "json",
+) -> Any:
+    """One row per geometry update; while a job runs, the rows computed so far."""
+    row = store.get_job(job_id, owner)
+    series = store.get_series(job_id)
+    if format == "csv":
+        return PlainTextResponse(series_csv(series), media_type="text/csv")
+    return SeriesPublic(
+        job_id=job_id,
+        status=row["status"],
+        final=bool(row["has_result"]),
+        units={n: SERIES_UNITS.get(n, "-") for n in series},
+        series=series,
+    )
+
+
+def _result_or_409(store: Store, job_id: str, owner: str | None):
+    row = store.get_job(job_id, owner)
+    if not row["has_result"]:
+        raise ResultNotReadyError(job_id, row["status"])
+    return row, store.get_result(job_id)
+
+
+@router.get(
+    "/{job_id}/mesh",
+    response_model=MeshPublic,
+    responses={
+        **ERRORS_RESULT,
+        200: {"content": {"text/plain": {}, "application/xml": {}}},
+    },
+    summary="Worn bearing surface with nodal fields",
+)
+def get_mesh(
+    job_id: str,
+    store: StoreDep,
+    owner: OwnerDep,
+    format: Annotated[
+        Literal["json", "obj", "vtu"], Query(description="json, obj or vtu")
+    ] = "json",
+    field: Annotated[
+        Literal[tuple(FIELD_UNITS)],  # type: ignore[valid-type]
+        Query(description="Field that colours the OBJ vertices."),
+    ] = "total_penetration_mm",
+) -> Any:
+    """JSON (vertices, faces, fields with units), Wavefront OBJ with vertex colours of
+    ``field``, or VTK XML unstructured grid (.vtu) with every field as point data."""
+    row, (_, _, mesh, _) = _result_or_409(store, job_id, owner)
+    if format == "obj":
+        values = mesh.fields.get(field)
+        if values is None:
+            raise ResultNotReadyError(job_id, f"{row['status']} (no field {field})")
+        text = obj_text(mesh.points_mm, mesh.triangles, values, field)
+        return PlainTextResponse(
+            text,
+            media_type="text/plain",
+            headers={"Content-Disposition": f'attachment; filename="{job_id}.obj"'},
+        )
+    if format == "vtu":
+        return Response(
+            vtu_bytes(mesh.points_mm, mesh.triangles, mesh.fields),
+            media_type="application/xml",
+            headers={"Content-Disposition": f'attachment; filename="{job_id}.vtu"'},
+        )
+    return MeshPublic(
+        job_id=job_id,
+        vertices_mm=mesh.points_mm.tolist(),
+        faces=mesh.triangles.tolist(),
+        fields={
+            k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=v.tolist())
+            for k, v in mesh.fields.items()
+        },
+    )
+
+
+@router.get(
+    "/{job_id}/result",
+    response_model=ResultPublic,
+    responses=ERRORS_RESULT,
+    summary="Summary, series and fields in one document",
+)
+def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> ResultPublic:
+    row, (summary, series, mesh, completed) = _result_or_409(store, job_id, owner)
+    return ResultPublic(
+        job_id=job_id,
+        status=row["status"],
+        completed=completed,
+        summary=summary,
+        series_units={n: SERIES_UNITS.get(n, "-") for n in series},
+        series=series,
+        field_units={k: FIELD_UNITS.get(k, "-") for k in mesh.fields},
+        fields={k: v.tolist() for k, v in mesh.fields.items()},
+    )

@@ -1,0 +1,187 @@
+"""``/sweeps``: one job per point of a grid over a base spec, and a table of their metrics."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+from fastapi import APIRouter, Response
+from pydantic import ValidationError
+
+from schemas import JobSpec
+from schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPublic
+
+from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
+from ..errors import SpecRejectedError
+from .jobs import PROBLEM, check_limits
+
+router = APIRouter(prefix="/sweeps", tags=["sweeps"])
+
+FIVE_MC = 5_000_000
+
+
+def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
+    keys = path.split(".")
+    node = tree
+    for key in keys[:-1]:
+        child = node.get(key)
+        if not isinstance(child, dict):
+            raise KeyError(path)
+        node = child
+    if keys[-1] not in node:
+        raise KeyError(path)
+    node[keys[-1]] = value
+
+
+def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
+    names = list(body.grid)
+    n_points = int(np.prod([len(v) for v in body.grid.values()]))
+    if n_points > max_points:
+        raise SpecRejectedError(
+            [
+                {
+                    "loc": "body.grid",
+                    "msg": f"the grid has {n_points} points; at most {max_points} are allowed",
+                    "value": {k: len(v) for k, v in body.grid.items()},
+                }
+            ]
+        )
+    base = body.base.model_dump(mode="json")
+    for name in names:
+        probe = json.loads(json.dumps(base))
+        try:
+            _set_path(probe, name, None)
+        except KeyError:
+            raise SpecRejectedError(
+                [
+                    {
+                        "loc": f"body.grid.{name}",
+                        "msg": "is not a JobSpec field path (like bearing.head_diameter_mm)",
+                        "value": name,
+                    }
+                ]
+            ) from None
+        if not body.grid[name]:
+            raise SpecRejectedError(
+                [
+                    {
+                        "loc": f"body.grid.{name}",
+                        "msg": "needs at least one value",
+                        "value": [],
+                    }
+                ]
+            )
+    out = []
+    for combo in itertools.product(*(body.grid[n] for n in names)):
+        point = dict(zip(names, combo, strict=True))
+        tree = json.loads(json.dumps(base))
+        for name, value in point.items():
+            _set_path(tree, name, value)
+        try:
+            spec = JobSpec.model_validate(tree)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            loc = ".".join(str(p) for p in err["loc"])
+            raise SpecRejectedError(
+                [
+                    {
+                        "loc": f"body.grid ({loc})",
+                        "msg": f"grid point {point} gives an invalid spec: {err['msg']}",
+                        "value": point,
+                    }
+                ]
+            ) from None
+        out.append((point, spec))
+    return out
+
+
+@router.post(
+    "",
+    status_code=202,
+    response_model=SweepPublic,
+    responses={401: PROBLEM, 413: PROBLEM, 422: PROBLEM},
+    summary="Submit a sweep",
+)
+def create_sweep(
+    body: SweepCreate,
+    response: Response,
+    settings: SettingsDep,
+    store: StoreDep,
+    queue: QueueDep,
+    owner: OwnerDep,
+) -> SweepPublic:
+    """Expand the grid (Cartesian product), validate every point, then queue one job each."""
+    points = _points(body, settings.max_sweep_points)
+    for point, spec in points:
+        check_limits(spec, settings, prefix=f"body.grid {point}")
+    sweep_id, job_ids = store.create_sweep(
+        owner=owner,
+        name=body.name,
+        base_json=body.base.model_dump_json(),
+        grid=body.grid,
+        points=[(p, s.model_dump_json(), s.schedule.cycles) for p, s in points],
+    )
+    queue.submit(job_ids, store)
+    response.headers["Location"] = f"/sweeps/{sweep_id}"
+    return sweep_public(store, sweep_id, owner)
+
+
+def _metrics(data: dict[str, Any]) -> SweepMetrics:
+    series = data["series"]
+
+    def last(name: str) -> float | None:
+        values = series.get(name) or []
+        return float(values[-1]) if values else None
+
+    at_5mc = None
+    cycles = series.get("cycles") or []
+    wear = series.get("wear_volume_mm3") or []
+    if cycles and wear and cycles[-1] >= FIVE_MC:
+        at_5mc = float(np.interp(FIVE_MC, cycles, wear))
+    return SweepMetrics(
+        wear_rate_mm3_per_mc=last("wear_rate_mm3_per_mc"),
+        wear_volume_5mc_mm3=at_5mc,
+        wear_volume_mm3=last("wear_volume_mm3"),
+        creep_volume_mm3=last("creep_volume_mm3"),
+        max_creep_mm=last("max_creep_mm"),
+        max_linear_penetration_mm=last("max_linear_penetration_mm"),
+    )
+
+
+def sweep_public(store, sweep_id: str, owner: str | None) -> SweepPublic:
+    sweep = store.get_sweep(sweep_id, owner)
+    rows, _ = store.list_jobs(sweep_id=sweep_id, limit=10**6)
+    done = store.get_summaries([r["id"] for r in rows if r["has_result"]])
+    points = [
+        SweepPoint(
+            job_id=r["id"],
+            point=json.loads(r["sweep_point"] or "{}"),
+            status=r["status"],
+            metrics=_metrics(done[r["id"]]) if r["id"] in done else None,
+        )
+        for r in rows
+    ]
+    counts: dict[str, int] = {}
+    for p in points:
+        counts[p.status.value] = counts.get(p.status.value, 0) + 1
+    return SweepPublic(
+        id=sweep_id,
+        name=sweep["name"],
+        created_at=datetime.fromtimestamp(sweep["created_at"], UTC),
+        n_points=sweep["n_points"],
+        status_counts=counts,
+        points=points,
+    )
+
+
+@router.get(
+    "/{sweep_id}",
+    response_model=SweepPublic,
+    responses={401: PROBLEM, 404: PROBLEM},
+    summary="Sweep statuses and metrics table",
+)
+def get_sweep(sweep_id: str, store: StoreDep, owner: OwnerDep) -> SweepPublic:
+    return sweep_public(store, sweep_id, owner)
