@@ -193,6 +193,16 @@ def build_parser() -> argparse.ArgumentParser:
 _EXTRA_COMMANDS: list = []
 
 
+def _service_commands(sub) -> None:
+    """``serve``, ``api`` and ``worker`` (service/commands.py)."""
+    from .commands import register
+
+    register(sub)
+
+
+_EXTRA_COMMANDS.append(_service_commands)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
