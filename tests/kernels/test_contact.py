@@ -1,0 +1,115 @@
+"""Elastic-foundation contact against its closed form, and the load balance it must satisfy.
+
+Closed form (independent of the mesh): a ball displaced by e along the cup axis into a socket of
+radius R with clearance c, foundation stiffness K = M/d. At polar angle theta the overlap is
+e cos(theta) - c, so contact reaches theta_0 = arccos(c/e), the peak pressure is K (e - c) on
+the axis, the contact area is 2 pi R^2 (1 - c/e) and the axial load is
+
+    F = 2 pi R^2 K int_0^theta_0 (e cos t - c) cos t sin t dt
+      = 2 pi R^2 K [ e (1 - u^3)/3 - c (1 - u^2)/2 ],   u = c/e.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from kernels.contact import ElasticFoundationContact, constrained_modulus_mpa
+from kernels.state import CupState
+from schemas import JobSpec
+
+
+def closed_form(radius, clearance, stiffness, load):
+    def axial_force(e):
+        u = clearance / e
+        return 2 * math.pi * radius**2 * stiffness * (e * (1 - u**3) / 3 - clearance * (1 - u**2) / 2)
+
+    e = brentq(lambda x: axial_force(x) - load, clearance * (1 + 1e-12), clearance + 10.0, xtol=1e-15)
+    return {
+        "displacement_mm": e,
+        "half_angle_rad": math.acos(clearance / e),
+        "peak_pressure_mpa": stiffness * (e - clearance),
+        "contact_area_mm2": 2 * math.pi * radius**2 * (1 - clearance / e),
+    }
+
+
+def solve_axial(spec: JobSpec, loads_n: np.ndarray):
+    inputs = spec.to_kernel_inputs()
+    model = ElasticFoundationContact(inputs)
+    state = CupState(model.mesh, len(loads_n))
+    load = np.zeros((len(loads_n), 3))
+    load[:, 2] = loads_n
+    state.load_n.from_numpy(load)
+    model.solve(state)
+    from kernels.contact import BLOCK, compute_contact_area
+
+    compute_contact_area(state.point_ref_mm, state.triangles, state.contact_level_mm, BLOCK,
+                         state.contact_area_mm2)
+    return model, state
+
+
+@pytest.mark.parametrize("clearance", [0.04, 0.16])
+def test_axial_load_matches_closed_form_within_one_percent(clearance):
+    spec = JobSpec.model_validate(
+        {"bearing": {"radial_clearance_mm": clearance, "inclination_deg": 0}}
+    )
+    loads = np.array([3000.0, 1000.0])
+    model, state = solve_axial(spec, loads)
+    r_c = spec.bearing.cup_radius_mm
+    k = constrained_modulus_mpa(500.0, 0.4) / spec.bearing.thickness_mm
+    disp = state.head_disp_mm.to_numpy()
+    pressure = state.pressure_mpa.to_numpy()
+    area = state.contact_area_mm2.to_numpy()
+    for t, load in enumerate(loads):
+        ref = closed_form(r_c, clearance, k, load)
+        e = np.linalg.norm(disp[t])
+        half_angle = math.acos(clearance / e)
+        assert half_angle == pytest.approx(ref["half_angle_rad"], rel=0.01)
+        assert pressure[t].max() == pytest.approx(ref["peak_pressure_mpa"], rel=0.01)
+        assert area[t] == pytest.approx(ref["contact_area_mm2"], rel=0.01)
+        # axial load: the head moves along the axis (the ring mesh is not exactly axisymmetric)
+        assert abs(disp[t, 0]) + abs(disp[t, 1]) < 1e-4 * e
+
+
+def test_constrained_modulus_of_the_default_material_is_1071_mpa():
+    assert constrained_modulus_mpa(500.0, 0.4) == pytest.approx(1071.43, abs=0.01)
+
+
+def test_forces_balance_the_load_to_1e8_for_oblique_and_small_loads():
+    spec = JobSpec.model_validate({"bearing": {"inclination_deg": 35}, "mesh": {"bearing_nodes": 3000}})
+    inputs = spec.to_kernel_inputs()
+    model = ElasticFoundationContact(inputs)
+    loads = np.array([[0, 0, 3000.0], [-1720.0, 0, 2457.0], [50.0, 80.0, 10.0], [0, 0, 0]])
+    state = CupState(model.mesh, len(loads))
+    state.load_n.from_numpy(loads)
+    model.solve(state)
+    p = state.pressure_mpa.to_numpy()
+    area, normal = model.mesh.node_area_mm2, model.mesh.normals
+    force = np.einsum("ti,i,ij->tj", p, area, normal)
+    for t in range(len(loads)):
+        scale = max(np.linalg.norm(loads[t]), 1.0)
+        assert np.linalg.norm(force[t] - loads[t]) <= 1e-8 * scale
+    assert (p >= 0).all()
+    assert (p[3] == 0).all()  # no load, no contact
+    residual = state.force_residual_n.to_numpy()
+    assert np.all(np.linalg.norm(residual, axis=1) <= 1e-8 * np.maximum(np.linalg.norm(loads, axis=1), 1))
+
+
+def test_uniform_penetration_acts_as_extra_clearance():
+    """Limiting case: a uniform prior penetration h is the same gap as clearance c + h, so the
+    closed form with clearance c + h must hold on the same mesh."""
+    spec = JobSpec.model_validate({"bearing": {"inclination_deg": 0}})
+    inputs = spec.to_kernel_inputs()
+    model = ElasticFoundationContact(inputs)
+    state = CupState(model.mesh, 1)
+    state.load_n.from_numpy(np.array([[0.0, 0.0, 2000.0]]))
+    h = 0.05
+    state.penetration_mm.from_numpy(np.full(model.mesh.n_nodes, h))
+    model.solve(state)
+    k = constrained_modulus_mpa(500.0, 0.4) / spec.bearing.thickness_mm
+    ref = closed_form(spec.bearing.cup_radius_mm, 0.04 + h, k, 2000.0)
+    assert state.head_disp_mm.to_numpy()[0, 2] == pytest.approx(ref["displacement_mm"], rel=2e-3)
+    assert state.pressure_mpa.to_numpy()[0].max() == pytest.approx(ref["peak_pressure_mpa"], rel=0.01)

@@ -1,0 +1,69 @@
+"""Wear depth per cycle: a hand-computed single-node case for each law, and accumulation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kernels.cross_shear import INTERVAL_RULES
+from kernels.wear import WEAR_LAWS, apply_wear, compute_wear_per_cycle
+
+from .conftest import make_state
+
+C0 = 2.4513924e-10  # C(CSR = 0) = (8.5e-5)^0.15 x 1e-9
+
+
+def run_wear(pressure, slide, csr, rule, law, archard=1e-9):
+    mesh, state = make_state(n_t=len(pressure))
+    n = mesh.n_nodes
+    state.pressure_mpa.from_numpy(np.repeat(np.asarray(pressure, float)[:, None], n, axis=1))
+    state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[:, None], n, axis=1))
+    state.cross_shear.from_numpy(np.full(n, csr))
+    compute_wear_per_cycle(state.pressure_mpa, state.slide_mm, state.cross_shear,
+                           INTERVAL_RULES[rule], WEAR_LAWS[law], 8.5e-5, 9.3, 0.15, 1e-9,
+                           archard, state.wear_per_cycle_mm, state.mean_pressure_mpa)
+    return state
+
+
+# 8 time points; pressure on at points 1..4 only; sliding 2 mm per interval except interval 3 (4 mm)
+P = [0.0, 5.0, 6.0, 7.0, 5.0, 0.0, 0.0, 0.0]
+L = [2.0, 2.0, 2.0, 4.0, 2.0, 2.0, 2.0, 2.0]
+
+
+def test_contact_area_law_single_node_start_rule():
+    # start rule: intervals 1, 2, 3, 4 start in contact: sliding 2 + 2 + 4 + 2 = 10 mm
+    state = run_wear(P, L, 0.0, "start", "contact_area")
+    np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), C0 * 10.0, rtol=1e-6)
+    np.testing.assert_allclose(state.mean_pressure_mpa.to_numpy(), 23.0 / 8, rtol=1e-12)
+
+
+def test_contact_area_law_single_node_trapezoid_rule():
+    # trapezoid: interval 0 (off->on) 1/2 x 2, intervals 1-3 full (2+2+4), interval 4 (on->off) 1/2 x 2
+    state = run_wear(P, L, 0.0, "trapezoid", "contact_area")
+    np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), C0 * 10.0, rtol=1e-6)
+
+
+def test_archard_law_single_node():
+    # trapezoid work: 0.5(0+5)2 + 0.5(5+6)2 + 0.5(6+7)2 + 0.5(7+5)4 + 0.5(5+0)2 = 5+11+13+24+5 = 58
+    state = run_wear(P, L, 0.3, "trapezoid", "archard", archard=2e-9)
+    np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), 2e-9 * 58.0, rtol=1e-12)
+
+
+def test_contact_area_law_ignores_the_pressure_level():
+    low = run_wear([1.0] * 8, [3.0] * 8, 0.1, "trapezoid", "contact_area")
+    high = run_wear([9.0] * 8, [3.0] * 8, 0.1, "trapezoid", "contact_area")
+    np.testing.assert_allclose(low.wear_per_cycle_mm.to_numpy(), high.wear_per_cycle_mm.to_numpy())
+    np.testing.assert_allclose(low.wear_per_cycle_mm.to_numpy(), 9.8918699e-10 * 24.0, rtol=1e-6)
+
+
+def test_wear_depth_is_linear_in_cycles():
+    state = run_wear(P, L, 0.0, "start", "contact_area")
+    apply_wear(state.wear_per_cycle_mm, 250_000.0, state.wear_mm)
+    apply_wear(state.wear_per_cycle_mm, 750_000.0, state.wear_mm)
+    np.testing.assert_allclose(state.wear_mm.to_numpy(), C0 * 10.0 * 1e6, rtol=1e-6)
+
+
+@pytest.mark.parametrize("rule", ["start", "trapezoid"])
+def test_no_contact_no_wear(rule):
+    state = run_wear([0.0] * 8, L, 0.3, rule, "contact_area")
+    assert np.all(state.wear_per_cycle_mm.to_numpy() == 0.0)

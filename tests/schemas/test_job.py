@@ -1,0 +1,142 @@
+"""JobSpec: the paper's defaults, the JSON contract, and clear errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pint
+import pytest
+from pydantic import ValidationError
+
+from schemas import JobSpec
+from schemas.job import DEG_TO_RAD, MM3_PER_NM_TO_MM3_PER_NMM
+
+UREG = pint.UnitRegistry()
+
+
+def errors_of(data: dict) -> list[dict]:
+    with pytest.raises(ValidationError) as exc:
+        JobSpec.model_validate(data)
+    return exc.value.errors()
+
+
+def test_defaults_are_the_papers_28mm_004mm_case():
+    spec = JobSpec()
+    assert spec.bearing.head_diameter_mm == 28.0
+    assert spec.bearing.radial_clearance_mm == 0.04
+    assert spec.bearing.cup_outer_diameter_mm == 44.0
+    assert spec.bearing.inclination_deg == 35.0
+    assert spec.material.elastic_modulus_mpa == 500.0
+    assert spec.material.poisson_ratio == 0.4
+    assert spec.wear_law.kind == "contact_area"
+    assert spec.gait.preset == "prosim_walking"
+    assert spec.contact.model == "elastic_foundation"
+    assert spec.schedule.cycles == 5_000_000
+    assert spec.schedule.time_points_per_cycle == 16
+    assert spec.schedule.update_interval_cycles == 250_000
+    assert spec.bearing.thickness_mm == pytest.approx(22.0 - 14.04)
+
+
+def test_contract_keys_round_trip_through_json():
+    data = {
+        "bearing": {
+            "head_diameter_mm": 36,
+            "radial_clearance_mm": 0.1,
+            "cup_outer_diameter_mm": 44,
+            "inclination_deg": 0,
+        },
+        "material": {"elastic_modulus_mpa": 600, "poisson_ratio": 0.45, "creep_coefficient_per_mpa": 1e-3},
+        "wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 2e-6},
+        "gait": {"preset": "iso14242_1"},
+        "contact": {"model": "elastic_foundation"},
+        "mesh": {"bearing_nodes": 2000},
+        "schedule": {"cycles": 1000, "time_points_per_cycle": 32, "creep": False},
+    }
+    spec = JobSpec.model_validate(data)
+    again = JobSpec.model_validate_json(spec.model_dump_json())
+    assert again == spec
+
+
+def test_json_schema_exports_every_contract_field_with_units():
+    schema = JobSpec.model_json_schema()
+    text = json.dumps(schema)
+    for key in ["head_diameter_mm", "radial_clearance_mm", "cup_outer_diameter_mm",
+                "inclination_deg", "elastic_modulus_mpa", "poisson_ratio", "bearing_nodes",
+                "time_points_per_cycle", "update_interval_cycles"]:
+        assert key in text
+    assert "[mm]" in text and "[MPa]" in text and "[deg]" in text
+
+
+@pytest.mark.parametrize(
+    "data, loc, needle",
+    [
+        ({"bearing": {"radial_clearance_mm": 0}}, ("bearing", "radial_clearance_mm"), "greater than 0"),
+        ({"bearing": {"radial_clearance_mm": -0.1}}, ("bearing", "radial_clearance_mm"), "greater than 0"),
+        ({"bearing": {"radial_clearance_mm": float("nan")}}, ("bearing", "radial_clearance_mm"), "finite"),
+        ({"bearing": {"head_diameter_mm": float("inf")}}, ("bearing", "head_diameter_mm"), "finite"),
+        ({"bearing": {"cup_outer_diameter_mm": 28.5}}, ("bearing",), "thickness of 0.21"),
+        ({"bearing": {"cup_outer_diameter_mm": 20}}, ("bearing",), "cup_outer_diameter_mm=20"),
+        ({"bearing": {"color": "red"}}, ("bearing", "color"), "Extra inputs"),
+        ({"unknown": 1}, ("unknown",), "Extra inputs"),
+        ({"mesh": {"bearing_nodes": 10**9}}, ("mesh", "bearing_nodes"), "less than or equal"),
+        ({"schedule": {"cycles": 0}}, ("schedule", "cycles"), "greater than or equal"),
+        ({"schedule": {"cycles": 10**12}}, ("schedule", "cycles"), "less than or equal"),
+        ({"material": {"poisson_ratio": 0.5}}, ("material", "poisson_ratio"), "less than 0.5"),
+        ({"contact": {"model": "magic"}}, ("contact", "model"), "elastic_foundation"),
+        ({"wear_law": {"kind": "linear"}}, ("wear_law", "kind"), "contact_area"),
+    ],
+)
+def test_invalid_specs_name_the_field_and_value(data, loc, needle):
+    errs = errors_of(data)
+    assert any(tuple(e["loc"][: len(loc)]) == loc and needle in e["msg"] for e in errs), errs
+
+
+def test_gait_table_with_mismatched_lengths_is_rejected():
+    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [1, 2, 3], "flexion_deg": [0] * 4,
+             "rotation_deg": [0] * 4}
+    (err,) = errors_of({"gait": {"table": table}})
+    assert err["loc"] == ("gait", "table")
+    assert "load_n has 3 samples but time_s has 4" in err["msg"]
+
+
+def test_gait_table_with_negative_load_names_the_sample():
+    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [100, -5, 3, 4], "flexion_deg": [0] * 4,
+             "rotation_deg": [0] * 4}
+    (err,) = errors_of({"gait": {"table": table}})
+    assert "load_n[1] = -5.0 is negative" in err["msg"]
+
+
+def test_gait_table_times_must_increase_and_close_periodically():
+    base = {"load_n": [1, 2, 3, 4], "flexion_deg": [0, 1, 2, 3], "rotation_deg": [0] * 4}
+    (err,) = errors_of({"gait": {"table": {**base, "time_s": [0, 0.5, 0.5, 0.75]}}})
+    assert "time_s[2] = 0.5 does not exceed" in err["msg"]
+    (err,) = errors_of({"gait": {"table": {**base, "time_s": [0, 0.25, 0.5, 1.0]}}})
+    assert "at t = period_s must equal" in err["msg"]
+
+
+def test_gait_gives_preset_or_table_not_both():
+    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [1, 2, 3, 4], "flexion_deg": [0] * 4,
+             "rotation_deg": [0] * 4}
+    (err,) = errors_of({"gait": {"preset": "prosim_walking", "table": table}})
+    assert "give one of them" in err["msg"]
+    assert JobSpec.model_validate({"gait": {"table": table}}).gait.table is not None
+
+
+def test_unit_conversions_are_pinned_by_pint():
+    factor = (1 * UREG("mm**3/(N*m)")).to("mm**3/(N*mm)").magnitude
+    assert MM3_PER_NM_TO_MM3_PER_NMM == pytest.approx(factor, rel=1e-15)
+    assert DEG_TO_RAD == pytest.approx((1 * UREG.degree).to("radian").magnitude, rel=1e-15)
+    ki = JobSpec.model_validate(
+        {"wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 2e-6},
+         "bearing": {"inclination_deg": 30}}
+    ).to_kernel_inputs()
+    assert ki.archard_factor_mm3_per_nmm == pytest.approx(2e-9)
+    assert ki.inclination_rad == pytest.approx(math.pi / 6)
+    assert ki.head_radius_mm == 14.0 and ki.cup_radius_mm == pytest.approx(14.04)
+
+
+def test_spec_is_frozen():
+    spec = JobSpec()
+    with pytest.raises(ValidationError):
+        spec.bearing.head_diameter_mm = 30  # type: ignore[misc]
