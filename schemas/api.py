@@ -52,7 +52,12 @@ class JobPublic(BaseModel):
     cancel_requested: bool = Field(description="A cancel was asked for.")
     error: str | None = Field(None, description="Why the job failed (status failed).")
     error_cycle: int | None = Field(None, description="Cycle at which it failed [cycles].")
-    loop_wall_s: float | None = Field(None, description="Simulation loop wall time [s].")
+    loop_wall_s: float | None = Field(
+        None, description="Wall time of the simulation loop, without set-up and compiling [s]."
+    )
+    run_wall_s: float | None = Field(
+        None, description="Wall time of the whole solver call, set-up and compiling included [s]."
+    )
     result_available: bool = Field(description="Result, mesh and final series can be fetched.")
     sweep_id: str | None = Field(None, description="The sweep this job belongs to.")
     links: dict[str, str] = Field(default_factory=dict, description="Related resources.")

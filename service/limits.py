@@ -8,7 +8,7 @@ from .errors import PROBLEM_MEDIA_TYPE
 
 
 class BodySizeLimit:
-    """Checks Content-Length up front and counts streamed bytes for chunked bodies."""
+    """Checks Content-Length up front and counts the bytes of chunked bodies."""
 
     def __init__(self, app, max_bytes: int) -> None:
         self.app = app
@@ -27,29 +27,33 @@ class BodySizeLimit:
                 if too_big:
                     await self._refuse(scope, send)
                     return
+        # Read the whole body first (it is small by construction): an error raised from inside
+        # the app's receive() would be turned into a 400 by the framework.
+        chunks: list[bytes] = []
         seen = 0
-        started = False
-
-        async def limited_receive():
-            nonlocal seen
+        while True:
             message = await receive()
-            if message["type"] == "http.request":
-                seen += len(message.get("body", b""))
-                if seen > self.max_bytes:
-                    raise _TooLarge
-            return message
-
-        async def tracking_send(message):
-            nonlocal started
-            if message["type"] == "http.response.start":
-                started = True
-            await send(message)
-
-        try:
-            await self.app(scope, limited_receive, tracking_send)
-        except _TooLarge:
-            if not started:
+            if message["type"] != "http.request":
+                break
+            chunk = message.get("body", b"")
+            seen += len(chunk)
+            if seen > self.max_bytes:
                 await self._refuse(scope, send)
+                return
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        sent = False
+
+        async def replay():
+            nonlocal sent
+            if not sent:
+                sent = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
 
     async def _refuse(self, scope, send) -> None:
         body = json.dumps(
@@ -72,7 +76,3 @@ class BodySizeLimit:
             }
         )
         await send({"type": "http.response.body", "body": body})
-
-
-class _TooLarge(Exception):
-    pass

@@ -86,6 +86,7 @@ jobs = Table(
     Column("eta_s", Float),
     Column("resumed_from_cycle", BigInteger),
     Column("loop_wall_s", Float),
+    Column("run_wall_s", Float),
     Column("has_result", Boolean, nullable=False, default=False),
 )
 

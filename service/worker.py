@@ -160,6 +160,7 @@ def execute_job(job_id: str) -> None:
         def should_stop() -> bool:
             return keeper.lost.is_set() or store.is_cancel_requested(job_id)
 
+        t_run = time.perf_counter()
         try:
             result = run_simulation(
                 inputs, on_update=on_update, resume=resume, should_stop=should_stop
@@ -178,6 +179,7 @@ def execute_job(job_id: str) -> None:
             _record_failure(store, claim, exc)
             return
 
+    run_wall_s = time.perf_counter() - t_run
     if keeper.lost.is_set():
         logger.warning("job %s: lease lost to another worker; result discarded", job_id)
         return
@@ -192,6 +194,7 @@ def execute_job(job_id: str) -> None:
             completed=result.completed,
             extra={
                 "loop_wall_s": result.loop_wall_s,
+                "run_wall_s": run_wall_s,
                 "arch": result.arch,
                 "cycles_per_s": None,
                 **(

@@ -74,6 +74,7 @@ def job_public(row: dict[str, Any]) -> JobPublic:
         error=row["error"],
         error_cycle=row["error_cycle"],
         loop_wall_s=row["loop_wall_s"],
+        run_wall_s=row["run_wall_s"],
         result_available=bool(row["has_result"]),
         sweep_id=row["sweep_id"],
         links=links,

@@ -1,0 +1,243 @@
+"""Fixtures for the service tests: real apps, real worker processes, real SQLite files in tmp
+dirs, and Redis/PostgreSQL on 127.0.0.1 where they run (skipped with the reason otherwise).
+
+Worker and API processes are started in their own sessions and killed (SIGKILL to the process
+group) in teardown, so no test leaves a process behind.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+FAKE_KERNELS = Path(__file__).resolve().parent / "fake_kernels"
+REDIS_URL = "redis://127.0.0.1:6379/0"
+PG_ADMIN = "postgresql://postgres@127.0.0.1:5432/test"
+
+#: A small job that runs in well under a second once compiled.
+SMALL_JOB = {
+    "mesh": {"bearing_nodes": 300},
+    "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
+}
+
+FAST_TIMINGS = {
+    "lease_s": 2.0,
+    "heartbeat_s": 0.3,
+    "reaper_interval_s": 0.3,
+    "worker_poll_s": 0.05,
+}
+
+
+def env_of(values: dict[str, object]) -> dict[str, str]:
+    return {f"HIPWEAR_{k.upper()}": str(v) for k, v in values.items() if v is not None}
+
+
+class Backend:
+    """Where a test's store and queue live, as settings values."""
+
+    def __init__(self, name: str, values: dict[str, object]) -> None:
+        self.name = name
+        self.values = values
+
+    def settings(self, **extra):
+        from service.config import Settings
+
+        return Settings(**{**self.values, **extra})
+
+    def env(self, **extra) -> dict[str, str]:
+        env = {k: v for k, v in os.environ.items() if not k.startswith("HIPWEAR_")}
+        env.update(env_of({**self.values, **extra}))
+        env["PYTHONPATH"] = str(ROOT)
+        return env
+
+
+def _redis_reason() -> str | None:
+    try:
+        import redis
+    except ImportError:
+        return "the redis client is not installed"
+    try:
+        redis.Redis.from_url(REDIS_URL, socket_connect_timeout=1).ping()
+    except Exception as exc:  # any failure means: no usable Redis here
+        return f"no Redis at {REDIS_URL}: {exc}"
+    return None
+
+
+def _pg_reason() -> str | None:
+    try:
+        import psycopg
+    except ImportError:
+        return "psycopg is not installed"
+    try:
+        psycopg.connect(PG_ADMIN, connect_timeout=2).close()
+    except Exception as exc:
+        return f"no PostgreSQL at {PG_ADMIN}: {exc}"
+    return None
+
+
+@pytest.fixture
+def sqlite_backend(tmp_path: Path) -> Backend:
+    return Backend("sqlite", {"data_dir": tmp_path / "data", **FAST_TIMINGS})
+
+
+@pytest.fixture
+def redis_pg_backend(tmp_path: Path) -> Iterator[Backend]:
+    for reason in (_redis_reason(), _pg_reason()):
+        if reason:
+            pytest.skip(reason)
+    import psycopg
+    import redis
+
+    dbname = f"hipwear_test_{uuid.uuid4().hex[:12]}"
+    with psycopg.connect(PG_ADMIN, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{dbname}"')
+    queue_name = f"hipwear-test-{uuid.uuid4().hex[:12]}"
+    yield Backend(
+        "redis+postgres",
+        {
+            "data_dir": tmp_path / "data",
+            "database_url": f"postgresql://postgres@127.0.0.1:5432/{dbname}",
+            "queue_url": REDIS_URL,
+            "queue_name": queue_name,
+            **FAST_TIMINGS,
+        },
+    )
+    from service.store import _stores
+
+    for key in [k for k in _stores if dbname in k[1]]:
+        _stores.pop(key).dispose()
+    with psycopg.connect(PG_ADMIN, autocommit=True) as conn:
+        conn.execute(f'DROP DATABASE IF EXISTS "{dbname}" WITH (FORCE)')
+    client = redis.Redis.from_url(REDIS_URL)
+    for key in client.scan_iter(f"*{queue_name}*"):
+        client.delete(key)
+
+
+@pytest.fixture(params=["sqlite", "redis+postgres"])
+def backend(request) -> Backend:
+    name = "sqlite_backend" if request.param == "sqlite" else "redis_pg_backend"
+    return request.getfixturevalue(name)
+
+
+class Processes:
+    """Starts service processes in their own sessions; kills every one of them at teardown."""
+
+    def __init__(self, tmp_path: Path) -> None:
+        self.tmp_path = tmp_path
+        self.procs: list[subprocess.Popen] = []
+
+    def start(self, args: list[str], env: dict[str, str], log_name: str) -> subprocess.Popen:
+        log = open(self.tmp_path / f"{log_name}-{len(self.procs)}.log", "wb")  # noqa: SIM115
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "service.cli", "-v", *args],
+            cwd=ROOT,
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        log.close()
+        self.procs.append(proc)
+        return proc
+
+    def worker(self, backend: Backend, n: int = 1, fake_solver: bool = False, **extra):
+        env = backend.env(workers=n, **extra)
+        if fake_solver:
+            env["PYTHONPATH"] = f"{FAKE_KERNELS}{os.pathsep}{ROOT}"
+        return self.start(["worker"], env, "worker")
+
+    def api(self, backend: Backend, **extra) -> str:
+        port = free_port()
+        self.start(["api", "--port", str(port)], backend.env(**extra), "api")
+        url = f"http://127.0.0.1:{port}"
+        wait_until(lambda: _answers(url), 60.0, "the API to answer /health")
+        return url
+
+    def kill(self, proc: subprocess.Popen) -> None:
+        if proc.poll() is None:
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        proc.wait(timeout=30)
+
+    def logs(self) -> str:
+        return "\n".join(p.read_text(errors="replace")[-4000:] for p in self.tmp_path.glob("*.log"))
+
+    def close(self) -> None:
+        for proc in self.procs:
+            self.kill(proc)
+
+
+def _answers(url: str) -> bool:
+    try:
+        return httpx.get(f"{url}/health", timeout=1.0).status_code == 200
+    except httpx.HTTPError:
+        return False
+
+
+@pytest.fixture
+def procs(tmp_path: Path) -> Iterator[Processes]:
+    p = Processes(tmp_path)
+    try:
+        yield p
+    finally:
+        p.close()
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_until(predicate: Callable[[], object], timeout_s: float, what: str):
+    """Poll ``predicate`` until truthy; fail (not a timing assertion: a hang guard) if never."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    pytest.fail(f"gave up after {timeout_s:.0f} s waiting for {what}")
+
+
+def wait_final(client, job_id: str, timeout_s: float = 120.0) -> dict:
+    """Poll GET /jobs/{id} until the job reaches a final status; return the record."""
+
+    def done():
+        job = client.get(f"/jobs/{job_id}").json()
+        return job if job["status"] in ("succeeded", "failed", "cancelled") else None
+
+    return wait_until(done, timeout_s, f"job {job_id} to finish")
+
+
+@pytest.fixture
+def make_client():
+    """``make_client(settings)``: a TestClient on a fresh app (lifespan and reaper running)."""
+    from fastapi.testclient import TestClient
+
+    from service.main import create_app
+
+    clients = []
+
+    def make(settings, **kwargs):
+        client = TestClient(create_app(settings, **kwargs))
+        client.__enter__()
+        clients.append(client)
+        return client
+
+    yield make
+    for c in clients:
+        c.__exit__(None, None, None)
