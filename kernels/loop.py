@@ -55,7 +55,7 @@ class _Loop:
         self.state.load_n.from_numpy(self.cycle.load_cup_n)
         axis, angle = interval_rotations(self.cycle)
         s = self.state
-        compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
+        compute_sliding(s.point_ref_mm, axis, angle, s.slide_mm, s.slide_dir)
         self.measures = ti.field(REAL, shape=N_MEASURES)
         self.rule = INTERVAL_RULES[inputs.interval_pressure]
         self.law = WEAR_LAWS[inputs.wear_law]

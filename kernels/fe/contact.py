@@ -1,0 +1,479 @@
+"""Finite-element contact of a rigid spherical head on the polyethylene cup (MODEL.md §3).
+
+Unknowns per time point: the normal contact force P_i >= 0 [N] on each bearing-surface node and
+the head-centre displacement e [mm] (cup frame). With n_i the unit outward normal (radial, from
+the head centre into the PE), h_i the accumulated wear + creep [mm] and c the radial clearance
+[mm], the linearised gap is
+
+    g_i = c + h_i - e . n_i + w_i,    w_i = sum_j G_ij P_j,
+
+where w_i [mm] is the elastic normal displacement of the surface, positive into the
+polyethylene (away from the head), and G [mm/N] the normal compliance of the FE model
+(``solver.ShellStiffness.normal_compliance``: outer surface bonded, rim free, linear elastic).
+The contact problem is the convex QP
+
+    min 1/2 P^T G P + (c + h)^T P   s.t.  P >= 0,  sum_i P_i n_i = F,
+
+whose KKT conditions are g >= 0, P >= 0, P_i g_i = 0 (exact complementarity) and force balance,
+with e the multiplier of the force constraint. It is solved by a primal-dual active-set method;
+on each active set a projected preconditioned CG (Gould, Hribar & Nocedal 2001) keeps
+sum P_i n_i = F exactly in every iterate, so force balance holds to round-off whatever the CG
+tolerance, which bounds the penetration |g_i| on the active set instead.
+
+Reported nodal pressure p_i = P_i / A_i [MPa] with A_i the consistent nodal area, so the wear
+loop's sum p_i A_i n_i equals the FE contact force. ``contact_level_mm`` = p_i / K_ef - g_i,
+K_ef = (1 - nu) E / ((1 + nu)(1 - 2 nu) d) [MPa/mm], > 0 in contact and < 0 where open.
+
+Only nodes that can touch (the candidates) get compliance columns; the gap at every other node
+is still evaluated after each solve (the rows of G cover the whole surface) and a candidate set
+that proves too small is enlarged and the solve repeated, so the restriction is exact.
+
+Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908;
+Hintermueller, Ito & Kunisch, SIAM J Optim 13 (2002) 865 (primal-dual active set).
+"""
+
+import logging
+import time
+
+import numpy as np
+import taichi as ti
+
+from kernels.mesh import BearingMesh
+from kernels.runtime import REAL
+
+from .hexmesh import HexShellMesh, bearing_mesh_from_shell, build_hex_shell
+from .solver import ShellStiffness
+
+logger = logging.getLogger(__name__)
+
+
+class ContactNotConvergedError(ArithmeticError):
+    """The active-set contact solve did not converge; records the time point."""
+
+    def __init__(self, message: str, time_point: int):
+        super().__init__(message)
+        self.time_point = time_point
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.time_point))
+
+
+@ti.kernel
+def compute_contact_fields(
+    force_n: ti.template(),
+    gap_mm: ti.template(),
+    area_mm2: ti.template(),
+    foundation_mpa_per_mm: REAL,
+    pressure_mpa: ti.template(),
+    contact_level_mm: ti.template(),
+):
+    """Nodal pressure p = P / A and the signed contact level p / K_ef - g.
+
+    Reads: force_n (n_t, n) nodal contact force [N], gap_mm (n_t, n) [mm], area_mm2 (n) [mm^2].
+    Writes: pressure_mpa (n_t, n) [MPa], contact_level_mm (n_t, n) [mm].
+    """
+    for k, i in force_n:
+        p = force_n[k, i] / area_mm2[i]
+        pressure_mpa[k, i] = p
+        contact_level_mm[k, i] = p / foundation_mpa_per_mm - gap_mm[k, i]
+
+
+@ti.kernel
+def compute_force_residual(
+    pressure_mpa: ti.template(),
+    area_mm2: ti.template(),
+    normal: ti.template(),
+    load_n: ti.template(),
+    force_residual_n: ti.template(),
+):
+    """Force balance sum_i p_i A_i n_i - F at every time point.
+
+    Reads: pressure_mpa (n_t, n) [MPa], area_mm2 (n) [mm^2], normal (n) [-], load_n (n_t) [N].
+    Writes: force_residual_n (n_t) [N]: set to -F, then nodal forces added with atomic +=.
+    """
+    for k in load_n:
+        force_residual_n[k] = -load_n[k]
+    for k, i in pressure_mpa:
+        force_residual_n[k] += pressure_mpa[k, i] * area_mm2[i] * normal[i]  # atomic
+
+
+def foundation_stiffness_mpa_per_mm(
+    elastic_modulus_mpa: float, poisson_ratio: float, thickness_mm: float
+) -> float:
+    """Elastic-foundation stiffness K = (1-nu)E / ((1+nu)(1-2nu)d) [MPa/mm]."""
+    e, nu = elastic_modulus_mpa, poisson_ratio
+    return (1.0 - nu) * e / ((1.0 + nu) * (1.0 - 2.0 * nu) * thickness_mm)
+
+
+def solve_foundation(
+    mesh: BearingMesh, gap0_mm: np.ndarray, load_n: np.ndarray, k_mpa_per_mm: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Elastic-foundation contact p_i = K max(0, e.n_i - gap0_i), sum p A n = F (NumPy).
+
+    Used for the initial active set and candidate set, and as the reference in tests.
+
+    Returns:
+        (pressure (n_t, n) [MPa], head displacement (n_t, 3) [mm]).
+    """
+    n, a = mesh.normals, mesh.node_area_mm2
+    out_p = np.zeros((len(load_n), len(a)))
+    out_e = np.zeros((len(load_n), 3))
+    for k, f in enumerate(load_n):
+        fn = float(np.linalg.norm(f))
+        if fn == 0.0:
+            continue
+        d = f / fn
+        cos = n @ d
+        front = cos > 0.5 * np.max(cos)
+        e = d * float(np.min(gap0_mm[front] / cos[front]))  # first touch of the rigid head
+        for _ in range(200):
+            over = n @ e - gap0_mm
+            act = over > 0.0
+            r = (k_mpa_per_mm * a[act] * over[act]) @ n[act] - f
+            if np.linalg.norm(r) <= 1e-13 * fn:
+                break
+            jac = (k_mpa_per_mm * a[act, None] * n[act]).T @ n[act] if act.any() else None
+            if jac is None or np.linalg.cond(jac) > 1e12:
+                e = e + d * 1e-3
+                continue
+            step = -np.linalg.solve(jac, r)
+            # backtracking on the convex potential's gradient norm keeps Newton monotone
+            t = 1.0
+            for _ in range(30):
+                e_new = e + t * step
+                o = n @ e_new - gap0_mm
+                m = o > 0.0
+                r_new = (k_mpa_per_mm * a[m] * o[m]) @ n[m] - f
+                if np.linalg.norm(r_new) < np.linalg.norm(r):
+                    break
+                t *= 0.5
+            e = e_new
+        out_e[k] = e
+        out_p[k] = k_mpa_per_mm * np.maximum(0.0, n @ e - gap0_mm)
+    return out_p, out_e
+
+
+class FiniteElementContact:
+    """Contact model ``contact.model = "finite_element"``: linear-elastic hex model of the cup.
+
+    Args:
+        inputs: ``schemas.KernelInputs`` (geometry, E, nu, fe_element_size_mm, fe_layers,
+            fe_grading, force_tolerance, max_iterations).
+        penetration_tolerance_mm: largest accepted penetration on the active set [mm]; default
+            1e-6 of the radial clearance.
+        candidate_margin_deg: angular margin added around the elastic-foundation contact
+            zone when choosing the initial candidate nodes [deg].
+
+    Attributes:
+        mesh: the bearing-surface nodes (``BearingMesh``) of the hex mesh.
+        shell: the hex mesh.
+        timings_s: accumulated wall time by phase [s] ("assembly", "factorization",
+            "compliance", "contact").
+        stats: counters ("solves", "active_set_iterations", "cg_iterations", "expansions").
+    """
+
+    def __init__(
+        self,
+        inputs,
+        penetration_tolerance_mm: float | None = None,
+        candidate_margin_deg: float = 12.0,
+    ):
+        self.clearance_mm = float(inputs.radial_clearance_mm)
+        self.shell: HexShellMesh = build_hex_shell(
+            inputs.cup_radius_mm,
+            inputs.cup_outer_radius_mm,
+            inputs.fe_element_size_mm,
+            inputs.fe_layers,
+            inputs.fe_grading,
+        )
+        self.mesh: BearingMesh = bearing_mesh_from_shell(self.shell)
+        self.foundation_mpa_per_mm = foundation_stiffness_mpa_per_mm(
+            inputs.elastic_modulus_mpa, inputs.poisson_ratio, inputs.thickness_mm
+        )
+        self.penetration_tolerance_mm = (
+            1e-6 * self.clearance_mm
+            if penetration_tolerance_mm is None
+            else float(penetration_tolerance_mm)
+        )
+        self.force_tolerance = float(inputs.force_tolerance)
+        self.max_iterations = int(inputs.max_iterations)
+        self.candidate_margin_rad = np.deg2rad(candidate_margin_deg)
+        self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
+        self.stats = {"solves": 0, "active_set_iterations": 0, "cg_iterations": 0, "expansions": 0}
+        self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
+        self._build_stiffness(self.shell)
+        n = self.mesh.n_nodes
+        self._candidates = np.zeros(0, dtype=np.int64)
+        self._g_sc = np.zeros((n, 0))
+        self._g_cc = np.zeros((0, 0))
+        self._warm_force: np.ndarray | None = None
+        self._fields_nt = -1
+        self._last_compliance_s = 0.0
+        self._neighbours = self._node_neighbours()
+
+    # ------------------------------------------------------------------ set-up
+    def _build_stiffness(self, shell: HexShellMesh) -> None:
+        fixed = np.zeros(3 * shell.n_nodes, dtype=bool)
+        fixed[(3 * shell.layer_nodes(shell.layers)[:, None] + np.arange(3)).ravel()] = True
+        self.stiffness = ShellStiffness(shell, *self._elastic, fixed)
+        for key in ("assembly", "factorization"):
+            self.timings_s[key] += self.stiffness.timings_s[key]
+
+    def _node_neighbours(self) -> list[np.ndarray]:
+        q = self.shell.quads
+        pairs = np.concatenate([q[:, [a, b]] for a in range(4) for b in range(4) if a != b])
+        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+        pairs = np.unique(pairs[order], axis=0)
+        split = np.searchsorted(pairs[:, 0], np.arange(self.mesh.n_nodes + 1))
+        return [pairs[split[i] : split[i + 1], 1] for i in range(self.mesh.n_nodes)]
+
+    def _add_candidates(self, nodes: np.ndarray) -> None:
+        nodes = np.setdiff1d(np.asarray(nodes, dtype=np.int64), self._candidates)
+        if len(nodes) == 0:
+            return
+        t0 = time.perf_counter()
+        normals = self.mesh.normals
+        all_nodes = np.arange(self.mesh.n_nodes)
+        cols = self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+        self._candidates = np.concatenate([self._candidates, nodes])
+        self._g_sc = np.ascontiguousarray(np.hstack([self._g_sc, cols]))
+        g_cc = self._g_sc[self._candidates]
+        self._g_cc = np.ascontiguousarray(0.5 * (g_cc + g_cc.T))
+        self.timings_s["compliance"] += time.perf_counter() - t0
+        logger.info("FE contact: %d candidate nodes", len(self._candidates))
+
+    def _initial_candidates(self, gap0: np.ndarray, load: np.ndarray) -> np.ndarray:
+        p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
+        n = self.mesh.normals
+        keep = np.zeros(self.mesh.n_nodes, dtype=bool)
+        for k, f in enumerate(load):
+            fn = np.linalg.norm(f)
+            if fn == 0.0:
+                continue
+            ang = np.arccos(np.clip(n @ (f / fn), -1.0, 1.0))
+            reach = ang[p_ef[k] > 0.0].max() + self.candidate_margin_rad
+            keep |= ang <= reach
+        return np.flatnonzero(keep)
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, state) -> None:
+        """Contact pressure at every time point of the cycle (see the module docstring).
+
+        Reads: state.penetration_mm (n) [mm], state.load_n (n_t) [N].
+        Writes: state.pressure_mpa, state.contact_level_mm (n_t, n), state.head_disp_mm,
+            state.force_residual_n (n_t).
+
+        Raises:
+            ContactNotConvergedError: the active-set iteration did not settle.
+            ValueError: non-finite penetration or load.
+        """
+        t0 = time.perf_counter()
+        h = state.penetration_mm.to_numpy()
+        load = state.load_n.to_numpy()
+        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(load))):
+            raise ValueError("penetration_mm and load_n must be finite for the FE contact solve")
+        force, e, gap = self.solve_arrays(h, load)
+        self._write_state(state, force, e, gap)
+        self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
+
+    def solve_arrays(
+        self, penetration_mm: np.ndarray, load_n: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """NumPy core of ``solve``.
+
+        Args:
+            penetration_mm: (n,) accumulated wear + creep h [mm].
+            load_n: (n_t, 3) load on the head [N].
+
+        Returns:
+            (nodal contact force P (n_t, n) [N], head displacement e (n_t, 3) [mm],
+            gap g (n_t, n) [mm]).
+        """
+        comp0 = self.timings_s["compliance"]
+        gap0 = self.clearance_mm + np.asarray(penetration_mm, dtype=np.float64)
+        load = np.asarray(load_n, dtype=np.float64).reshape(-1, 3)
+        n_t, n = len(load), self.mesh.n_nodes
+        if len(self._candidates) == 0:
+            self._add_candidates(self._initial_candidates(gap0, load))
+        warm = self._warm_force
+        if warm is None or warm.shape != (n_t, n):
+            p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
+            warm = p_ef * self.mesh.node_area_mm2
+        tol = self.penetration_tolerance_mm
+        for _ in range(20):
+            force_c, e = self._solve_candidates(gap0, load, warm)
+            force = np.zeros((n_t, n))
+            force[:, self._candidates] = force_c.T
+            gap = (self._g_sc @ force_c).T + gap0[None, :] - e @ self.mesh.normals.T
+            outside = np.ones(n, dtype=bool)
+            outside[self._candidates] = False
+            closing = outside & np.any(gap < tol, axis=0)
+            if not closing.any():
+                break
+            # enlarge by the closing nodes and their neighbours, then solve again
+            grow = np.flatnonzero(closing)
+            ring = np.concatenate([self._neighbours[i] for i in grow])
+            self.stats["expansions"] += 1
+            self._add_candidates(np.concatenate([grow, ring]))
+            warm = force
+        self._warm_force = force
+        self.stats["solves"] += 1
+        self._last_compliance_s = self.timings_s["compliance"] - comp0
+        return force, e, gap
+
+    def _solve_candidates(
+        self, gap0: np.ndarray, load: np.ndarray, warm_force: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Primal-dual active set over all time points at once on the candidate nodes.
+
+        Returns:
+            (P on the candidates (n_c, n_t) [N], e (n_t, 3) [mm]).
+        """
+        c = self._candidates
+        g_cc = self._g_cc
+        nrm = self.mesh.normals[c]  # (n_c, 3)
+        phi = gap0[c][:, None]  # (n_c, 1)
+        diag = np.diag(g_cc)[:, None]
+        tol = self.penetration_tolerance_mm
+        n_t = len(load)
+        loaded = np.linalg.norm(load, axis=1) > 0.0
+        p = np.ascontiguousarray(warm_force[:, c].T)
+        p[:, ~loaded] = 0.0
+        active = (p > 0.0) & loaded[None, :]
+        e = np.zeros((n_t, 3))
+        for it in range(self.max_iterations):
+            self.stats["active_set_iterations"] += 1
+            empty = loaded & ~active.any(axis=0)
+            if empty.any():
+                raise ContactNotConvergedError(
+                    "the contact active set became empty under a non-zero load",
+                    int(np.flatnonzero(empty)[0]),
+                )
+            p, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, active, p)
+            new_active = loaded[None, :] & ((active & (p > 0.0)) | (~active & (gap < -tol)))
+            if np.array_equal(new_active, active):
+                return p, e
+            p = np.where(new_active, np.maximum(p, 0.0), 0.0)
+            active = new_active
+        bad = int(np.flatnonzero(np.any(new_active != active, axis=0))[0])
+        raise ContactNotConvergedError(
+            f"active-set contact solve did not settle in {self.max_iterations} iterations "
+            f"at time point {bad}",
+            bad,
+        )
+
+    def _projected_cg(self, g_cc, nrm, phi, diag, load, loaded, active, p):
+        """Projected PCG for min 1/2 P^T G P + phi^T P on the active set s.t. N^T P = F.
+
+        Every iterate satisfies the force constraint exactly (its directions lie in the null
+        space of N^T), the preconditioner is diag(G). Stops when the penetration on the active
+        set, |g_A| = |G P + phi - N e|, is below the tolerance at every time point.
+        """
+        w = np.where(active, 1.0 / diag, 0.0)  # (n_c, n_t), M^-1 on the active set
+
+        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
+        s_mat[~loaded] = np.eye(3)
+        s_inv = np.linalg.inv(s_mat)
+
+        def project(r):
+            lam = np.einsum("tij,cj,ct->ti", s_inv, nrm, w * r)
+            return w * (r - nrm @ lam.T), lam
+
+        def restore_balance(p):
+            resid = load - p.T @ nrm  # (n_t, 3)
+            lam = np.einsum("tij,tj->ti", s_inv, resid)
+            return p + w * (nrm @ lam.T)
+
+        p = restore_balance(np.where(active, p, 0.0))
+        r = g_cc @ p + phi
+        z, lam = project(r)
+        d = -z
+        rz = np.einsum("ct,ct->t", r, z)
+        tol = self.penetration_tolerance_mm
+        done = ~loaded
+        for _ in range(4000):
+            pen = np.max(np.abs(z * diag), axis=0)
+            done = done | (pen <= tol)
+            if done.all():
+                break
+            self.stats["cg_iterations"] += 1
+            q = g_cc @ d
+            dq = np.einsum("ct,ct->t", d, q)
+            alpha = np.where(done | (dq <= 0.0), 0.0, rz / np.where(dq > 0.0, dq, 1.0))
+            p = p + alpha * d
+            r = r + alpha * q
+            z, lam = project(r)
+            rz_new = np.einsum("ct,ct->t", r, z)
+            beta = np.where(done, 0.0, rz_new / np.where(rz != 0.0, rz, 1.0))
+            d = -z + beta * d
+            rz = rz_new
+        else:
+            raise ContactNotConvergedError("projected CG did not converge", int(np.argmin(done)))
+        p = restore_balance(p)
+        r = g_cc @ p + phi
+        _, lam = project(r)
+        e = np.where(loaded[:, None], lam, 0.0)
+        gap = r - nrm @ e.T
+        p[:, ~loaded] = 0.0
+        return p, e, gap
+
+    # ------------------------------------------------------------------ output
+    def _ensure_fields(self, n_t: int) -> None:
+        if self._fields_nt == n_t:
+            return
+        n = self.mesh.n_nodes
+        self._force_field = ti.field(REAL, shape=(n_t, n))
+        self._gap_field = ti.field(REAL, shape=(n_t, n))
+        self._area_field = ti.field(REAL, shape=n)
+        self._area_field.from_numpy(self.mesh.node_area_mm2.astype(np.float64))
+        self._fields_nt = n_t
+
+    def _write_state(self, state, force: np.ndarray, e: np.ndarray, gap: np.ndarray) -> None:
+        n_t = force.shape[0]
+        self._ensure_fields(n_t)
+        self._force_field.from_numpy(force)
+        self._gap_field.from_numpy(gap)
+        compute_contact_fields(
+            self._force_field,
+            self._gap_field,
+            self._area_field,
+            self.foundation_mpa_per_mm,
+            state.pressure_mpa,
+            state.contact_level_mm,
+        )
+        state.head_disp_mm.from_numpy(e)
+        compute_force_residual(
+            state.pressure_mpa, state.area_mm2, state.normal, state.load_n, state.force_residual_n
+        )
+
+    # ------------------------------------------------------------------ geometry
+    def rebuilt_for_penetration(self, penetration_mm: np.ndarray) -> "FiniteElementContact":
+        """A copy whose hex mesh is moved by the penetration (bearing nodes along their normals,
+        interior nodes along the radial lines, linearly to zero at the bonded outer surface),
+        with its stiffness and compliance recomputed. Used to show that reusing the unworn
+        compliance is within tolerance; the default loop does not call it.
+        """
+        other = object.__new__(FiniteElementContact)
+        other.__dict__.update(self.__dict__)
+        sh = self.shell
+        radii = sh.radii_mm
+        frac = (radii[-1] - radii) / (radii[-1] - radii[0])  # 1 at the bearing, 0 outside
+        shift = frac[:, None, None] * (np.asarray(penetration_mm)[None, :, None] * sh.directions)
+        moved = HexShellMesh(
+            points_mm=sh.points_mm + shift.reshape(-1, 3),
+            hexes=sh.hexes,
+            quads=sh.quads,
+            directions=sh.directions,
+            radii_mm=radii,
+            n_surf=sh.n_surf,
+        )
+        other.timings_s = dict(self.timings_s)
+        other.stats = dict(self.stats)
+        other._build_stiffness(moved)
+        cand = self._candidates
+        other._candidates = np.zeros(0, dtype=np.int64)
+        other._g_sc = np.zeros((self.mesh.n_nodes, 0))
+        other._g_cc = np.zeros((0, 0))
+        other._warm_force = None
+        other._add_candidates(cand)
+        return other

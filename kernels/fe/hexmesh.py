@@ -1,0 +1,233 @@
+"""Structured hexahedral mesh of the polyethylene shell (NumPy, set-up only).
+
+The bearing surface (radius R_c [mm], the hemisphere z >= 0 of the cup frame) is covered by an
+equiangular cube-sphere quad layout: the top cube face (N x N quads, the polar cap) and the upper
+halves of the four side faces (N x N/2 quads each, the band down to the rim). The cube's
+equator maps exactly to the rim plane z = 0, every quad is a mildly distorted square (edge ratio
+below 1.4) and there is no degenerate pole element. N is the smallest even number with
+(pi/2) R_c / N <= h (h = ``element_size_mm``, the arc length of a quad edge at the face centre).
+
+The quads are extruded along the radial lines through ``layers`` element layers whose
+thicknesses grow geometrically from the bearing surface to the outer surface (radius R_o [mm]),
+the outermost being ``grading`` times the innermost. Node (k, j) sits at r_k * u_j with u_j the
+unit direction of surface node j, so the bearing-surface nodes are layer k = 0 and moving them
+along their normals moves whole radial lines (see ``radial_positions``).
+
+Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908, §2.3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kernels.mesh import BearingMesh
+
+
+@dataclass(frozen=True)
+class HexShellMesh:
+    """Hexahedral mesh of the PE shell.
+
+    Attributes:
+        points_mm: (n_nodes, 3) node positions [mm]; node k * n_surf + j is surface node j on
+            radial layer k (k = 0 the bearing surface, k = layers the outer surface).
+        hexes: (n_elements, 8) node indices, trilinear ordering (bottom face 0-3 counter-
+            clockwise seen from outside, top face 4-7 above it), positive Jacobian.
+        quads: (n_quads, 4) bearing-surface quads as surface-node indices, oriented outward
+            (counter-clockwise seen from the polyethylene side, normal pointing into the PE).
+        directions: (n_surf, 3) unit radial direction of each radial line [-].
+        radii_mm: (layers + 1,) radius of each node layer [mm].
+        n_surf: nodes per layer [-].
+    """
+
+    points_mm: np.ndarray
+    hexes: np.ndarray
+    quads: np.ndarray
+    directions: np.ndarray
+    radii_mm: np.ndarray
+    n_surf: int
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.points_mm.shape[0])
+
+    @property
+    def n_elements(self) -> int:
+        return int(self.hexes.shape[0])
+
+    @property
+    def layers(self) -> int:
+        return int(self.radii_mm.shape[0] - 1)
+
+    def layer_nodes(self, k: int) -> np.ndarray:
+        """Global indices of the nodes of radial layer k."""
+        return np.arange(k * self.n_surf, (k + 1) * self.n_surf)
+
+    def rim_nodes(self) -> np.ndarray:
+        """Global indices of every node on the rim plane z = 0."""
+        return np.flatnonzero(np.abs(self.points_mm[:, 2]) <= 1e-9 * self.radii_mm[-1])
+
+
+def cube_sphere_divisions(radius_mm: float, element_size_mm: float) -> int:
+    """Quads along a cube-face edge: the smallest even N with (pi/2) R / N <= h."""
+    n = int(np.ceil(0.5 * np.pi * radius_mm / element_size_mm))
+    return max(2, n + (n % 2))
+
+
+def hemisphere_quads(n_div: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions and outward quads of the cube-sphere hemisphere z >= 0.
+
+    Args:
+        n_div: quads along a cube-face edge [-], even.
+
+    Returns:
+        (directions (n, 3), quads (m, 4)).
+    """
+    if n_div % 2:
+        raise ValueError(f"n_div={n_div} must be even so that the cube equator is the rim")
+    a = np.linspace(-0.25 * np.pi, 0.25 * np.pi, n_div + 1)
+    ta = np.tan(a)
+    faces = []
+    # top face z = 1: (x, y) = (tan a_i, tan a_j)
+    x, y = np.meshgrid(ta, ta, indexing="ij")
+    faces.append(np.stack([x, y, np.ones_like(x)], axis=-1))
+    # side faces, upper halves: tangent coordinate s along the equator, height t in [0, 1]
+    tb = ta[n_div // 2 :]
+    s, t = np.meshgrid(ta, tb, indexing="ij")
+    one = np.ones_like(s)
+    faces.append(np.stack([one, s, t], axis=-1))
+    faces.append(np.stack([-s, one, t], axis=-1))
+    faces.append(np.stack([-one, -s, t], axis=-1))
+    faces.append(np.stack([s, -one, t], axis=-1))
+    pts, quads, offset = [], [], 0
+    for f in faces:
+        ni, nj = f.shape[0], f.shape[1]
+        idx = offset + np.arange(ni * nj).reshape(ni, nj)
+        q = np.stack(
+            [idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], axis=-1
+        ).reshape(-1, 4)
+        pts.append(f.reshape(-1, 3))
+        quads.append(q)
+        offset += ni * nj
+    raw = np.concatenate(pts)
+    raw /= np.linalg.norm(raw, axis=1, keepdims=True)
+    # merge the duplicated seam nodes
+    key = np.round(raw * 1e9).astype(np.int64)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)  # keep first-seen order (pole region first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    directions = raw[first[order]]
+    quads = rank[inverse.ravel()][np.concatenate(quads)]
+    directions[:, 2] = np.where(np.abs(directions[:, 2]) < 1e-12, 0.0, directions[:, 2])
+    return directions, orient_quads_outward(directions, quads)
+
+
+def orient_quads_outward(directions: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """Reverse quads whose corner order does not turn counter-clockwise about the outward radius."""
+    p = directions[quads]
+    nrm = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+    flip = np.einsum("ij,ij->i", nrm, p.sum(axis=1)) < 0.0
+    out = quads.copy()
+    out[flip] = quads[flip][:, ::-1]
+    return out
+
+
+def layer_radii(inner_mm: float, outer_mm: float, layers: int, grading: float) -> np.ndarray:
+    """Node-layer radii with geometric layer thicknesses, outermost/innermost = grading [mm]."""
+    if layers == 1 or grading == 1.0:
+        w = np.ones(layers)
+    else:
+        w = grading ** (np.arange(layers) / (layers - 1))
+    t = (outer_mm - inner_mm) * w / w.sum()
+    return inner_mm + np.concatenate([[0.0], np.cumsum(t)])
+
+
+def build_hex_shell(
+    inner_radius_mm: float,
+    outer_radius_mm: float,
+    element_size_mm: float,
+    layers: int,
+    grading: float,
+) -> HexShellMesh:
+    """Hexahedral mesh of the hemispherical shell inner_radius_mm <= r <= outer_radius_mm, z >= 0.
+
+    Args:
+        inner_radius_mm: bearing-surface radius R_c [mm].
+        outer_radius_mm: outer (bonded) radius R_o [mm].
+        element_size_mm: target quad edge on the bearing surface [mm].
+        layers: elements through the thickness [-].
+        grading: outermost / innermost layer thickness [-].
+    """
+    if not outer_radius_mm > inner_radius_mm > 0.0:
+        raise ValueError(
+            f"outer radius {outer_radius_mm} mm must exceed inner radius {inner_radius_mm} mm > 0"
+        )
+    n_div = cube_sphere_divisions(inner_radius_mm, element_size_mm)
+    directions, quads = hemisphere_quads(n_div)
+    radii = layer_radii(inner_radius_mm, outer_radius_mm, layers, grading)
+    n_surf = len(directions)
+    points = (radii[:, None, None] * directions[None, :, :]).reshape(-1, 3)
+    k = np.arange(layers)[:, None, None] * n_surf
+    bottom = quads[None, :, :] + k
+    hexes = np.concatenate([bottom, bottom + n_surf], axis=2).reshape(-1, 8)
+    return HexShellMesh(
+        points_mm=points,
+        hexes=hexes.astype(np.int64),
+        quads=quads.astype(np.int64),
+        directions=directions,
+        radii_mm=radii,
+        n_surf=n_surf,
+    )
+
+
+def quad_node_areas(points_mm: np.ndarray, quads: np.ndarray) -> np.ndarray:
+    """Consistent nodal area A_i = sum over bilinear faces of the integral of N_i dA [mm^2].
+
+    With this area a uniform pressure p gives the consistent nodal force p A_i, so the nodal
+    pressure P_i / A_i of the contact model is exact for uniform pressure.
+    """
+    g = np.array([-1.0, 1.0]) / np.sqrt(3.0)
+    area = np.zeros(len(points_mm))
+    x = points_mm[quads]  # (m, 4, 3)
+    xi_n = np.array([-1.0, 1.0, 1.0, -1.0])
+    eta_n = np.array([-1.0, -1.0, 1.0, 1.0])
+    for xi in g:
+        for eta in g:
+            n_shape = 0.25 * (1 + xi * xi_n) * (1 + eta * eta_n)
+            d_xi = 0.25 * xi_n * (1 + eta * eta_n)
+            d_eta = 0.25 * eta_n * (1 + xi * xi_n)
+            t1 = np.einsum("a,mad->md", d_xi, x)
+            t2 = np.einsum("a,mad->md", d_eta, x)
+            da = np.linalg.norm(np.cross(t1, t2), axis=1)
+            for a in range(4):
+                np.add.at(area, quads[:, a], n_shape[a] * da)
+    return area
+
+
+def bearing_mesh_from_shell(shell: HexShellMesh) -> BearingMesh:
+    """The bearing-surface nodes of the shell as the wear loop's ``BearingMesh``.
+
+    Each quad is split into two triangles along its shorter diagonal; the nodal areas are the
+    consistent quad areas (``quad_node_areas``), which sum to the faceted surface area.
+    """
+    from kernels.mesh import orient_outward
+
+    pts = shell.points_mm[: shell.n_surf]
+    q = shell.quads
+    d02 = np.linalg.norm(pts[q[:, 0]] - pts[q[:, 2]], axis=1)
+    d13 = np.linalg.norm(pts[q[:, 1]] - pts[q[:, 3]], axis=1)
+    use02 = d02 <= d13
+    t_a = np.where(use02[:, None], q[:, [0, 1, 2]], q[:, [0, 1, 3]])
+    t_b = np.where(use02[:, None], q[:, [0, 2, 3]], q[:, [1, 2, 3]])
+    triangles = orient_outward(pts, np.concatenate([t_a, t_b]))
+    r_in, r_out = float(shell.radii_mm[0]), float(shell.radii_mm[-1])
+    return BearingMesh(
+        points_mm=pts.copy(),
+        normals=shell.directions.copy(),
+        triangles=triangles,
+        node_area_mm2=quad_node_areas(pts, q),
+        thickness_mm=np.full(shell.n_surf, r_out - r_in),
+        radius_mm=r_in,
+    )

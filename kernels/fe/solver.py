@@ -1,0 +1,132 @@
+"""Assembly and factorisation of the shell stiffness, and the surface normal compliance.
+
+K u = f with K = sum_e K^e [N/mm] (``elasticity.compute_element_stiffness``), u nodal
+displacement [mm], f nodal force [N]; constrained dofs (the bonded outer surface, and for the
+Lame test the rim-plane symmetry u_z = 0) are eliminated. K is factorised once (SuperLU, minimum
+degree on K + K^T, symmetric mode, i.e. an LDL^T without pivoting) and reused for every right-
+hand side. The normal compliance of the bearing surface,
+
+    G_ij = n_i . (K^-1 n_j e_j)   [mm/N],
+
+is the normal displacement of surface node i under a unit normal force on node j; its columns
+are computed in blocks of right-hand sides, for the contact-candidate nodes only.
+
+Reference: Johnson, Contact Mechanics (1985), §5.9 (influence-coefficient contact).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .elasticity import element_stiffness_values
+from .hexmesh import HexShellMesh
+
+logger = logging.getLogger(__name__)
+
+
+class ShellStiffness:
+    """Assembled and factorised stiffness of a ``HexShellMesh``.
+
+    Args:
+        shell: the mesh.
+        elastic_modulus_mpa: Young's modulus E [MPa].
+        poisson_ratio: nu [-].
+        fixed_dofs: boolean mask (3 * n_nodes) of constrained dofs (zero displacement).
+
+    Attributes:
+        timings_s: wall time of "assembly" and "factorization" [s].
+    """
+
+    def __init__(
+        self,
+        shell: HexShellMesh,
+        elastic_modulus_mpa: float,
+        poisson_ratio: float,
+        fixed_dofs: np.ndarray,
+    ):
+        self.shell = shell
+        self.timings_s: dict[str, float] = {}
+        t0 = time.perf_counter()
+        vals = element_stiffness_values(
+            shell.points_mm, shell.hexes, elastic_modulus_mpa, poisson_ratio
+        )
+        n_dof = 3 * shell.n_nodes
+        free = ~np.asarray(fixed_dofs, bool)
+        index = np.full(n_dof, -1, dtype=np.int64)
+        index[free] = np.arange(int(free.sum()))
+        dofs = index[(3 * shell.hexes[:, :, None] + np.arange(3)).reshape(-1, 24)]
+        rows = np.repeat(dofs, 24, axis=1).ravel()
+        cols = np.tile(dofs, (1, 24)).ravel()
+        keep = (rows >= 0) & (cols >= 0)
+        n_free = int(free.sum())
+        self.matrix = sp.csc_matrix(
+            (vals[keep], (rows[keep], cols[keep])), shape=(n_free, n_free)
+        )
+        self.dof_index = index
+        self.n_free = n_free
+        t1 = time.perf_counter()
+        self._lu = spla.splu(
+            self.matrix,
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+        t2 = time.perf_counter()
+        self.timings_s["assembly"] = t1 - t0
+        self.timings_s["factorization"] = t2 - t1
+        logger.info(
+            "FE stiffness: %d free dofs, nnz(K)=%d, nnz(LU)=%d, assembly %.2fs, factor %.2fs",
+            n_free,
+            self.matrix.nnz,
+            self._lu.L.nnz + self._lu.U.nnz,
+            t1 - t0,
+            t2 - t1,
+        )
+
+    def solve(self, force_n: np.ndarray) -> np.ndarray:
+        """Nodal displacements (n_nodes, 3) [mm] under nodal forces (n_nodes, 3) [N]."""
+        f = np.asarray(force_n, dtype=np.float64).reshape(-1)
+        rhs = f[self.dof_index >= 0]
+        u = np.zeros(3 * self.shell.n_nodes)
+        u[self.dof_index >= 0] = self._lu.solve(rhs)
+        return u.reshape(-1, 3)
+
+    def normal_compliance(
+        self,
+        row_nodes: np.ndarray,
+        row_normals: np.ndarray,
+        col_nodes: np.ndarray,
+        col_normals: np.ndarray,
+        block: int = 384,
+    ) -> np.ndarray:
+        """G[r, c] = n_r . u_r under a unit force n_c on node c [mm/N].
+
+        Args:
+            row_nodes, row_normals: nodes (global indices) and unit normals where the normal
+                displacement is read.
+            col_nodes, col_normals: nodes and unit normals where a unit force is applied.
+            block: right-hand sides per triangular solve (memory vs BLAS-3 efficiency).
+
+        Returns:
+            (len(row_nodes), len(col_nodes)) compliance [mm/N].
+        """
+        idx = self.dof_index
+        row_dofs = idx[3 * row_nodes[:, None] + np.arange(3)]  # (nr, 3)
+        col_dofs = idx[3 * col_nodes[:, None] + np.arange(3)]
+        if np.any(row_dofs < 0) or np.any(col_dofs < 0):
+            raise ValueError("compliance asked at a constrained dof")
+        out = np.empty((len(row_nodes), len(col_nodes)))
+        for s in range(0, len(col_nodes), block):
+            cs = slice(s, min(s + block, len(col_nodes)))
+            nb = cs.stop - cs.start
+            rhs = np.zeros((self.n_free, nb))
+            for i in range(3):
+                rhs[col_dofs[cs, i], np.arange(nb)] = col_normals[cs, i]
+            u = self._lu.solve(rhs)
+            out[:, cs] = np.einsum("rib,ri->rb", u[row_dofs], row_normals)
+        return out
