@@ -1,0 +1,101 @@
+"""Nothing lost: a worker killed with SIGKILL mid-run is replaced, the reaper re-queues its job
+once the lease goes stale, and the job resumes from its checkpoint to the same result as an
+uninterrupted run; an API restart keeps queued jobs; no job is left in ``running``."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import numpy as np
+from conftest import SMALL_JOB, wait_final, wait_until
+
+
+def _pid_of(worker: str) -> int:
+    return int(worker.rsplit(":", 1)[1])
+
+
+def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(
+    sqlite_backend, procs, make_client
+):
+    procs.worker(sqlite_backend, test_update_delay_s=0.25)
+    client = make_client(sqlite_backend.settings())
+    victim = client.post("/jobs", json={**SMALL_JOB, "name": "killed"}).json()["id"]
+
+    def mid_run():
+        job = client.get(f"/jobs/{victim}").json()
+        return job if job["status"] == "running" and job["progress"]["updates_done"] >= 4 else None
+
+    job = wait_until(mid_run, 120, "the job to be part-way through")
+    assert job["progress"]["cycles_done"] < 300000
+    os.kill(_pid_of(job["worker"]), signal.SIGKILL)
+
+    reference = client.post("/jobs", json={**SMALL_JOB, "name": "uninterrupted"}).json()["id"]
+    done = wait_final(client, victim)
+    assert done["status"] == "succeeded", procs.logs()
+    assert done["attempts"] == 2
+    assert done["resumed_from_cycle"] and 0 < done["resumed_from_cycle"] < 300000
+    assert done["worker"] != job["worker"]
+    ref = wait_final(client, reference)
+    assert ref["status"] == "succeeded" and ref["attempts"] == 1
+
+    got = client.get(f"/jobs/{victim}/result").json()
+    want = client.get(f"/jobs/{reference}/result").json()
+    assert got["series"].keys() == want["series"].keys()
+    for name, values in want["series"].items():
+        np.testing.assert_allclose(got["series"][name], values, rtol=1e-9, err_msg=name)
+    for name, value in want["summary"].items():
+        np.testing.assert_allclose(got["summary"][name], value, rtol=1e-9, err_msg=name)
+    for name, values in want["fields"].items():
+        np.testing.assert_allclose(got["fields"][name], values, rtol=1e-9, atol=1e-15, err_msg=name)
+    assert client.get("/jobs", params={"status": "running"}).json()["total"] == 0
+
+
+def test_api_restart_keeps_queued_jobs_and_they_run_afterwards(sqlite_backend, procs, make_client):
+    first = make_client(sqlite_backend.settings())
+    ids = [first.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(3)]
+    cancelled = first.post("/jobs", json=SMALL_JOB).json()["id"]
+    first.delete(f"/jobs/{cancelled}")
+    first.__exit__(None, None, None)  # the API goes away; nothing ran yet
+
+    from service.store import _stores
+
+    for key in list(_stores):
+        _stores.pop(key).dispose()  # a fresh process would have no pooled connections either
+
+    second = make_client(sqlite_backend.settings())
+    page = second.get("/jobs", params={"status": "queued"}).json()
+    assert sorted(j["id"] for j in page["items"]) == sorted(ids)
+    assert second.get(f"/jobs/{cancelled}").json()["status"] == "cancelled"
+    procs.worker(sqlite_backend)
+    for job_id in ids:
+        assert wait_final(second, job_id)["status"] == "succeeded", procs.logs()
+    assert second.get(f"/jobs/{cancelled}").json()["attempts"] == 0
+
+
+def test_reaper_cancels_a_stale_job_that_was_asked_to_cancel(sqlite_backend, procs, make_client):
+    procs.worker(sqlite_backend, test_update_delay_s=0.25)
+    settings = sqlite_backend.settings()
+    client = make_client(settings, reaper=False)
+    job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
+    job = wait_until(
+        lambda: (j := client.get(f"/jobs/{job_id}").json())["progress"]["updates_done"] >= 2 and j,
+        120,
+        "the job to make progress",
+    )
+    os.killpg(procs.procs[0].pid, signal.SIGKILL)  # the whole pool dies: nobody can stop it
+    client.delete(f"/jobs/{job_id}")
+    assert client.get(f"/jobs/{job_id}").json()["status"] == "running"
+    from service.queue import reap_once
+
+    wait_until(
+        lambda: (
+            reap_once(client.app.state.store, client.app.state.queue, settings.max_attempts)
+            is not None
+            and client.get(f"/jobs/{job_id}").json()["status"] == "cancelled"
+        ),
+        60,
+        "the reaper to settle the stale job",
+    )
+    series = client.get(f"/jobs/{job_id}/series").json()
+    assert len(series["series"]["cycles"]) >= job["progress"]["updates_done"]
