@@ -137,10 +137,15 @@ class Processes:
         self.tmp_path = tmp_path
         self.procs: list[subprocess.Popen] = []
 
-    def start(self, args: list[str], env: dict[str, str], log_name: str) -> subprocess.Popen:
+    def start(
+        self, args: list[str], env: dict[str, str], log_name: str, first_path: Path | None = None
+    ) -> subprocess.Popen:
         log = open(self.tmp_path / f"{log_name}-{len(self.procs)}.log", "wb")  # noqa: SIM115
+        # ``python -m`` would put the repository (with the real kernels) first on sys.path.
+        boot = f"import sys; sys.path.insert(0, {str(first_path)!r}); " if first_path else ""
+        code = f"{boot}import sys; from service.cli import main; sys.exit(main(sys.argv[1:]))"
         proc = subprocess.Popen(
-            [sys.executable, "-m", "service.cli", "-v", *args],
+            [sys.executable, "-c", code, "-v", *args],
             cwd=ROOT,
             env=env,
             stdout=log,
@@ -153,9 +158,7 @@ class Processes:
 
     def worker(self, backend: Backend, n: int = 1, fake_solver: bool = False, **extra):
         env = backend.env(workers=n, **extra)
-        if fake_solver:
-            env["PYTHONPATH"] = f"{FAKE_KERNELS}{os.pathsep}{ROOT}"
-        return self.start(["worker"], env, "worker")
+        return self.start(["worker"], env, "worker", FAKE_KERNELS if fake_solver else None)
 
     def api(self, backend: Backend, **extra) -> str:
         port = free_port()

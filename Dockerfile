@@ -1,0 +1,48 @@
+# One image for the hipwear API and its workers.
+#   docker build -t hipwear .            (here: ../shared/tools/build-image TAG -- CMD...)
+#   docker run -p 8000:8000 hipwear      -> `hipwear serve` (API + one worker, SQLite in /data)
+#   docker run hipwear hipwear worker    -> a worker for HIPWEAR_QUEUE_URL / HIPWEAR_DATABASE_URL
+# GPU workers: build with a CUDA runtime base, e.g.
+#   --build-arg BASE=nvidia/cuda:12.4.1-runtime-ubuntu22.04, run with --gpus all and
+#   HIPWEAR_ARCH=cuda (see compose.yaml).
+ARG BASE=python:3.11-slim
+FROM ${BASE}
+
+ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1 VIRTUAL_ENV=/opt/venv PATH=/opt/venv/bin:$PATH
+
+# python3 when the base has none (the debootstrap base), libX11 because Taichi's wheel links it.
+RUN set -eux; \
+    if ! command -v python3 >/dev/null 2>&1; then \
+        apt-get update; \
+        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+            python3 python3-venv ca-certificates; \
+    else \
+        apt-get update; \
+    fi; \
+    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends libx11-6; \
+    rm -rf /var/lib/apt/lists/*; \
+    python3 -m venv "$VIRTUAL_ENV"
+
+WORKDIR /app
+COPY pyproject.toml README.md* ./
+COPY schemas ./schemas
+COPY kernels ./kernels
+COPY service ./service
+# pip reads the host's CA from a build secret when one is given (build-image passes id=ca).
+RUN --mount=type=secret,id=ca set -eux; \
+    if [ -f /run/secrets/ca ]; then export PIP_CERT=/run/secrets/ca; fi; \
+    [ -f README.md ] || echo "# hipwear" > README.md; \
+    pip install ".[distributed]"
+
+RUN useradd --create-home --uid 10001 hipwear && mkdir -p /data && chown hipwear /data
+USER hipwear
+ENV HIPWEAR_DATA_DIR=/data HIPWEAR_HOST=0.0.0.0 HIPWEAR_PORT=8000 \
+    TI_CACHE_PATH=/home/hipwear/.cache/taichi
+VOLUME ["/data"]
+EXPOSE 8000
+
+HEALTHCHECK --interval=15s --timeout=5s --start-period=30s --retries=3 \
+    CMD python3 -c "import urllib.request,sys; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:8000/health', timeout=4).status == 200 else 1)"
+
+CMD ["hipwear", "serve"]
