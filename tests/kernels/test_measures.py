@@ -1,0 +1,44 @@
+"""Volumes integrate a known depth field exactly, to mesh error that converges at second order.
+
+Closed forms on the hemisphere of radius R: a uniform depth d0 has volume 2 pi R^2 d0; the
+depth d0 cos(theta) = d0 z / R has volume (d0 / R) int z dA = d0 pi R^2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import taichi as ti
+
+from kernels.measures import N_MEASURES, reduce_measures
+from kernels.runtime import REAL
+
+from .conftest import make_state
+
+R = 14.04
+
+
+def measure(state):
+    out = ti.field(REAL, shape=N_MEASURES)
+    reduce_measures(state.area_mm2, state.wear_mm, state.creep_mm, state.pressure_mpa, 64, out)
+    return out.to_numpy()
+
+
+def test_cosine_depth_field_volume_converges_to_the_closed_form():
+    d0 = 0.1
+    errors, spacing = [], []
+    for n in (500, 2000, 8000, 32000):
+        mesh, state = make_state(n_nodes=n, n_t=2, radius_mm=R)
+        z = mesh.points_mm[:, 2]
+        state.wear_mm.from_numpy(d0 * z / R)
+        state.creep_mm.from_numpy(np.full(mesh.n_nodes, d0))
+        state.pressure_mpa.from_numpy(np.tile(z / R * 7.0, (2, 1)))
+        v_w, v_c, m_h, m_w, m_c, p_max = measure(state)
+        errors.append(abs(v_w - d0 * np.pi * R**2) / (d0 * np.pi * R**2))
+        spacing.append(np.sqrt(2 * np.pi * R**2 / mesh.n_nodes))
+        assert v_c == pytest.approx(2 * np.pi * R**2 * d0, rel=4e-3)  # area error, see test_mesh
+        assert m_w == pytest.approx(d0) and m_c == pytest.approx(d0) and m_h == pytest.approx(2 * d0)
+        assert p_max == pytest.approx(7.0)
+    order = np.polyfit(np.log(spacing), np.log(errors), 1)[0]
+    assert order == pytest.approx(2.0, abs=0.3)
+    assert errors[-1] < 1e-4
