@@ -162,6 +162,7 @@ async def _on_service_error(request: Request, exc: WearServiceError) -> JSONResp
 
 async def _on_http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
     titles = {
+        400: "Bad request",
         401: "Unauthorized",
         404: "Not found",
         405: "Method not allowed",

@@ -31,7 +31,7 @@ router = APIRouter(prefix="/jobs", tags=["jobs"])
 PROBLEM = {"model": Problem, "content": {"application/problem+json": {}}}
 ERRORS_READ = {401: PROBLEM, 404: PROBLEM}
 ERRORS_RESULT = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
-ERRORS_WRITE = {401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
+ERRORS_WRITE = {400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
 
 
 def _ts(value: float | None) -> datetime | None:

@@ -102,7 +102,7 @@ def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], Jo
     "",
     status_code=202,
     response_model=SweepPublic,
-    responses={401: PROBLEM, 413: PROBLEM, 422: PROBLEM},
+    responses={400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM},
     summary="Submit a sweep",
 )
 def create_sweep(
