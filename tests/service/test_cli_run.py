@@ -1,0 +1,96 @@
+"""``hipwear run``: the result files, and exit status 2 with a clear message for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+import pytest
+
+from schemas import FIELD_UNITS, SERIES_UNITS
+
+SMALL = {
+    "mesh": {"bearing_nodes": 600},
+    "schedule": {"cycles": 300_000, "update_interval_cycles": 100_000},
+}
+
+
+def hipwear(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "service.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
+
+
+def test_run_writes_result_series_obj_and_vtu(tmp_path):
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps(SMALL))
+    out = tmp_path / "out"
+    proc = hipwear("run", str(spec), "--radial-clearance", "0.08", "--quiet", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert "wear volume" in proc.stdout and "max linear penetration" in proc.stdout
+
+    doc = json.loads((out / "result.json").read_text())
+    assert {"spec", "series", "summary", "timing", "fields"} <= set(doc)
+    assert doc["spec"]["bearing"]["radial_clearance_mm"] == 0.08  # the flag overrides the file
+    assert set(doc["series"]) == set(SERIES_UNITS)
+    assert doc["timing"]["wall_s"] > 0
+    n_rows = len(doc["series"]["cycles"])
+    assert doc["series"]["cycles"][-1] == 300_000
+
+    csv = (out / "series.csv").read_text().strip().splitlines()
+    assert csv[0].split(",") == list(SERIES_UNITS)
+    assert len(csv) == n_rows + 1
+
+    lines = (out / "cup.obj").read_text().splitlines()
+    verts = [ln.split() for ln in lines if ln.startswith("v ")]
+    faces = [ln.split() for ln in lines if ln.startswith("f ")]
+    assert len(verts) == len(doc["fields"]["wear_depth_mm"]) and all(len(v) == 7 for v in verts)
+    idx = np.array([[int(i) for i in f[1:]] for f in faces])
+    assert idx.min() == 1 and idx.max() == len(verts)
+    rgb = np.array([[float(c) for c in v[4:]] for v in verts])
+    assert rgb.min() >= 0 and rgb.max() <= 1
+
+    mesh = meshio.read(out / "cup.vtu")
+    assert set(mesh.point_data) == set(FIELD_UNITS)
+    np.testing.assert_allclose(mesh.point_data["wear_depth_mm"], doc["fields"]["wear_depth_mm"])
+    assert mesh.cells_dict["triangle"].shape == (len(faces), 3)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (
+            ["--radial-clearance", "-0.1"],
+            "bearing.radial_clearance_mm: Input should be greater than 0 (got -0.1)",
+        ),
+        (["--nodes", "5"], "mesh.bearing_nodes"),
+        (["--cycles", "0"], "schedule.cycles"),
+        (["--head-diameter", "nan"], "bearing.head_diameter_mm"),
+        (["/nonexistent/spec.json"], "cannot read spec file /nonexistent/spec.json"),
+    ],
+)
+def test_bad_input_exits_2_with_the_field_and_no_traceback(tmp_path, args, needle):
+    proc = hipwear("run", *args, "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2
+    assert needle in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_spec_file_with_unknown_key_or_bad_json_exits_2(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"bearing": {"head_diameter": 28}}')
+    proc = hipwear("run", str(bad), "--out", str(tmp_path / "o"))
+    assert (
+        proc.returncode == 2
+        and "bearing.head_diameter: Extra inputs are not permitted" in proc.stderr
+    )
+    bad.write_text("{not json")
+    proc = hipwear("run", str(bad), "--out", str(tmp_path / "o"))
+    assert proc.returncode == 2 and "is not valid JSON" in proc.stderr
