@@ -1,4 +1,8 @@
-"""``Annotated`` dependency aliases of the routes; tests build apps with their own settings."""
+"""``Annotated`` dependency aliases of the routes; tests build apps with their own settings.
+
+The dependencies are ``async`` because they never block: FastAPI would otherwise run each one
+in its thread pool, a hop per dependency per request.
+"""
 
 from __future__ import annotations
 
@@ -13,19 +17,19 @@ from .queue import JobQueue
 from .store import Store
 
 
-def _settings(request: Request) -> Settings:
+async def _settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def _store(request: Request) -> Store:
+async def _store(request: Request) -> Store:
     return request.app.state.store
 
 
-def _queue(request: Request) -> JobQueue:
+async def _queue(request: Request) -> JobQueue:
     return request.app.state.queue
 
 
-def _owner(request: Request) -> str | None:
+async def _owner(request: Request) -> str | None:
     """The caller's owner key when auth is on (a hash of its token), else None (no owners)."""
     settings: Settings = request.app.state.settings
     if not settings.auth_tokens:
