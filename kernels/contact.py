@@ -26,7 +26,6 @@ Interface shared by every contact model (see ``kernels.fe`` for the finite-eleme
 and ``state.force_residual_n``.
 """
 
-
 from typing import Protocol
 
 import numpy as np
@@ -62,30 +61,33 @@ def accumulate_foundation_forces(
     area_mm2: ti.template(),
     thickness_mm: ti.template(),
     penetration_mm: ti.template(),
-    head_disp_mm: ti.template(),
+    head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
+    active: ti.types.ndarray(dtype=ti.i32, ndim=1),
     clearance_mm: REAL,
     modulus_mpa: REAL,
     block: ti.i32,
     pressure_mpa: ti.template(),
     contact_level_mm: ti.template(),
-    sums: ti.template(),
+    sums: ti.types.ndarray(dtype=REAL, ndim=2),
 ):
     """Foundation pressure at every (time point, node) and its sums per time point.
 
-    Reads: normal, area_mm2, thickness_mm, penetration_mm (n); head_disp_mm (n_t).
+    Reads: normal, area_mm2, thickness_mm, penetration_mm (n); head_disp_mm (n_t, 3) [mm];
+    active (n_t): time points still iterating (the others keep their converged fields).
     Writes: pressure_mpa, contact_level_mm (n_t, n); sums (n_t, 10) = force [N], Hessian
-    sum K A n n^T [N/mm], strain energy [N mm].
+    sum K A n n^T [N/mm], strain energy [N mm]. The NumPy arrays are passed as ndarray
+    arguments, so a Newton step costs one launch and no field copies.
     """
-    for k, c in sums:
+    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
         sums[k, c] = 0.0
     n = normal.shape[0]
     n_blocks = (n + block - 1) // block
     for k, b in ti.ndrange(sums.shape[0], n_blocks):
-        e = head_disp_mm[k]
+        e = ti.Vector([head_disp_mm[k, 0], head_disp_mm[k, 1], head_disp_mm[k, 2]], dt=REAL)
         acc = ti.Vector.zero(REAL, N_SUMS)
         for j in range(block):
             i = b * block + j
-            if i < n:
+            if i < n and active[k] != 0:
                 nv = normal[i]
                 overlap = e.dot(nv) - clearance_mm - penetration_mm[i]
                 contact_level_mm[k, i] = overlap
@@ -135,21 +137,21 @@ def positive_fraction(l0: REAL, l1: REAL, l2: REAL) -> REAL:
 
 @ti.kernel
 def compute_contact_area(
-    point_mm: ti.template(),
+    triangle_area_mm2: ti.template(),
     triangles: ti.template(),
     contact_level_mm: ti.template(),
     block: ti.i32,
-    contact_area_mm2: ti.template(),
+    contact_area_mm2: ti.types.ndarray(dtype=REAL, ndim=1),
 ):
     """Contact area per time point: the part of each triangle where the level is positive.
 
     The level is linear on a triangle, so the cut is exact for it; the area converges at second
     order in the mesh size, where counting whole nodal areas would be first order.
 
-    Reads: point_mm (n), triangles (m), contact_level_mm (n_t, n).
+    Reads: triangle_area_mm2 (m), triangles (m), contact_level_mm (n_t, n).
     Writes: contact_area_mm2 (n_t) [mm^2].
     """
-    for k in contact_area_mm2:
+    for k in range(contact_area_mm2.shape[0]):
         contact_area_mm2[k] = 0.0
     m = triangles.shape[0]
     n_blocks = (m + block - 1) // block
@@ -159,9 +161,7 @@ def compute_contact_area(
             t = b * block + j
             if t < m:
                 tri = triangles[t]
-                x0, x1, x2 = point_mm[tri[0]], point_mm[tri[1]], point_mm[tri[2]]
-                tri_area = 0.5 * (x1 - x0).cross(x2 - x0).norm()
-                acc += tri_area * positive_fraction(
+                acc += triangle_area_mm2[t] * positive_fraction(
                     contact_level_mm[k, tri[0]],
                     contact_level_mm[k, tri[1]],
                     contact_level_mm[k, tri[2]],
@@ -182,30 +182,30 @@ class ElasticFoundationContact:
             inputs.cup_radius_mm, inputs.bearing_nodes, inputs.thickness_mm
         )
         self.clearance_mm = inputs.radial_clearance_mm
-        self.modulus_mpa = constrained_modulus_mpa(
-            inputs.elastic_modulus_mpa, inputs.poisson_ratio
-        )
+        self.modulus_mpa = constrained_modulus_mpa(inputs.elastic_modulus_mpa, inputs.poisson_ratio)
         self.tolerance = inputs.force_tolerance
         self.max_iterations = inputs.max_iterations
         self.iterations = 0  # Newton evaluations of the last solve
-        self._sums = None
 
-    def _evaluate(self, state: CupState, disp: np.ndarray) -> np.ndarray:
-        state.head_disp_mm.from_numpy(disp)
+    def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
+        disp = np.ascontiguousarray(disp, dtype=np.float64)
+        active = np.ascontiguousarray(active, dtype=np.int32)
+        sums = np.zeros((state.n_t, N_SUMS))
         accumulate_foundation_forces(
             state.normal,
             state.area_mm2,
             state.thickness_mm,
             state.penetration_mm,
-            state.head_disp_mm,
+            disp,
+            active,
             self.clearance_mm,
             self.modulus_mpa,
             BLOCK,
             state.pressure_mpa,
             state.contact_level_mm,
-            self._sums,
+            sums,
         )
-        return self._sums.to_numpy()
+        return sums
 
     def initial_guess(self, state: CupState, load: np.ndarray) -> np.ndarray:
         """Head displacement along the load that surely closes the gap near the load line."""
@@ -223,8 +223,6 @@ class ElasticFoundationContact:
             ContactSolveError: the load is not balanced to ``force_tolerance`` within
                 ``max_iterations`` Newton evaluations.
         """
-        if self._sums is None:
-            self._sums = ti.field(REAL, shape=(state.n_t, N_SUMS))
         load = state.load_n.to_numpy()
         mag = np.linalg.norm(load, axis=1)
         loaded = mag > 0.0
@@ -239,7 +237,7 @@ class ElasticFoundationContact:
         done = ~loaded
         eye = np.eye(3)
         for it in range(1, self.max_iterations + 1):
-            s = self._evaluate(state, cand)
+            s = self._evaluate(state, cand, ~done | (it == 1))
             force = s[:, 0:3]
             hess = np.empty((len(load), 3, 3))
             hess[:, 0, 0], hess[:, 1, 1], hess[:, 2, 2] = s[:, 3], s[:, 4], s[:, 5]
@@ -259,18 +257,18 @@ class ElasticFoundationContact:
             done |= accept & (residual <= self.tolerance * mag)
             if done.all():
                 self.iterations = it
-                state.force_residual_n.from_numpy(np.where(loaded[:, None], grad, -load))
+                state.force_residual_n.from_numpy(grad_acc)
+                state.head_disp_mm.from_numpy(acc)
                 return
-            nxt = acc.copy()
-            for k in np.flatnonzero(~done):
-                if not accept[k]:
-                    nxt[k] = acc[k] + 0.5 * (cand[k] - acc[k])
-                    continue
-                trace = np.trace(hess[k])
-                if trace <= 0.0:  # no node in contact yet: move along the load until one is
-                    nxt[k] = guess[k] + acc[k]
-                    continue
-                nxt[k] = acc[k] - np.linalg.solve(hess[k] + 1e-12 * trace * eye, grad[k])
+            trace = np.trace(hess, axis1=1, axis2=2)
+            regular = np.where(
+                (trace > 0.0)[:, None, None], hess + (1e-12 * trace)[:, None, None] * eye, eye
+            )
+            newton = acc - np.linalg.solve(regular, grad_acc[:, :, None])[:, :, 0]
+            halved = acc + 0.5 * (cand - acc)
+            # no node in contact yet: move along the load until one is
+            nxt = np.where((trace <= 0.0)[:, None], guess + acc, newton)
+            nxt = np.where(accept[:, None], nxt, halved)
             cand = np.where(done[:, None], acc, nxt)
         worst = float(np.max(residual_acc[loaded] / mag[loaded]))
         raise ContactSolveError(

@@ -14,7 +14,6 @@ strain of the original layer). The law is fitted from 1 minute on: below 1 minut
 depth is zero (log10(t) < 0 would mean negative creep).
 """
 
-
 import taichi as ti
 
 from .runtime import REAL

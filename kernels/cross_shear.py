@@ -15,7 +15,6 @@ Linear sliding gives 0, circular sliding 1/2. ``interval_value`` gives the inter
 the mean of both ends (trapezoid) or the start value.
 """
 
-
 import taichi as ti
 
 from .runtime import REAL
@@ -46,7 +45,7 @@ def tangent_basis(n: ti.template()):
 
 @ti.func
 def cross_shear_ratio(txx: REAL, tyy: REAL, txy: REAL) -> REAL:
-    """lambda_min / (lambda_min + lambda_max) of the symmetric 2x2 tensor [[txx, txy], [txy, tyy]]."""
+    """lambda_min / (lambda_min + lambda_max) of the 2x2 tensor [[txx, txy], [txy, tyy]]."""
     trace = txx + tyy
     csr = 0.0
     if trace > 0.0:

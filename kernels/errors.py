@@ -1,4 +1,4 @@
-"""Solver exceptions. Each keeps its fields and pickles (queue workers send them across processes)."""
+"""Solver exceptions; each keeps its fields and pickles (workers send them across processes)."""
 
 from __future__ import annotations
 

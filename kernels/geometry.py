@@ -6,7 +6,6 @@ The contact models read h_i through the gap (g_i = c + h_i - e . n_i) and d_i th
 foundation stiffness; x_i is the worn surface written to the meshes.
 """
 
-
 import taichi as ti
 
 

@@ -20,7 +20,6 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-import taichi as ti
 
 from schemas.kernel_inputs import KernelInputs
 from schemas.results import SERIES_UNITS
@@ -33,7 +32,7 @@ from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
 from .results import Checkpoint, SimulationResult, UpdateReport
-from .runtime import REAL, active_arch
+from .runtime import active_arch
 from .schedule import Update, build_schedule
 from .sliding import compute_sliding
 from .state import CupState
@@ -56,7 +55,6 @@ class _Loop:
         axis, angle = interval_rotations(self.cycle)
         s = self.state
         compute_sliding(s.point_ref_mm, axis, angle, s.slide_mm, s.slide_dir)
-        self.measures = ti.field(REAL, shape=N_MEASURES)
         self.rule = INTERVAL_RULES[inputs.interval_pressure]
         self.law = WEAR_LAWS[inputs.wear_law]
 
@@ -66,7 +64,9 @@ class _Loop:
 
     def wear_rate(self) -> None:
         s, i = self.state, self.inputs
-        reduce_cross_shear(s.normal, s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear)
+        reduce_cross_shear(
+            s.normal, s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear
+        )
         compute_wear_per_cycle(
             s.pressure_mpa,
             s.slide_mm,
@@ -114,9 +114,11 @@ class _Loop:
 
     def measure(self) -> tuple[np.ndarray, float]:
         s = self.state
-        compute_contact_area(s.point_ref_mm, s.triangles, s.contact_level_mm, BLOCK, s.contact_area_mm2)
-        reduce_measures(s.area_mm2, s.wear_mm, s.creep_mm, s.pressure_mpa, BLOCK, self.measures)
-        return self.measures.to_numpy(), float(s.contact_area_mm2.to_numpy().mean())
+        area = np.zeros(s.n_t)
+        compute_contact_area(s.triangle_area_mm2, s.triangles, s.contact_level_mm, BLOCK, area)
+        out = np.zeros(N_MEASURES)
+        reduce_measures(s.area_mm2, s.wear_mm, s.creep_mm, s.pressure_mpa, BLOCK, out)
+        return out, float(area.mean())
 
     def log10_minutes(self, cycles: int) -> float:
         minutes = cycles / self.inputs.cycles_per_minute
@@ -161,7 +163,9 @@ class _Loop:
         self.solve_contact()
         self.wear_rate()
         apply_wear(s.wear_per_cycle_mm, 0.0, s.wear_mm)
-        update_pressure_history(s.mean_pressure_mpa, float(cycles_done), 0.0, s.history_pressure_mpa)
+        update_pressure_history(
+            s.mean_pressure_mpa, float(cycles_done), 0.0, s.history_pressure_mpa
+        )
         if self.inputs.creep:
             apply_creep(
                 s.history_pressure_mpa,
@@ -325,7 +329,10 @@ def summarise(series: dict[str, np.ndarray], n_nodes: int, n_t: int) -> dict:
     total = series["total_volume_change_mm3"]
     creep = series["creep_volume_mm3"]
     n_end = float(cyc[-1])
-    at = lambda col, n: float(np.interp(n, np.concatenate([[0.0], cyc]), np.concatenate([[0.0], col])))  # noqa: E731
+
+    def at(col: np.ndarray, n: float) -> float:
+        return float(np.interp(n, np.concatenate([[0.0], cyc]), np.concatenate([[0.0], col])))
+
     n_mc = int(n_end // MILLION)
     per_mc = [at(wear, (m + 1) * MILLION) - at(wear, m * MILLION) for m in range(n_mc)]
     out = {

@@ -5,7 +5,6 @@ V = sum_i delta_i A_i [mm^3] (the paper's "integrate depths over the bearing sur
 exact radial-shell volume differs by O(delta/R_c), about 1% at 0.2 mm on a 14 mm cup).
 """
 
-
 import taichi as ti
 
 from .runtime import REAL
@@ -20,13 +19,13 @@ def reduce_measures(
     creep_mm: ti.template(),
     pressure_mpa: ti.template(),
     block: ti.i32,
-    out: ti.template(),
+    out: ti.types.ndarray(dtype=REAL, ndim=1),
 ):
     """Wear and creep volumes [mm^3], max penetration, wear, creep [mm], peak pressure [MPa].
 
     Reads: area_mm2, wear_mm, creep_mm (n); pressure_mpa (n_t, n). Writes: out (6).
     """
-    for c in out:
+    for c in range(out.shape[0]):
         out[c] = 0.0
     n = area_mm2.shape[0]
     n_t = pressure_mpa.shape[0]

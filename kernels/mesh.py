@@ -157,10 +157,15 @@ def orient_outward(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return out
 
 
+def triangle_areas(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Area of each flat triangle [mm^2]."""
+    a, b, c = (points[triangles[:, k]] for k in range(3))
+    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+
+
 def nodal_areas(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """A third of each adjacent triangle's area, summed per node [mm^2]."""
-    a, b, c = (points[triangles[:, k]] for k in range(3))
-    tri_area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    tri_area = triangle_areas(points, triangles)
     area = np.zeros(len(points))
     for k in range(3):
         np.add.at(area, triangles[:, k], tri_area / 3.0)

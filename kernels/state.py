@@ -4,11 +4,10 @@ Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`
 Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
 """
 
-
 import numpy as np
 import taichi as ti
 
-from .mesh import BearingMesh
+from .mesh import BearingMesh, triangle_areas
 from .runtime import REAL
 
 
@@ -28,6 +27,7 @@ class CupState:
         self.thickness_ref_mm = ti.field(REAL, shape=n)  # unworn PE thickness [mm]
         self.thickness_mm = ti.field(REAL, shape=n)  # current PE thickness [mm]
         self.triangles = ti.Vector.field(3, ti.i32, shape=m)
+        self.triangle_area_mm2 = ti.field(REAL, shape=m)  # unworn triangle area [mm^2]
         # accumulated state
         self.wear_mm = ti.field(REAL, shape=n)  # accumulated wear depth [mm]
         self.creep_mm = ti.field(REAL, shape=n)  # creep depth [mm]
@@ -45,7 +45,6 @@ class CupState:
         self.cross_shear = ti.field(REAL, shape=n)  # CSR [-]
         self.wear_per_cycle_mm = ti.field(REAL, shape=n)  # wear depth per cycle [mm]
         self.mean_pressure_mpa = ti.field(REAL, shape=n)  # cycle-mean pressure [MPa]
-        self.contact_area_mm2 = ti.field(REAL, shape=n_t)  # contact area at time point [mm^2]
         self._load_mesh(mesh)
 
     def _load_mesh(self, mesh: BearingMesh) -> None:
@@ -56,6 +55,7 @@ class CupState:
         self.thickness_ref_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
         self.thickness_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
         self.triangles.from_numpy(mesh.triangles.astype(np.int32))
+        self.triangle_area_mm2.from_numpy(triangle_areas(mesh.points_mm, mesh.triangles))
 
     def snapshot(self) -> dict[str, np.ndarray]:
         """NumPy copies of the accumulated nodal state."""

@@ -17,7 +17,6 @@ The depth of one representative cycle is multiplied by the cycles of the update 
 5 Mc run adds ~30 increments, never 5e6 (STYLE.md §2.8).
 """
 
-
 import taichi as ti
 
 from .cross_shear import interval_value

@@ -60,9 +60,7 @@ class GaitTable(SpecModel):
                     f"{self.time_s[j - 1]}; times must increase strictly"
                 )
         if self.time_s[-1] > self.period_s:
-            raise ValueError(
-                f"time_s[-1] = {self.time_s[-1]} exceeds period_s = {self.period_s}"
-            )
+            raise ValueError(f"time_s[-1] = {self.time_s[-1]} exceeds period_s = {self.period_s}")
         for j, v in enumerate(self.load_n):
             if v < 0.0:
                 raise ValueError(f"load_n[{j}] = {v} is negative; loads push the head into the cup")

@@ -30,7 +30,7 @@ class Material(SpecModel):
     yield_stress_mpa: float = Field(
         10.8,
         gt=0.0,
-        description="Von Mises yield stress, used only by the finite-element plasticity option [MPa].",
+        description="Von Mises yield stress (finite-element plasticity option only) [MPa].",
     )
 
 

@@ -51,7 +51,9 @@ def obj_text(points_mm: np.ndarray, triangles: np.ndarray, values: np.ndarray, f
     return buf.getvalue()
 
 
-def vtu_bytes(points_mm: np.ndarray, triangles: np.ndarray, fields: Mapping[str, np.ndarray]) -> bytes:
+def vtu_bytes(
+    points_mm: np.ndarray, triangles: np.ndarray, fields: Mapping[str, np.ndarray]
+) -> bytes:
     """VTK unstructured grid (XML, ``.vtu``) of the surface with every nodal field."""
     import meshio
 
@@ -81,7 +83,9 @@ def series_csv(series: Mapping[str, list[float] | np.ndarray]) -> str:
     return buf.getvalue()
 
 
-def mesh_json(points_mm: np.ndarray, triangles: np.ndarray, fields: Mapping[str, np.ndarray]) -> dict:
+def mesh_json(
+    points_mm: np.ndarray, triangles: np.ndarray, fields: Mapping[str, np.ndarray]
+) -> dict:
     """The surface as a JSON-ready document: vertices, faces, fields with units."""
     return {
         "frame": "cup frame: z along the cup axis towards the pole, coordinates in mm",

@@ -25,9 +25,13 @@ from schemas import JobSpec
 def closed_form(radius, clearance, stiffness, load):
     def axial_force(e):
         u = clearance / e
-        return 2 * math.pi * radius**2 * stiffness * (e * (1 - u**3) / 3 - clearance * (1 - u**2) / 2)
+        return (
+            2 * math.pi * radius**2 * stiffness * (e * (1 - u**3) / 3 - clearance * (1 - u**2) / 2)
+        )
 
-    e = brentq(lambda x: axial_force(x) - load, clearance * (1 + 1e-12), clearance + 10.0, xtol=1e-15)
+    e = brentq(
+        lambda x: axial_force(x) - load, clearance * (1 + 1e-12), clearance + 10.0, xtol=1e-15
+    )
     return {
         "displacement_mm": e,
         "half_angle_rad": math.acos(clearance / e),
@@ -46,9 +50,11 @@ def solve_axial(spec: JobSpec, loads_n: np.ndarray):
     model.solve(state)
     from kernels.contact import BLOCK, compute_contact_area
 
-    compute_contact_area(state.point_ref_mm, state.triangles, state.contact_level_mm, BLOCK,
-                         state.contact_area_mm2)
-    return model, state
+    area = np.zeros(len(loads_n))
+    compute_contact_area(
+        state.triangle_area_mm2, state.triangles, state.contact_level_mm, BLOCK, area
+    )
+    return model, state, area
 
 
 @pytest.mark.parametrize("clearance", [0.04, 0.16])
@@ -57,12 +63,11 @@ def test_axial_load_matches_closed_form_within_one_percent(clearance):
         {"bearing": {"radial_clearance_mm": clearance, "inclination_deg": 0}}
     )
     loads = np.array([3000.0, 1000.0])
-    model, state = solve_axial(spec, loads)
+    model, state, area = solve_axial(spec, loads)
     r_c = spec.bearing.cup_radius_mm
     k = constrained_modulus_mpa(500.0, 0.4) / spec.bearing.thickness_mm
     disp = state.head_disp_mm.to_numpy()
     pressure = state.pressure_mpa.to_numpy()
-    area = state.contact_area_mm2.to_numpy()
     for t, load in enumerate(loads):
         ref = closed_form(r_c, clearance, k, load)
         e = np.linalg.norm(disp[t])
@@ -79,7 +84,9 @@ def test_constrained_modulus_of_the_default_material_is_1071_mpa():
 
 
 def test_forces_balance_the_load_to_1e8_for_oblique_and_small_loads():
-    spec = JobSpec.model_validate({"bearing": {"inclination_deg": 35}, "mesh": {"bearing_nodes": 3000}})
+    spec = JobSpec.model_validate(
+        {"bearing": {"inclination_deg": 35}, "mesh": {"bearing_nodes": 3000}}
+    )
     inputs = spec.to_kernel_inputs()
     model = ElasticFoundationContact(inputs)
     loads = np.array([[0, 0, 3000.0], [-1720.0, 0, 2457.0], [50.0, 80.0, 10.0], [0, 0, 0]])
@@ -95,7 +102,9 @@ def test_forces_balance_the_load_to_1e8_for_oblique_and_small_loads():
     assert (p >= 0).all()
     assert (p[3] == 0).all()  # no load, no contact
     residual = state.force_residual_n.to_numpy()
-    assert np.all(np.linalg.norm(residual, axis=1) <= 1e-8 * np.maximum(np.linalg.norm(loads, axis=1), 1))
+    assert np.all(
+        np.linalg.norm(residual, axis=1) <= 1e-8 * np.maximum(np.linalg.norm(loads, axis=1), 1)
+    )
 
 
 def test_uniform_penetration_acts_as_extra_clearance():
@@ -112,4 +121,6 @@ def test_uniform_penetration_acts_as_extra_clearance():
     k = constrained_modulus_mpa(500.0, 0.4) / spec.bearing.thickness_mm
     ref = closed_form(spec.bearing.cup_radius_mm, 0.04 + h, k, 2000.0)
     assert state.head_disp_mm.to_numpy()[0, 2] == pytest.approx(ref["displacement_mm"], rel=2e-3)
-    assert state.pressure_mpa.to_numpy()[0].max() == pytest.approx(ref["peak_pressure_mpa"], rel=0.01)
+    assert state.pressure_mpa.to_numpy()[0].max() == pytest.approx(
+        ref["peak_pressure_mpa"], rel=0.01
+    )

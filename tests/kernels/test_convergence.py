@@ -13,7 +13,9 @@ def wear_5mc(**overrides) -> float:
     for dotted, v in overrides.items():
         group, key = dotted.split("__")
         data[group][key] = v
-    return run_simulation(JobSpec.model_validate(data).to_kernel_inputs()).summary["wear_volume_mm3"]
+    return run_simulation(JobSpec.model_validate(data).to_kernel_inputs()).summary[
+        "wear_volume_mm3"
+    ]
 
 
 @pytest.mark.slow

@@ -1,6 +1,5 @@
 """Cross-shear ratio: the limiting motions of MODEL.md §4 and the wear coefficient C(CSR)."""
 
-
 import numpy as np
 import pytest
 import taichi as ti
@@ -28,8 +27,14 @@ def csr_for(directions_fn, work_fn, n_t=16, rule="start"):
     state.slide_dir.from_numpy(dirs)
     state.slide_mm.from_numpy(np.ones((n_t, mesh.n_nodes)))
     state.pressure_mpa.from_numpy(np.repeat(work_fn(k)[:, None], mesh.n_nodes, axis=1))
-    reduce_cross_shear(state.normal, state.pressure_mpa, state.slide_mm, state.slide_dir,
-                       INTERVAL_RULES[rule], state.cross_shear)
+    reduce_cross_shear(
+        state.normal,
+        state.pressure_mpa,
+        state.slide_mm,
+        state.slide_dir,
+        INTERVAL_RULES[rule],
+        state.cross_shear,
+    )
     return state.cross_shear.to_numpy()
 
 

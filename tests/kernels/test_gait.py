@@ -27,7 +27,9 @@ def test_load_direction_in_the_cup_frame_follows_the_inclination():
     c = cycle_of({}, inclination=np.radians(35.0))
     unit = c.load_cup_n / c.load_magnitude_n[:, None]
     # the cup rotates about the load line, so the load stays fixed in the cup frame
-    np.testing.assert_allclose(unit, np.tile([-np.sin(np.radians(35)), 0, np.cos(np.radians(35))], (16, 1)), atol=1e-12)
+    np.testing.assert_allclose(
+        unit, np.tile([-np.sin(np.radians(35)), 0, np.cos(np.radians(35))], (16, 1)), atol=1e-12
+    )
 
 
 def test_prosim_flexion_range_gives_45_degrees_per_half_cycle():

@@ -49,7 +49,10 @@ class RecordingContact(ElasticFoundationContact):
         {},
         {"gait": {"preset": "iso14242_1"}, "bearing": {"inclination_deg": 30}},
         {"bearing": {"head_diameter_mm": 36, "radial_clearance_mm": 0.3}},
-        {"wear_law": {"kind": "archard"}, "schedule": {"creep": False, "interval_pressure": "start"}},
+        {
+            "wear_law": {"kind": "archard"},
+            "schedule": {"creep": False, "interval_pressure": "start"},
+        },
     ],
 )
 def test_contact_forces_balance_the_load_at_every_time_point_of_every_update(extra):
@@ -108,7 +111,8 @@ def test_should_stop_ends_the_run_after_the_current_update_and_keeps_its_state()
     spec = spec_of()
     calls = []
     result = run_simulation(
-        spec.to_kernel_inputs(), on_update=lambda r: calls.append(r.cycles_done),
+        spec.to_kernel_inputs(),
+        on_update=lambda r: calls.append(r.cycles_done),
         should_stop=lambda: len(calls) >= 3,
     )
     assert not result.completed

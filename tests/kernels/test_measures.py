@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import taichi as ti
 
 from kernels.measures import N_MEASURES, reduce_measures
-from kernels.runtime import REAL
 
 from .conftest import make_state
 
@@ -19,9 +17,9 @@ R = 14.04
 
 
 def measure(state):
-    out = ti.field(REAL, shape=N_MEASURES)
+    out = np.zeros(N_MEASURES)
     reduce_measures(state.area_mm2, state.wear_mm, state.creep_mm, state.pressure_mpa, 64, out)
-    return out.to_numpy()
+    return out
 
 
 def test_cosine_depth_field_volume_converges_to_the_closed_form():
@@ -37,7 +35,9 @@ def test_cosine_depth_field_volume_converges_to_the_closed_form():
         errors.append(abs(v_w - d0 * np.pi * R**2) / (d0 * np.pi * R**2))
         spacing.append(np.sqrt(2 * np.pi * R**2 / mesh.n_nodes))
         assert v_c == pytest.approx(2 * np.pi * R**2 * d0, rel=4e-3)  # area error, see test_mesh
-        assert m_w == pytest.approx(d0) and m_c == pytest.approx(d0) and m_h == pytest.approx(2 * d0)
+        assert (
+            m_w == pytest.approx(d0) and m_c == pytest.approx(d0) and m_h == pytest.approx(2 * d0)
+        )
         assert p_max == pytest.approx(7.0)
     order = np.polyfit(np.log(spacing), np.log(errors), 1)[0]
     assert order == pytest.approx(2.0, abs=0.3)

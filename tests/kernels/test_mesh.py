@@ -16,7 +16,9 @@ def min_angle_deg(mesh):
     angles = []
     for u, v, w in ((a, b, c), (b, c, a), (c, a, b)):
         e1, e2 = v - u, w - u
-        cos = np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(e1, axis=1) / np.linalg.norm(e2, axis=1)
+        cos = (
+            np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(e1, axis=1) / np.linalg.norm(e2, axis=1)
+        )
         angles.append(np.degrees(np.arccos(np.clip(cos, -1, 1))))
     return float(np.min(angles))
 

@@ -15,8 +15,10 @@ CLEARANCES = [0.02, 0.08, 0.32]
 
 def summary(head, clearance, creep=True):
     spec = JobSpec.model_validate(
-        {"bearing": {"head_diameter_mm": head, "radial_clearance_mm": clearance},
-         "schedule": {"creep": creep}}
+        {
+            "bearing": {"head_diameter_mm": head, "radial_clearance_mm": clearance},
+            "schedule": {"creep": creep},
+        }
     )
     return run_simulation(spec.to_kernel_inputs()).summary
 
@@ -24,7 +26,8 @@ def summary(head, clearance, creep=True):
 @pytest.fixture(scope="module")
 def rates():
     return {
-        head: [summary(head, c)["wear_rate_mm3_per_mc"] for c in CLEARANCES] for head in (22, 28, 36)
+        head: [summary(head, c)["wear_rate_mm3_per_mc"] for c in CLEARANCES]
+        for head in (22, 28, 36)
     }
 
 

@@ -16,7 +16,9 @@ def test_rotation_about_the_pole_slides_along_parallels():
     compute_sliding(state.point_ref_mm, axis, phi, state.slide_mm, state.slide_dir)
     p = mesh.points_mm
     r_perp = np.linalg.norm(p[:, :2], axis=1)  # R sin(theta)
-    np.testing.assert_allclose(state.slide_mm.to_numpy(), phi[:, None] * r_perp[None, :], atol=1e-12)
+    np.testing.assert_allclose(
+        state.slide_mm.to_numpy(), phi[:, None] * r_perp[None, :], atol=1e-12
+    )
     d = state.slide_dir.to_numpy()
     away = r_perp > 1e-9
     east = np.stack([-p[:, 1], p[:, 0], np.zeros(len(p))], axis=1)[away] / r_perp[away, None]

@@ -19,9 +19,20 @@ def run_wear(pressure, slide, csr, rule, law, archard=1e-9):
     state.pressure_mpa.from_numpy(np.repeat(np.asarray(pressure, float)[:, None], n, axis=1))
     state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[:, None], n, axis=1))
     state.cross_shear.from_numpy(np.full(n, csr))
-    compute_wear_per_cycle(state.pressure_mpa, state.slide_mm, state.cross_shear,
-                           INTERVAL_RULES[rule], WEAR_LAWS[law], 8.5e-5, 9.3, 0.15, 1e-9,
-                           archard, state.wear_per_cycle_mm, state.mean_pressure_mpa)
+    compute_wear_per_cycle(
+        state.pressure_mpa,
+        state.slide_mm,
+        state.cross_shear,
+        INTERVAL_RULES[rule],
+        WEAR_LAWS[law],
+        8.5e-5,
+        9.3,
+        0.15,
+        1e-9,
+        archard,
+        state.wear_per_cycle_mm,
+        state.mean_pressure_mpa,
+    )
     return state
 
 
@@ -38,7 +49,8 @@ def test_contact_area_law_single_node_start_rule():
 
 
 def test_contact_area_law_single_node_trapezoid_rule():
-    # trapezoid: interval 0 (off->on) 1/2 x 2, intervals 1-3 full (2+2+4), interval 4 (on->off) 1/2 x 2
+    # trapezoid: interval 0 (off->on) 1/2 x 2, intervals 1-3 full (2+2+4),
+    # interval 4 (on->off) 1/2 x 2
     state = run_wear(P, L, 0.0, "trapezoid", "contact_area")
     np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), C0 * 10.0, rtol=1e-6)
 

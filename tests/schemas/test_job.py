@@ -46,7 +46,11 @@ def test_contract_keys_round_trip_through_json():
             "cup_outer_diameter_mm": 44,
             "inclination_deg": 0,
         },
-        "material": {"elastic_modulus_mpa": 600, "poisson_ratio": 0.45, "creep_coefficient_per_mpa": 1e-3},
+        "material": {
+            "elastic_modulus_mpa": 600,
+            "poisson_ratio": 0.45,
+            "creep_coefficient_per_mpa": 1e-3,
+        },
         "wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 2e-6},
         "gait": {"preset": "iso14242_1"},
         "contact": {"model": "elastic_foundation"},
@@ -61,9 +65,17 @@ def test_contract_keys_round_trip_through_json():
 def test_json_schema_exports_every_contract_field_with_units():
     schema = JobSpec.model_json_schema()
     text = json.dumps(schema)
-    for key in ["head_diameter_mm", "radial_clearance_mm", "cup_outer_diameter_mm",
-                "inclination_deg", "elastic_modulus_mpa", "poisson_ratio", "bearing_nodes",
-                "time_points_per_cycle", "update_interval_cycles"]:
+    for key in [
+        "head_diameter_mm",
+        "radial_clearance_mm",
+        "cup_outer_diameter_mm",
+        "inclination_deg",
+        "elastic_modulus_mpa",
+        "poisson_ratio",
+        "bearing_nodes",
+        "time_points_per_cycle",
+        "update_interval_cycles",
+    ]:
         assert key in text
     assert "[mm]" in text and "[MPa]" in text and "[deg]" in text
 
@@ -71,10 +83,26 @@ def test_json_schema_exports_every_contract_field_with_units():
 @pytest.mark.parametrize(
     "data, loc, needle",
     [
-        ({"bearing": {"radial_clearance_mm": 0}}, ("bearing", "radial_clearance_mm"), "greater than 0"),
-        ({"bearing": {"radial_clearance_mm": -0.1}}, ("bearing", "radial_clearance_mm"), "greater than 0"),
-        ({"bearing": {"radial_clearance_mm": float("nan")}}, ("bearing", "radial_clearance_mm"), "finite"),
-        ({"bearing": {"head_diameter_mm": float("inf")}}, ("bearing", "head_diameter_mm"), "finite"),
+        (
+            {"bearing": {"radial_clearance_mm": 0}},
+            ("bearing", "radial_clearance_mm"),
+            "greater than 0",
+        ),
+        (
+            {"bearing": {"radial_clearance_mm": -0.1}},
+            ("bearing", "radial_clearance_mm"),
+            "greater than 0",
+        ),
+        (
+            {"bearing": {"radial_clearance_mm": float("nan")}},
+            ("bearing", "radial_clearance_mm"),
+            "finite",
+        ),
+        (
+            {"bearing": {"head_diameter_mm": float("inf")}},
+            ("bearing", "head_diameter_mm"),
+            "finite",
+        ),
         ({"bearing": {"cup_outer_diameter_mm": 28.5}}, ("bearing",), "thickness of 0.21"),
         ({"bearing": {"cup_outer_diameter_mm": 20}}, ("bearing",), "cup_outer_diameter_mm=20"),
         ({"bearing": {"color": "red"}}, ("bearing", "color"), "Extra inputs"),
@@ -93,16 +121,24 @@ def test_invalid_specs_name_the_field_and_value(data, loc, needle):
 
 
 def test_gait_table_with_mismatched_lengths_is_rejected():
-    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [1, 2, 3], "flexion_deg": [0] * 4,
-             "rotation_deg": [0] * 4}
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [1, 2, 3],
+        "flexion_deg": [0] * 4,
+        "rotation_deg": [0] * 4,
+    }
     (err,) = errors_of({"gait": {"table": table}})
     assert err["loc"] == ("gait", "table")
     assert "load_n has 3 samples but time_s has 4" in err["msg"]
 
 
 def test_gait_table_with_negative_load_names_the_sample():
-    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [100, -5, 3, 4], "flexion_deg": [0] * 4,
-             "rotation_deg": [0] * 4}
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [100, -5, 3, 4],
+        "flexion_deg": [0] * 4,
+        "rotation_deg": [0] * 4,
+    }
     (err,) = errors_of({"gait": {"table": table}})
     assert "load_n[1] = -5.0 is negative" in err["msg"]
 
@@ -116,8 +152,12 @@ def test_gait_table_times_must_increase_and_close_periodically():
 
 
 def test_gait_gives_preset_or_table_not_both():
-    table = {"time_s": [0, 0.25, 0.5, 0.75], "load_n": [1, 2, 3, 4], "flexion_deg": [0] * 4,
-             "rotation_deg": [0] * 4}
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [1, 2, 3, 4],
+        "flexion_deg": [0] * 4,
+        "rotation_deg": [0] * 4,
+    }
     (err,) = errors_of({"gait": {"preset": "prosim_walking", "table": table}})
     assert "give one of them" in err["msg"]
     assert JobSpec.model_validate({"gait": {"table": table}}).gait.table is not None
@@ -128,8 +168,10 @@ def test_unit_conversions_are_pinned_by_pint():
     assert MM3_PER_NM_TO_MM3_PER_NMM == pytest.approx(factor, rel=1e-15)
     assert DEG_TO_RAD == pytest.approx((1 * UREG.degree).to("radian").magnitude, rel=1e-15)
     ki = JobSpec.model_validate(
-        {"wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 2e-6},
-         "bearing": {"inclination_deg": 30}}
+        {
+            "wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 2e-6},
+            "bearing": {"inclination_deg": 30},
+        }
     ).to_kernel_inputs()
     assert ki.archard_factor_mm3_per_nmm == pytest.approx(2e-9)
     assert ki.inclination_rad == pytest.approx(math.pi / 6)
