@@ -35,7 +35,7 @@ from schemas.kernel_inputs import KernelInputs
 
 from .errors import ContactSolveError
 from .mesh import BearingMesh, build_hemisphere_mesh
-from .runtime import REAL
+from .runtime import REAL, Scalars, ScalarsKN, Triangles, Vectors
 from .state import CupState
 
 #: Nodes (or triangles) summed serially by one thread before its single atomic add.
@@ -57,17 +57,17 @@ def constrained_modulus_mpa(elastic_modulus_mpa: float, poisson_ratio: float) ->
 
 @ti.kernel
 def accumulate_foundation_forces(
-    normal: ti.template(),
-    area_mm2: ti.template(),
-    thickness_mm: ti.template(),
-    penetration_mm: ti.template(),
+    normal: Vectors,
+    area_mm2: Scalars,
+    thickness_mm: Scalars,
+    penetration_mm: Scalars,
     head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
     active: ti.types.ndarray(dtype=ti.i32, ndim=1),
     clearance_mm: REAL,
     modulus_mpa: REAL,
     block: ti.i32,
-    pressure_mpa: ti.template(),
-    contact_level_mm: ti.template(),
+    pressure_mpa: ScalarsKN,
+    contact_level_mm: ScalarsKN,
     sums: ti.types.ndarray(dtype=REAL, ndim=2),
 ):
     """Foundation pressure at every (time point, node) and its sums per time point.
@@ -137,9 +137,9 @@ def positive_fraction(l0: REAL, l1: REAL, l2: REAL) -> REAL:
 
 @ti.kernel
 def compute_contact_area(
-    triangle_area_mm2: ti.template(),
-    triangles: ti.template(),
-    contact_level_mm: ti.template(),
+    triangle_area_mm2: Scalars,
+    triangles: Triangles,
+    contact_level_mm: ScalarsKN,
     block: ti.i32,
     contact_area_mm2: ti.types.ndarray(dtype=REAL, ndim=1),
 ):

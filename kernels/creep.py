@@ -16,22 +16,22 @@ depth is zero (log10(t) < 0 would mean negative creep).
 
 import taichi as ti
 
-from .runtime import REAL
+from .runtime import REAL, Scalars
 
 
 @ti.kernel
 def update_pressure_history(
-    mean_pressure_mpa: ti.template(),
+    mean_pressure_mpa: Scalars,
     cycles_before: REAL,
     cycles_added: REAL,
-    history_pressure_mpa: ti.template(),
+    history_pressure_mpa: Scalars,
 ):
     """Fold one interval's cycle-mean pressure into the history-mean pressure p'.
 
     Reads: mean_pressure_mpa (n) [MPa]. Writes: history_pressure_mpa (n) [MPa].
     """
     total = cycles_before + cycles_added
-    for i in history_pressure_mpa:
+    for i in range(history_pressure_mpa.shape[0]):
         if total > 0.0:
             history_pressure_mpa[i] = (
                 mean_pressure_mpa[i] * cycles_added + history_pressure_mpa[i] * cycles_before
@@ -40,11 +40,11 @@ def update_pressure_history(
 
 @ti.kernel
 def apply_creep(
-    history_pressure_mpa: ti.template(),
-    thickness_ref_mm: ti.template(),
+    history_pressure_mpa: Scalars,
+    thickness_ref_mm: Scalars,
     creep_per_mpa: REAL,
     log10_minutes: REAL,
-    creep_mm: ti.template(),
+    creep_mm: Scalars,
 ):
     """Creep depth from the history-mean pressure and the loading time.
 
@@ -52,5 +52,5 @@ def apply_creep(
     Writes: creep_mm (n) [mm].
     """
     decades = ti.max(log10_minutes, 0.0)
-    for i in creep_mm:
+    for i in range(creep_mm.shape[0]):
         creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades * thickness_ref_mm[i]

@@ -17,7 +17,7 @@ the mean of both ends (trapezoid) or the start value.
 
 import taichi as ti
 
-from .runtime import REAL
+from .runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
 
 #: Codes of ``schedule.interval_pressure`` inside kernels.
 INTERVAL_RULES = {"trapezoid": 0, "start": 1}
@@ -57,12 +57,12 @@ def cross_shear_ratio(txx: REAL, tyy: REAL, txy: REAL) -> REAL:
 
 @ti.kernel
 def reduce_cross_shear(
-    normal: ti.template(),
-    pressure_mpa: ti.template(),
-    slide_mm: ti.template(),
-    slide_dir: ti.template(),
+    normal: Vectors,
+    pressure_mpa: ScalarsKN,
+    slide_mm: ScalarsKN,
+    slide_dir: VectorsKN,
     rule: ti.i32,
-    cross_shear: ti.template(),
+    cross_shear: Scalars,
 ):
     """Cross-shear ratio of every node from one cycle of pressure and sliding.
 
@@ -70,7 +70,7 @@ def reduce_cross_shear(
     Writes: cross_shear (n) [-].
     """
     n_t = pressure_mpa.shape[0]
-    for i in cross_shear:
+    for i in range(cross_shear.shape[0]):
         t1, t2 = tangent_basis(normal[i])
         txx, tyy, txy = 0.0, 0.0, 0.0
         for k in range(n_t):

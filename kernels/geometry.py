@@ -8,24 +8,26 @@ foundation stiffness; x_i is the worn surface written to the meshes.
 
 import taichi as ti
 
+from .runtime import Scalars, Vectors
+
 
 @ti.kernel
 def update_geometry(
-    wear_mm: ti.template(),
-    creep_mm: ti.template(),
-    point_ref_mm: ti.template(),
-    normal: ti.template(),
-    thickness_ref_mm: ti.template(),
-    penetration_mm: ti.template(),
-    point_mm: ti.template(),
-    thickness_mm: ti.template(),
+    wear_mm: Scalars,
+    creep_mm: Scalars,
+    point_ref_mm: Vectors,
+    normal: Vectors,
+    thickness_ref_mm: Scalars,
+    penetration_mm: Scalars,
+    point_mm: Vectors,
+    thickness_mm: Scalars,
 ):
     """Move every node by its total penetration.
 
     Reads: wear_mm, creep_mm, point_ref_mm, normal, thickness_ref_mm (n).
     Writes: penetration_mm [mm], point_mm [mm], thickness_mm [mm] (n).
     """
-    for i in penetration_mm:
+    for i in range(penetration_mm.shape[0]):
         h = wear_mm[i] + creep_mm[i]
         penetration_mm[i] = h
         point_mm[i] = point_ref_mm[i] + h * normal[i]

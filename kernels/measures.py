@@ -7,17 +7,17 @@ exact radial-shell volume differs by O(delta/R_c), about 1% at 0.2 mm on a 14 mm
 
 import taichi as ti
 
-from .runtime import REAL
+from .runtime import REAL, Scalars, ScalarsKN
 
 N_MEASURES = 6  # wear volume, creep volume, max penetration, max wear, max creep, peak pressure
 
 
 @ti.kernel
 def reduce_measures(
-    area_mm2: ti.template(),
-    wear_mm: ti.template(),
-    creep_mm: ti.template(),
-    pressure_mpa: ti.template(),
+    area_mm2: Scalars,
+    wear_mm: Scalars,
+    creep_mm: Scalars,
+    pressure_mpa: ScalarsKN,
     block: ti.i32,
     out: ti.types.ndarray(dtype=REAL, ndim=1),
 ):

@@ -12,8 +12,19 @@ import taichi as ti
 
 logger = logging.getLogger(__name__)
 
-#: Real type of every field and kernel argument.
+#: Real type of every array and kernel argument.
 REAL = ti.f64
+VEC3 = ti.types.vector(3, REAL)
+IVEC3 = ti.types.vector(3, ti.i32)
+
+# Kernel argument types. Arrays are Taichi ndarrays, not fields: a kernel taking a field as
+# ti.template() is compiled again for every new field, so every new run (new CupState) would
+# recompile every kernel; an ndarray argument is typed by dtype and rank only.
+Scalars = ti.types.ndarray(dtype=REAL, ndim=1)  # (n,) or (n_t,)
+ScalarsKN = ti.types.ndarray(dtype=REAL, ndim=2)  # (n_t, n)
+Vectors = ti.types.ndarray(dtype=VEC3, ndim=1)  # (n,) or (n_t,) 3-vectors
+VectorsKN = ti.types.ndarray(dtype=VEC3, ndim=2)  # (n_t, n) 3-vectors
+Triangles = ti.types.ndarray(dtype=IVEC3, ndim=1)  # (m,) node triples
 
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda}
 _active: dict[str, object] | None = None

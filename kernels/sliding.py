@@ -15,23 +15,23 @@ run on the unworn geometry, as in the paper ("based on the original FE model geo
 
 import taichi as ti
 
-from .runtime import REAL
+from .runtime import REAL, ScalarsKN, Vectors, VectorsKN
 
 
 @ti.kernel
 def compute_sliding(
-    point_mm: ti.template(),
+    point_mm: Vectors,
     axis: ti.types.ndarray(dtype=REAL, ndim=2),
     angle_rad: ti.types.ndarray(dtype=REAL, ndim=1),
-    slide_mm: ti.template(),
-    slide_dir: ti.template(),
+    slide_mm: ScalarsKN,
+    slide_dir: VectorsKN,
 ):
     """Sliding distance and direction of every node over every interval.
 
     Reads: point_mm (n) [mm], axis (n_t, 3) [-], angle_rad (n_t) [rad].
     Writes: slide_mm (n_t, n) [mm], slide_dir (n_t, n) [-].
     """
-    for k, i in slide_mm:
+    for k, i in ti.ndrange(slide_mm.shape[0], slide_mm.shape[1]):
         x = point_mm[i]
         w = ti.Vector([axis[k, 0], axis[k, 1], axis[k, 2]], dt=REAL)
         velocity = w.cross(x)

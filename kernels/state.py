@@ -1,4 +1,4 @@
-"""``CupState``: one Taichi field per nodal or per-time-point quantity; no physics here.
+"""``CupState``: one Taichi ndarray per nodal or per-time-point quantity; no physics here.
 
 Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`` triangles.
 Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
@@ -8,43 +8,45 @@ import numpy as np
 import taichi as ti
 
 from .mesh import BearingMesh, triangle_areas
-from .runtime import REAL
+from .runtime import IVEC3, REAL, VEC3
 
 
-@ti.data_oriented
 class CupState:
-    """Fields of the wear loop. Make it after ``init_runtime`` (``ti.init`` resets fields)."""
+    """Arrays of the wear loop. Make it after ``init_runtime``.
+
+    Ndarrays rather than fields, so that kernels compile once per process and not once per run
+    (see ``kernels.runtime``); they have the same ``to_numpy``/``from_numpy`` bridges.
+    """
 
     def __init__(self, mesh: BearingMesh, n_t: int):
         n, m = mesh.n_nodes, mesh.n_triangles
         self.n_nodes, self.n_t, self.n_triangles = n, n_t, m
-        vec3 = ti.types.vector(3, REAL)
         # geometry (unworn reference and current)
-        self.normal = ti.Vector.field(3, REAL, shape=n)  # unit outward normal, unworn [-]
-        self.point_ref_mm = ti.Vector.field(3, REAL, shape=n)  # unworn position [mm]
-        self.point_mm = ti.Vector.field(3, REAL, shape=n)  # worn position [mm]
-        self.area_mm2 = ti.field(REAL, shape=n)  # nodal area, unworn [mm^2]
-        self.thickness_ref_mm = ti.field(REAL, shape=n)  # unworn PE thickness [mm]
-        self.thickness_mm = ti.field(REAL, shape=n)  # current PE thickness [mm]
-        self.triangles = ti.Vector.field(3, ti.i32, shape=m)
-        self.triangle_area_mm2 = ti.field(REAL, shape=m)  # unworn triangle area [mm^2]
+        self.normal = ti.ndarray(VEC3, shape=n)  # unit outward normal, unworn [-]
+        self.point_ref_mm = ti.ndarray(VEC3, shape=n)  # unworn position [mm]
+        self.point_mm = ti.ndarray(VEC3, shape=n)  # worn position [mm]
+        self.area_mm2 = ti.ndarray(REAL, shape=n)  # nodal area, unworn [mm^2]
+        self.thickness_ref_mm = ti.ndarray(REAL, shape=n)  # unworn PE thickness [mm]
+        self.thickness_mm = ti.ndarray(REAL, shape=n)  # current PE thickness [mm]
+        self.triangles = ti.ndarray(IVEC3, shape=m)
+        self.triangle_area_mm2 = ti.ndarray(REAL, shape=m)  # unworn triangle area [mm^2]
         # accumulated state
-        self.wear_mm = ti.field(REAL, shape=n)  # accumulated wear depth [mm]
-        self.creep_mm = ti.field(REAL, shape=n)  # creep depth [mm]
-        self.penetration_mm = ti.field(REAL, shape=n)  # wear + creep [mm]
-        self.history_pressure_mpa = ti.field(REAL, shape=n)  # p', history-mean pressure [MPa]
+        self.wear_mm = ti.ndarray(REAL, shape=n)  # accumulated wear depth [mm]
+        self.creep_mm = ti.ndarray(REAL, shape=n)  # creep depth [mm]
+        self.penetration_mm = ti.ndarray(REAL, shape=n)  # wear + creep [mm]
+        self.history_pressure_mpa = ti.ndarray(REAL, shape=n)  # p', history-mean pressure [MPa]
         # one gait cycle
-        self.load_n = vec3.field(shape=n_t)  # load on the head, cup frame [N]
-        self.head_disp_mm = vec3.field(shape=n_t)  # head-centre displacement, cup frame [mm]
-        self.force_residual_n = vec3.field(shape=n_t)  # sum p A n - F [N]
-        self.pressure_mpa = ti.field(REAL, shape=(n_t, n))  # contact pressure [MPa]
-        self.contact_level_mm = ti.field(REAL, shape=(n_t, n))  # >0 in contact, <0 open [mm]
-        self.slide_mm = ti.field(REAL, shape=(n_t, n))  # sliding distance of interval k [mm]
-        self.slide_dir = vec3.field(shape=(n_t, n))  # unit sliding direction, interval k [-]
+        self.load_n = ti.ndarray(VEC3, shape=n_t)  # load on the head, cup frame [N]
+        self.head_disp_mm = ti.ndarray(VEC3, shape=n_t)  # head-centre displacement, cup frame [mm]
+        self.force_residual_n = ti.ndarray(VEC3, shape=n_t)  # sum p A n - F [N]
+        self.pressure_mpa = ti.ndarray(REAL, shape=(n_t, n))  # contact pressure [MPa]
+        self.contact_level_mm = ti.ndarray(REAL, shape=(n_t, n))  # >0 in contact, <0 open [mm]
+        self.slide_mm = ti.ndarray(REAL, shape=(n_t, n))  # sliding distance of interval k [mm]
+        self.slide_dir = ti.ndarray(VEC3, shape=(n_t, n))  # unit sliding direction, interval k [-]
         # per-cycle results
-        self.cross_shear = ti.field(REAL, shape=n)  # CSR [-]
-        self.wear_per_cycle_mm = ti.field(REAL, shape=n)  # wear depth per cycle [mm]
-        self.mean_pressure_mpa = ti.field(REAL, shape=n)  # cycle-mean pressure [MPa]
+        self.cross_shear = ti.ndarray(REAL, shape=n)  # CSR [-]
+        self.wear_per_cycle_mm = ti.ndarray(REAL, shape=n)  # wear depth per cycle [mm]
+        self.mean_pressure_mpa = ti.ndarray(REAL, shape=n)  # cycle-mean pressure [MPa]
         self._load_mesh(mesh)
 
     def _load_mesh(self, mesh: BearingMesh) -> None:

@@ -20,7 +20,7 @@ The depth of one representative cycle is multiplied by the cycles of the update 
 import taichi as ti
 
 from .cross_shear import interval_value
-from .runtime import REAL
+from .runtime import REAL, Scalars, ScalarsKN
 
 WEAR_LAWS = {"contact_area": 0, "archard": 1}
 
@@ -33,9 +33,9 @@ def wear_coefficient(csr: REAL, offset: REAL, slope: REAL, exponent: REAL, scale
 
 @ti.kernel
 def compute_wear_per_cycle(
-    pressure_mpa: ti.template(),
-    slide_mm: ti.template(),
-    cross_shear: ti.template(),
+    pressure_mpa: ScalarsKN,
+    slide_mm: ScalarsKN,
+    cross_shear: Scalars,
     rule: ti.i32,
     law: ti.i32,
     csr_offset: REAL,
@@ -43,8 +43,8 @@ def compute_wear_per_cycle(
     csr_exponent: REAL,
     csr_scale: REAL,
     archard_mm3_per_nmm: REAL,
-    wear_per_cycle_mm: ti.template(),
-    mean_pressure_mpa: ti.template(),
+    wear_per_cycle_mm: Scalars,
+    mean_pressure_mpa: Scalars,
 ):
     """Wear depth of one cycle and the cycle-mean pressure at every node.
 
@@ -52,7 +52,7 @@ def compute_wear_per_cycle(
     Writes: wear_per_cycle_mm (n) [mm/cycle], mean_pressure_mpa (n) [MPa].
     """
     n_t = pressure_mpa.shape[0]
-    for i in wear_per_cycle_mm:
+    for i in range(wear_per_cycle_mm.shape[0]):
         sliding_in_contact = 0.0
         work = 0.0
         p_sum = 0.0
@@ -74,10 +74,10 @@ def compute_wear_per_cycle(
 
 
 @ti.kernel
-def apply_wear(wear_per_cycle_mm: ti.template(), cycles: REAL, wear_mm: ti.template()):
+def apply_wear(wear_per_cycle_mm: Scalars, cycles: REAL, wear_mm: Scalars):
     """Accumulate ``cycles`` cycles of wear.
 
     Reads: wear_per_cycle_mm (n) [mm/cycle]. Writes: wear_mm (n) [mm].
     """
-    for i in wear_mm:
+    for i in range(wear_mm.shape[0]):
         wear_mm[i] += wear_per_cycle_mm[i] * cycles
