@@ -3,7 +3,7 @@
 #   docker run -p 8000:8000 hipwear      -> `hipwear serve` (API + one worker, SQLite in /data)
 #   docker run hipwear hipwear worker    -> a worker for HIPWEAR_QUEUE_URL / HIPWEAR_DATABASE_URL
 # GPU workers: build with a CUDA runtime base, e.g.
-#   --build-arg BASE=nvidia/cuda:12.4.1-runtime-ubuntu22.04, run with --gpus all and
+#   --build-arg BASE=nvidia/cuda:12.4.1-runtime-ubuntu24.04 (Python 3.12), run with --gpus all and
 #   HIPWEAR_ARCH=cuda (see compose.yaml).
 ARG BASE=python:3.11-slim
 FROM ${BASE}
