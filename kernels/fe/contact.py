@@ -58,21 +58,27 @@ class ContactNotConvergedError(ArithmeticError):
         return (type(self), (str(self), self.time_point))
 
 
+_VEC3 = ti.types.vector(3, REAL)
+_ARR1 = ti.types.ndarray(dtype=REAL, ndim=1)
+_ARR2 = ti.types.ndarray(dtype=REAL, ndim=2)
+_VARR1 = ti.types.ndarray(dtype=_VEC3, ndim=1)
+
+
 @ti.kernel
 def compute_contact_fields(
-    force_n: ti.template(),
-    gap_mm: ti.template(),
-    area_mm2: ti.template(),
+    force_n: _ARR2,
+    gap_mm: _ARR2,
+    area_mm2: _ARR1,
     foundation_mpa_per_mm: REAL,
-    pressure_mpa: ti.template(),
-    contact_level_mm: ti.template(),
+    pressure_mpa: _ARR2,
+    contact_level_mm: _ARR2,
 ):
     """Nodal pressure p = P / A and the signed contact level p / K_ef - g.
 
     Reads: force_n (n_t, n) nodal contact force [N], gap_mm (n_t, n) [mm], area_mm2 (n) [mm^2].
     Writes: pressure_mpa (n_t, n) [MPa], contact_level_mm (n_t, n) [mm].
     """
-    for k, i in force_n:
+    for k, i in ti.ndrange(force_n.shape[0], force_n.shape[1]):
         p = force_n[k, i] / area_mm2[i]
         pressure_mpa[k, i] = p
         contact_level_mm[k, i] = p / foundation_mpa_per_mm - gap_mm[k, i]
@@ -80,20 +86,20 @@ def compute_contact_fields(
 
 @ti.kernel
 def compute_force_residual(
-    pressure_mpa: ti.template(),
-    area_mm2: ti.template(),
-    normal: ti.template(),
-    load_n: ti.template(),
-    force_residual_n: ti.template(),
+    pressure_mpa: _ARR2,
+    area_mm2: _ARR1,
+    normal: _VARR1,
+    load_n: _VARR1,
+    force_residual_n: _VARR1,
 ):
     """Force balance sum_i p_i A_i n_i - F at every time point.
 
     Reads: pressure_mpa (n_t, n) [MPa], area_mm2 (n) [mm^2], normal (n) [-], load_n (n_t) [N].
     Writes: force_residual_n (n_t) [N]: set to -F, then nodal forces added with atomic +=.
     """
-    for k in load_n:
+    for k in range(load_n.shape[0]):
         force_residual_n[k] = -load_n[k]
-    for k, i in pressure_mpa:
+    for k, i in ti.ndrange(pressure_mpa.shape[0], pressure_mpa.shape[1]):
         force_residual_n[k] += pressure_mpa[k, i] * area_mm2[i] * normal[i]  # atomic
 
 
@@ -422,9 +428,9 @@ class FiniteElementContact:
         if self._fields_nt == n_t:
             return
         n = self.mesh.n_nodes
-        self._force_field = ti.field(REAL, shape=(n_t, n))
-        self._gap_field = ti.field(REAL, shape=(n_t, n))
-        self._area_field = ti.field(REAL, shape=n)
+        self._force_field = ti.ndarray(REAL, shape=(n_t, n))
+        self._gap_field = ti.ndarray(REAL, shape=(n_t, n))
+        self._area_field = ti.ndarray(REAL, shape=n)
         self._area_field.from_numpy(self.mesh.node_area_mm2.astype(np.float64))
         self._fields_nt = n_t
 

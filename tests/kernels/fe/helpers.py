@@ -1,0 +1,29 @@
+"""Shared set-up of the FE contact tests: job inputs and a synthetic twin-peak load cycle."""
+
+import numpy as np
+
+from schemas import JobSpec
+
+
+def fe_inputs(element_size_mm=2.0, layers=4, head_mm=28.0, outer_mm=44.0, clearance_mm=0.04):
+    spec = JobSpec(
+        bearing={
+            "head_diameter_mm": head_mm,
+            "cup_outer_diameter_mm": outer_mm,
+            "radial_clearance_mm": clearance_mm,
+        },
+        contact={
+            "model": "finite_element",
+            "fe": {"element_size_mm": element_size_mm, "layers": layers},
+        },
+    )
+    return spec.to_kernel_inputs()
+
+
+def twin_peak_load_n(n_t=16, inclination_deg=35.0):
+    """(n_t, 3) load on the head in the cup frame: twin peak 3 kN, swing 0.3 kN [N]."""
+    t = np.arange(n_t) / n_t
+    mag = 300.0 + 2700.0 * np.exp(-(((t - 0.13) / 0.08) ** 2))
+    mag += 2500.0 * np.exp(-(((t - 0.45) / 0.08) ** 2))
+    inc = np.deg2rad(inclination_deg)
+    return mag[:, None] * np.array([np.sin(inc), 0.0, np.cos(inc)])

@@ -1,0 +1,90 @@
+"""``FiniteElementContact``: force balance, complementarity, thin-layer limit, reuse, meshes."""
+
+import numpy as np
+import pytest
+
+from kernels.fe.contact import FiniteElementContact, solve_foundation
+from kernels.state import CupState
+
+from .helpers import fe_inputs, twin_peak_load_n
+
+pytestmark = pytest.mark.usefixtures("taichi_arch")
+
+
+def wear_like_penetration_mm(mesh, depth_mm=0.2, inclination_deg=35.0):
+    """A smooth worn patch around the load direction, `depth_mm` deep at its centre [mm]."""
+    inc = np.deg2rad(inclination_deg)
+    cos = mesh.normals @ np.array([np.sin(inc), 0.0, np.cos(inc)])
+    return depth_mm * np.clip((cos - 0.5) / 0.5, 0.0, None) ** 2
+
+
+@pytest.fixture(scope="module")
+def model():
+    return FiniteElementContact(fe_inputs(element_size_mm=2.0))
+
+
+def peak_and_area(model, force):
+    a = model.mesh.node_area_mm2
+    p = force / a
+    k = int(np.argmax(p.max(axis=1)))
+    return float(p[k].max()), float(a[force[k] > 0.0].sum()), k
+
+
+@pytest.mark.parametrize("depth_mm", [0.0, 0.2])
+def test_contact_balances_the_load_without_tension_or_penetration(model, depth_mm):
+    load = twin_peak_load_n()
+    state = CupState(model.mesh, len(load))
+    state.load_n.from_numpy(load)
+    state.penetration_mm.from_numpy(wear_like_penetration_mm(model.mesh, depth_mm))
+    model.solve(state)
+    residual = state.force_residual_n.to_numpy()
+    rel = np.linalg.norm(residual, axis=1) / np.linalg.norm(load, axis=1)
+    assert rel.max() <= 1e-8
+    p = state.pressure_mpa.to_numpy()
+    assert p.min() >= 0.0 and p.max() > 1.0
+    force, e, gap = model.solve_arrays(state.penetration_mm.to_numpy(), load)
+    tol = model.penetration_tolerance_mm
+    assert gap.min() >= -tol  # no penetration beyond tolerance anywhere
+    assert np.abs(gap[force > 0.0]).max() <= tol  # closed where loaded: exact complementarity
+    np.testing.assert_allclose(state.head_disp_mm.to_numpy(), e, rtol=0, atol=10 * tol)
+    level = state.contact_level_mm.to_numpy()
+    assert np.all(level[p > 0.0] > -tol) and np.all(level[gap > tol] < 0.0)
+
+
+def test_thin_cup_agrees_with_the_elastic_foundation():
+    # 28 mm head in a 30 mm cup: d = 0.96 mm, the bonded thin layer's constrained modulus
+    model = FiniteElementContact(fe_inputs(element_size_mm=1.0, layers=2, outer_mm=30.0))
+    load = twin_peak_load_n()
+    gap0 = np.full(model.mesh.n_nodes, 0.04)
+    force, _, _ = model.solve_arrays(np.zeros(model.mesh.n_nodes), load)
+    p_ef, _ = solve_foundation(model.mesh, gap0, load, model.foundation_mpa_per_mm)
+    a = model.mesh.node_area_mm2
+    dp = (force / a).max(axis=1) / p_ef.max(axis=1) - 1.0
+    assert np.abs(dp).max() < 0.04  # every time point, 300 N to 3 kN
+    k = int(np.argmax(np.linalg.norm(load, axis=1)))
+    assert abs(dp[k]) < 0.02
+    # node-counted area: the FE edge spreads over about d, one element here
+    assert abs(a[force[k] > 0].sum() / a[p_ef[k] > 0].sum() - 1.0) < 0.05
+
+
+def test_reusing_the_unworn_compliance_stays_within_one_percent(model):
+    load = twin_peak_load_n()
+    h = wear_like_penetration_mm(model.mesh, 0.2)
+    reused, _, _ = model.solve_arrays(h, load)
+    rebuilt, _, _ = model.rebuilt_for_penetration(h).solve_arrays(h, load)
+    p0, a0, _ = peak_and_area(model, reused)
+    p1, a1, _ = peak_and_area(model, rebuilt)
+    assert abs(p0 / p1 - 1.0) < 0.01 and abs(a0 / a1 - 1.0) < 0.01
+    assert np.abs(reused - rebuilt).max() / np.abs(rebuilt).max() < 0.02
+
+
+@pytest.mark.slow
+def test_peak_pressure_and_area_converge_under_refinement():
+    load = twin_peak_load_n()
+    out = []
+    for size in (2.0, 1.0):
+        m = FiniteElementContact(fe_inputs(element_size_mm=size))
+        f, _, _ = m.solve_arrays(np.zeros(m.mesh.n_nodes), load)
+        out.append(peak_and_area(m, f)[:2])
+    (p0, a0), (p1, a1) = out
+    assert abs(p0 / p1 - 1.0) < 0.02 and abs(a0 / a1 - 1.0) < 0.03
