@@ -411,6 +411,9 @@ class FiniteElementContact:
             z, lam = project(r)
             rz_new = np.einsum("ct,ct->t", r, z)
             beta = np.where(done, 0.0, rz_new / np.where(rz != 0.0, rz, 1.0))
+            # restart (steepest descent) on lost conjugacy and periodically against drift
+            restart = (dq <= 0.0) | (self.stats["cg_iterations"] % 100 == 0)
+            beta = np.where(restart, 0.0, beta)
             d = -z + beta * d
             rz = rz_new
         else:
