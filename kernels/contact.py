@@ -116,6 +116,43 @@ def accumulate_foundation_forces(
             sums[k, c] += acc[c]  # atomic: one add per block
 
 
+@ti.kernel
+def accumulate_penetration_change(
+    pressure_mpa: ScalarsKN,
+    normal: Vectors,
+    area_mm2: Scalars,
+    thickness_mm: Scalars,
+    penetration_mm: Scalars,
+    previous_mm: Scalars,
+    modulus_mpa: REAL,
+    block: ti.i32,
+    sums: ti.types.ndarray(dtype=REAL, ndim=2),
+):
+    """Force lost to the wear and creep since the last solve, over its contact set.
+
+    With the last solve's active set and Hessian H, the head displacement that restores the
+    load is e + H^-1 sum_active K_i A_i dh_i n_i: a Newton step taken before any evaluation,
+    which keeps small-load time points in contact when the cup wears by more than their overlap.
+
+    Reads: pressure_mpa (n_t, n) of the last solve; normal, area_mm2, thickness_mm,
+    penetration_mm, previous_mm (n).
+    Writes: sums (n_t, 3) = sum K A dh n [N].
+    """
+    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
+        sums[k, c] = 0.0
+    n = area_mm2.shape[0]
+    n_blocks = (n + block - 1) // block
+    for k, b in ti.ndrange(sums.shape[0], n_blocks):
+        acc = ti.Vector.zero(REAL, 3)
+        for j in range(block):
+            i = b * block + j
+            if i < n and pressure_mpa[k, i] > 0.0:
+                ka = modulus_mpa / thickness_mm[i] * area_mm2[i]
+                acc += ka * (penetration_mm[i] - previous_mm[i]) * normal[i]
+        for c in ti.static(range(3)):
+            sums[k, c] += acc[c]  # atomic: one add per block
+
+
 @ti.func
 def positive_fraction(l0: REAL, l1: REAL, l2: REAL) -> REAL:
     """Fraction of a triangle where the linear interpolant of the corner values is > 0."""
@@ -186,6 +223,8 @@ class ElasticFoundationContact:
         self.tolerance = inputs.force_tolerance
         self.max_iterations = inputs.max_iterations
         self.iterations = 0  # Newton evaluations of the last solve
+        self._previous_mm = None  # penetration at the last solve (for the warm start)
+        self._hessian = None  # Hessian of the last solve, (n_t, 3, 3)
 
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
         disp = np.ascontiguousarray(disp, dtype=np.float64)
@@ -216,6 +255,32 @@ class ElasticFoundationContact:
         depth = self.clearance_mm + h_max + mag / (stiff * np.pi * self.mesh.radius_mm**2)
         return unit * depth[:, None]
 
+    def warm_start(self, state: CupState) -> np.ndarray:
+        """Last solution plus the Newton step of its Hessian for the wear since then."""
+        warm = state.head_disp_mm.to_numpy()
+        if self._previous_mm is None or self._previous_mm.shape != state.penetration_mm.shape:
+            self._previous_mm = ti.ndarray(REAL, shape=state.n_nodes)
+            self._hessian = None
+        elif self._hessian is not None:
+            lost = np.zeros((state.n_t, 3))
+            accumulate_penetration_change(
+                state.pressure_mpa,
+                state.normal,
+                state.area_mm2,
+                state.thickness_mm,
+                state.penetration_mm,
+                self._previous_mm,
+                self.modulus_mpa,
+                BLOCK,
+                lost,
+            )
+            trace = np.trace(self._hessian, axis1=1, axis2=2)
+            ok = trace > 0.0
+            if ok.any():
+                reg = self._hessian[ok] + (1e-12 * trace[ok])[:, None, None] * np.eye(3)
+                warm[ok] += np.linalg.solve(reg, lost[ok][:, :, None])[:, :, 0]
+        return warm
+
     def solve(self, state: CupState) -> None:
         """Solve every time point of the cycle; see the module docstring.
 
@@ -226,13 +291,14 @@ class ElasticFoundationContact:
         load = state.load_n.to_numpy()
         mag = np.linalg.norm(load, axis=1)
         loaded = mag > 0.0
-        warm = state.head_disp_mm.to_numpy()
+        warm = self.warm_start(state)
         guess = self.initial_guess(state, load)
         cand = np.where((np.linalg.norm(warm, axis=1) > 0.0)[:, None], warm, guess)
         cand[~loaded] = 0.0
         acc = cand.copy()
         energy_acc = np.full(len(load), np.inf)
         grad_acc = np.zeros_like(load)
+        hess_acc = np.zeros((len(load), 3, 3))
         residual_acc = np.full(len(load), np.inf)
         done = ~loaded
         eye = np.eye(3)
@@ -253,12 +319,15 @@ class ElasticFoundationContact:
             acc[accept] = cand[accept]
             energy_acc[accept] = energy[accept]
             grad_acc[accept] = grad[accept]
+            hess_acc[accept] = hess[accept]
             residual_acc[accept] = residual[accept]
             done |= accept & (residual <= self.tolerance * mag)
             if done.all():
                 self.iterations = it
                 state.force_residual_n.from_numpy(grad_acc)
                 state.head_disp_mm.from_numpy(acc)
+                self._previous_mm.copy_from(state.penetration_mm)
+                self._hessian = hess_acc
                 return
             trace = np.trace(hess, axis1=1, axis2=2)
             regular = np.where(
