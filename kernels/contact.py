@@ -354,5 +354,7 @@ def make_contact_model(inputs: KernelInputs) -> ContactModel:
     if inputs.contact_model == "finite_element":
         from .fe.contact import FiniteElementContact
 
-        return FiniteElementContact(inputs)
+        return FiniteElementContact(
+            inputs, penetration_tolerance_mm=inputs.fe_penetration_tolerance_mm
+        )
     raise ValueError(f"contact model {inputs.contact_model!r} is not known")

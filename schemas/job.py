@@ -86,6 +86,7 @@ class JobSpec(SpecModel):
             fe_element_size_mm=c.fe.element_size_mm,
             fe_layers=c.fe.layers,
             fe_grading=c.fe.grading,
+            fe_penetration_tolerance_mm=c.fe.penetration_tolerance_mm,
             bearing_nodes=self.mesh.bearing_nodes,
             cycles=s.cycles,
             time_points_per_cycle=s.time_points_per_cycle,

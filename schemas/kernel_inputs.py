@@ -50,6 +50,7 @@ class KernelInputs:
     fe_element_size_mm: float
     fe_layers: int
     fe_grading: float
+    fe_penetration_tolerance_mm: float | None
     # mesh
     bearing_nodes: int
     # schedule

@@ -19,7 +19,22 @@ class FiniteElementSpec(SpecModel):
         description="Target element edge length on the bearing surface [mm].",
     )
     layers: int = Field(
-        4, ge=1, le=40, description="Elements through the polyethylene thickness [-]."
+        6,
+        ge=1,
+        le=40,
+        description=(
+            "Elements through the polyethylene thickness [-] (6 keeps the Lame thick-shell "
+            "error under 1% at 0.5 mm elements; 4 gives 1.04%)."
+        ),
+    )
+    penetration_tolerance_mm: float | None = Field(
+        None,
+        gt=0.0,
+        le=0.01,
+        description=(
+            "Largest accepted penetration on the contact set [mm]; default 1e-6 times the "
+            "radial clearance."
+        ),
     )
     grading: float = Field(
         1.5,
