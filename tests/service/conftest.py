@@ -21,7 +21,6 @@ import httpx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-FAKE_KERNELS = Path(__file__).resolve().parent / "fake_kernels"
 REDIS_URL = "redis://127.0.0.1:6379/0"
 PG_ADMIN = "postgresql://postgres@127.0.0.1:5432/test"
 
@@ -137,15 +136,10 @@ class Processes:
         self.tmp_path = tmp_path
         self.procs: list[subprocess.Popen] = []
 
-    def start(
-        self, args: list[str], env: dict[str, str], log_name: str, first_path: Path | None = None
-    ) -> subprocess.Popen:
+    def start(self, args: list[str], env: dict[str, str], log_name: str) -> subprocess.Popen:
         log = open(self.tmp_path / f"{log_name}-{len(self.procs)}.log", "wb")  # noqa: SIM115
-        # ``python -m`` would put the repository (with the real kernels) first on sys.path.
-        boot = f"import sys; sys.path.insert(0, {str(first_path)!r}); " if first_path else ""
-        code = f"{boot}import sys; from service.cli import main; sys.exit(main(sys.argv[1:]))"
         proc = subprocess.Popen(
-            [sys.executable, "-c", code, "-v", *args],
+            [sys.executable, "-m", "service.cli", "-v", *args],
             cwd=ROOT,
             env=env,
             stdout=log,
@@ -156,9 +150,8 @@ class Processes:
         self.procs.append(proc)
         return proc
 
-    def worker(self, backend: Backend, n: int = 1, fake_solver: bool = False, **extra):
-        env = backend.env(workers=n, **extra)
-        return self.start(["worker"], env, "worker", FAKE_KERNELS if fake_solver else None)
+    def worker(self, backend: Backend, n: int = 1, **extra):
+        return self.start(["worker"], backend.env(workers=n, **extra), "worker")
 
     def api(self, backend: Backend, **extra) -> str:
         port = free_port()

@@ -1,7 +1,9 @@
 """200 short jobs submitted concurrently to a live API: all accepted, all finish, none run twice.
 
-The workers here use the test double in ``fake_kernels/`` (see its docstring for why): the
-store, the queue, the claim and the worker processes are all real.
+Everything is real: the API process, the store, the queue, the claim and two worker processes
+running the real solver. Each worker compiles its kernels once (from Taichi's offline cache),
+after which a job this small is a few hundredths of a second of solver loop, so 200 of them fit
+the suite's time budget without a test double.
 """
 
 from __future__ import annotations
@@ -10,9 +12,28 @@ from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import pytest
-from conftest import SMALL_JOB, wait_until
+from conftest import wait_until
 
 N_JOBS = 200
+
+#: The smallest job that still runs the whole pipeline: 2 geometry updates (2 checkpoints), creep,
+#: a stored result with a mesh.
+TINY_JOB = {
+    "mesh": {"bearing_nodes": 100},
+    "schedule": {
+        "cycles": 2000,
+        "initial_phase_steps": 3,
+        "update_interval_cycles": 1000,
+        "time_points_per_cycle": 4,
+    },
+}
+
+
+def test_tiny_job_is_a_valid_spec():
+    from schemas import JobSpec
+
+    spec = JobSpec.model_validate(TINY_JOB)
+    assert spec.schedule.cycles == 2000
 
 
 @pytest.mark.parametrize("backend_name", ["sqlite", "redis+postgres"])
@@ -23,11 +44,11 @@ def test_200_concurrent_jobs_are_all_accepted_finish_and_none_runs_twice(
         "sqlite_backend" if backend_name == "sqlite" else "redis_pg_backend"
     )
     url = procs.api(backend)
-    procs.worker(backend, n=2, fake_solver=True)
+    procs.worker(backend, n=2)
 
     def submit(i: int) -> httpx.Response:
         with httpx.Client(base_url=url, timeout=60.0) as c:
-            return c.post("/jobs", json={**SMALL_JOB, "name": f"job-{i}"})
+            return c.post("/jobs", json={**TINY_JOB, "name": f"job-{i}"})
 
     with ThreadPoolExecutor(max_workers=50) as pool:
         responses = list(pool.map(submit, range(N_JOBS)))
@@ -38,15 +59,24 @@ def test_200_concurrent_jobs_are_all_accepted_finish_and_none_runs_twice(
     client = httpx.Client(base_url=url, timeout=30.0)
 
     def all_final():
-        page = client.get("/jobs", params={"limit": 200, "status": "succeeded"}).json()
+        page = client.get("/jobs", params={"limit": 1, "status": "succeeded"}).json()
         return page["total"] == N_JOBS
 
-    wait_until(all_final, 180, "all 200 jobs to succeed")
+    wait_until(all_final, 300, "all 200 jobs to succeed")
     jobs = client.get("/jobs", params={"limit": 200}).json()["items"]
     assert {j["id"] for j in jobs} == ids
     assert {j["attempts"] for j in jobs} == {1}  # each claimed exactly once
     assert {j["status"] for j in jobs} == {"succeeded"}
     assert sum(1 for j in jobs if j["result_available"]) == N_JOBS
+    for job_id in sorted(ids)[:: N_JOBS // 10]:  # spot-check stored results of real runs
+        result = client.get(f"/jobs/{job_id}/result")
+        assert result.status_code == 200, result.text
+        body = result.json()
+        assert body["completed"] is True
+        assert body["series"]["cycles"][-1] == TINY_JOB["schedule"]["cycles"]
+        assert body["summary"]["wear_volume_mm3"] > 0.0
+        assert body["summary"]["creep_volume_mm3"] > 0.0
+        assert len(body["fields"]["total_penetration_mm"]) >= TINY_JOB["mesh"]["bearing_nodes"]
     metrics = client.get("/metrics").text
     assert f'hipwear_jobs{{status="succeeded"}} {N_JOBS}' in metrics
     client.close()
