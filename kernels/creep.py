@@ -20,37 +20,28 @@ from .runtime import REAL, Scalars
 
 
 @ti.kernel
-def update_pressure_history(
+def update_creep(
     mean_pressure_mpa: Scalars,
     cycles_before: REAL,
     cycles_added: REAL,
+    thickness_ref_mm: Scalars,
+    creep_per_mpa: REAL,
+    log10_minutes: REAL,
+    creep_on: ti.i32,
     history_pressure_mpa: Scalars,
+    creep_mm: Scalars,
 ):
-    """Fold one interval's cycle-mean pressure into the history-mean pressure p'.
+    """Fold one interval into the history-mean pressure p' and recompute creep from it.
 
-    Reads: mean_pressure_mpa (n) [MPa]. Writes: history_pressure_mpa (n) [MPa].
+    Reads: mean_pressure_mpa (n) [MPa], thickness_ref_mm (n) [mm].
+    Writes: history_pressure_mpa (n) [MPa]; creep_mm (n) [mm] when creep_on (else untouched).
     """
     total = cycles_before + cycles_added
-    for i in range(history_pressure_mpa.shape[0]):
+    decades = ti.max(log10_minutes, 0.0)
+    for i in range(creep_mm.shape[0]):
         if total > 0.0:
             history_pressure_mpa[i] = (
                 mean_pressure_mpa[i] * cycles_added + history_pressure_mpa[i] * cycles_before
             ) / total
-
-
-@ti.kernel
-def apply_creep(
-    history_pressure_mpa: Scalars,
-    thickness_ref_mm: Scalars,
-    creep_per_mpa: REAL,
-    log10_minutes: REAL,
-    creep_mm: Scalars,
-):
-    """Creep depth from the history-mean pressure and the loading time.
-
-    Reads: history_pressure_mpa (n) [MPa], thickness_ref_mm (n) [mm].
-    Writes: creep_mm (n) [mm].
-    """
-    decades = ti.max(log10_minutes, 0.0)
-    for i in range(creep_mm.shape[0]):
-        creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades * thickness_ref_mm[i]
+        if creep_on != 0:
+            creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades * thickness_ref_mm[i]

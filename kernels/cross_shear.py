@@ -12,12 +12,14 @@ lambda_max and across it lambda_min (cos^2/sin^2 resolution), so
     CSR_i = lambda_min / (lambda_min + lambda_max)     in [0, 1/2]   [-]
 
 Linear sliding gives 0, circular sliding 1/2. ``interval_value`` gives the interval pressure p~:
-the mean of both ends (trapezoid) or the start value.
+the mean of both ends (trapezoid) or the start value. ``node_cross_shear`` is called by the wear
+kernel (``kernels.wear.compute_wear``), which needs the CSR of the same node and cycle, so the
+pressure and sliding of a node are read in one pass.
 """
 
 import taichi as ti
 
-from .runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
+from .runtime import REAL
 
 #: Codes of ``schedule.interval_pressure`` inside kernels.
 INTERVAL_RULES = {"trapezoid": 0, "start": 1}
@@ -55,30 +57,25 @@ def cross_shear_ratio(txx: REAL, tyy: REAL, txy: REAL) -> REAL:
     return csr
 
 
-@ti.kernel
-def reduce_cross_shear(
-    normal: Vectors,
-    pressure_mpa: ScalarsKN,
-    slide_mm: ScalarsKN,
-    slide_dir: VectorsKN,
+@ti.func
+def node_cross_shear(
+    i: ti.i32,
+    normal: ti.template(),
+    pressure_mpa: ti.template(),
+    slide_mm: ti.template(),
+    slide_dir: ti.template(),
     rule: ti.i32,
-    cross_shear: Scalars,
-):
-    """Cross-shear ratio of every node from one cycle of pressure and sliding.
-
-    Reads: normal (n), pressure_mpa, slide_mm, slide_dir (n_t, n).
-    Writes: cross_shear (n) [-].
-    """
+) -> REAL:
+    """CSR of node i from one cycle of its pressure and sliding [-]."""
     n_t = pressure_mpa.shape[0]
-    for i in range(cross_shear.shape[0]):
-        t1, t2 = tangent_basis(normal[i])
-        txx, tyy, txy = 0.0, 0.0, 0.0
-        for k in range(n_t):
-            p = interval_value(rule, pressure_mpa[k, i], pressure_mpa[(k + 1) % n_t, i])
-            w = p * slide_mm[k, i]
-            a = slide_dir[k, i].dot(t1)
-            b = slide_dir[k, i].dot(t2)
-            txx += w * a * a
-            tyy += w * b * b
-            txy += w * a * b
-        cross_shear[i] = cross_shear_ratio(txx, tyy, txy)
+    t1, t2 = tangent_basis(normal[i])
+    txx, tyy, txy = 0.0, 0.0, 0.0
+    for k in range(n_t):
+        p = interval_value(rule, pressure_mpa[k, i], pressure_mpa[(k + 1) % n_t, i])
+        w = p * slide_mm[k, i]
+        a = slide_dir[k, i].dot(t1)
+        b = slide_dir[k, i].dot(t2)
+        txx += w * a * a
+        tyy += w * b * b
+        txy += w * a * b
+    return cross_shear_ratio(txx, tyy, txy)

@@ -25,8 +25,8 @@ from schemas.kernel_inputs import KernelInputs
 from schemas.results import SERIES_UNITS
 
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
-from .creep import apply_creep, update_pressure_history
-from .cross_shear import INTERVAL_RULES, reduce_cross_shear
+from .creep import update_creep
+from .cross_shear import INTERVAL_RULES
 from .errors import ContactSolveError, SimulationDivergedError, SimulationError
 from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
@@ -36,7 +36,7 @@ from .runtime import active_arch
 from .schedule import Update, build_schedule
 from .sliding import compute_sliding
 from .state import CupState
-from .wear import WEAR_LAWS, apply_wear, compute_wear_per_cycle
+from .wear import WEAR_LAWS, compute_wear
 
 logger = logging.getLogger(__name__)
 
@@ -62,15 +62,14 @@ class _Loop:
     def solve_contact(self) -> None:
         self.model.solve(self.state)
 
-    def wear_rate(self) -> None:
+    def wear(self, cycles_added: int) -> None:
+        """Steps 2-3: CSR, C(CSR) and the wear of ``cycles_added`` cycles of this contact."""
         s, i = self.state, self.inputs
-        reduce_cross_shear(
-            s.normal, s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear
-        )
-        compute_wear_per_cycle(
+        compute_wear(
+            s.normal,
             s.pressure_mpa,
             s.slide_mm,
-            s.cross_shear,
+            s.slide_dir,
             self.rule,
             self.law,
             i.csr_offset,
@@ -78,24 +77,27 @@ class _Loop:
             i.csr_exponent,
             i.csr_scale,
             i.archard_factor_mm3_per_nmm,
+            float(cycles_added),
+            s.cross_shear,
             s.wear_per_cycle_mm,
             s.mean_pressure_mpa,
+            s.wear_mm,
         )
 
-    def accumulate(self, cycles_before: int, cycles_added: int) -> None:
+    def creep(self, cycles_before: int, cycles_added: int) -> None:
+        """Step 4: history-mean pressure and the creep depth after ``cycles_added`` more."""
         s, i = self.state, self.inputs
-        apply_wear(s.wear_per_cycle_mm, float(cycles_added), s.wear_mm)
-        update_pressure_history(
-            s.mean_pressure_mpa, float(cycles_before), float(cycles_added), s.history_pressure_mpa
+        update_creep(
+            s.mean_pressure_mpa,
+            float(cycles_before),
+            float(cycles_added),
+            s.thickness_ref_mm,
+            i.creep_coefficient_per_mpa,
+            self.log10_minutes(cycles_before + cycles_added),
+            int(i.creep),
+            s.history_pressure_mpa,
+            s.creep_mm,
         )
-        if i.creep:
-            apply_creep(
-                s.history_pressure_mpa,
-                s.thickness_ref_mm,
-                i.creep_coefficient_per_mpa,
-                self.log10_minutes(cycles_before + cycles_added),
-                s.creep_mm,
-            )
 
     def update_geometry(self) -> None:
         s = self.state
@@ -161,19 +163,8 @@ class _Loop:
         s = self.state
         warm = s.head_disp_mm.to_numpy()
         self.solve_contact()
-        self.wear_rate()
-        apply_wear(s.wear_per_cycle_mm, 0.0, s.wear_mm)
-        update_pressure_history(
-            s.mean_pressure_mpa, float(cycles_done), 0.0, s.history_pressure_mpa
-        )
-        if self.inputs.creep:
-            apply_creep(
-                s.history_pressure_mpa,
-                s.thickness_ref_mm,
-                self.inputs.creep_coefficient_per_mpa,
-                self.log10_minutes(cycles_done),
-                s.creep_mm,
-            )
+        self.wear(0)
+        self.creep(cycles_done, 0)
         self.measure()
         self.update_geometry()
         s.head_disp_mm.from_numpy(warm)
@@ -182,7 +173,7 @@ class _Loop:
         """Contact, CSR and pressures on the final geometry, with the accumulated depths."""
         s = self.state
         self.solve_contact()
-        self.wear_rate()
+        self.wear(0)
         wear = s.wear_mm.to_numpy()
         creep = s.creep_mm.to_numpy()
         return {
@@ -296,8 +287,8 @@ def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict
     except ContactSolveError as err:
         err.cycle = cycles_before
         raise
-    loop.wear_rate()
-    loop.accumulate(cycles_before, upd.cycles_added)
+    loop.wear(upd.cycles_added)
+    loop.creep(cycles_before, upd.cycles_added)
     (v_w, v_c, m_h, m_w, m_c, p_max), area = loop.measure()
     loop.update_geometry()
     if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):

@@ -19,8 +19,8 @@ The depth of one representative cycle is multiplied by the cycles of the update 
 
 import taichi as ti
 
-from .cross_shear import interval_value
-from .runtime import REAL, Scalars, ScalarsKN
+from .cross_shear import interval_value, node_cross_shear
+from .runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
 
 WEAR_LAWS = {"contact_area": 0, "archard": 1}
 
@@ -32,10 +32,11 @@ def wear_coefficient(csr: REAL, offset: REAL, slope: REAL, exponent: REAL, scale
 
 
 @ti.kernel
-def compute_wear_per_cycle(
+def compute_wear(
+    normal: Vectors,
     pressure_mpa: ScalarsKN,
     slide_mm: ScalarsKN,
-    cross_shear: Scalars,
+    slide_dir: VectorsKN,
     rule: ti.i32,
     law: ti.i32,
     csr_offset: REAL,
@@ -43,16 +44,21 @@ def compute_wear_per_cycle(
     csr_exponent: REAL,
     csr_scale: REAL,
     archard_mm3_per_nmm: REAL,
+    cycles: REAL,
+    cross_shear: Scalars,
     wear_per_cycle_mm: Scalars,
     mean_pressure_mpa: Scalars,
+    wear_mm: Scalars,
 ):
-    """Wear depth of one cycle and the cycle-mean pressure at every node.
+    """Cross-shear, wear depth of one cycle, and ``cycles`` cycles of it accumulated.
 
-    Reads: pressure_mpa, slide_mm (n_t, n); cross_shear (n).
-    Writes: wear_per_cycle_mm (n) [mm/cycle], mean_pressure_mpa (n) [MPa].
+    Reads: normal (n); pressure_mpa, slide_mm, slide_dir (n_t, n).
+    Writes: cross_shear (n) [-], wear_per_cycle_mm (n) [mm/cycle], mean_pressure_mpa (n)
+    [MPa] (for creep); adds wear_per_cycle_mm * cycles to wear_mm (n) [mm].
     """
     n_t = pressure_mpa.shape[0]
-    for i in range(wear_per_cycle_mm.shape[0]):
+    for i in range(wear_mm.shape[0]):
+        csr = node_cross_shear(i, normal, pressure_mpa, slide_mm, slide_dir, rule)
         sliding_in_contact = 0.0
         work = 0.0
         p_sum = 0.0
@@ -65,19 +71,11 @@ def compute_wear_per_cycle(
             p_sum += p0
         depth = 0.0
         if law == 0:
-            c = wear_coefficient(cross_shear[i], csr_offset, csr_slope, csr_exponent, csr_scale)
+            c = wear_coefficient(csr, csr_offset, csr_slope, csr_exponent, csr_scale)
             depth = c * sliding_in_contact
         else:
             depth = archard_mm3_per_nmm * work
+        cross_shear[i] = csr
         wear_per_cycle_mm[i] = depth
         mean_pressure_mpa[i] = p_sum / n_t
-
-
-@ti.kernel
-def apply_wear(wear_per_cycle_mm: Scalars, cycles: REAL, wear_mm: Scalars):
-    """Accumulate ``cycles`` cycles of wear.
-
-    Reads: wear_per_cycle_mm (n) [mm/cycle]. Writes: wear_mm (n) [mm].
-    """
-    for i in range(wear_mm.shape[0]):
-        wear_mm[i] += wear_per_cycle_mm[i] * cycles
+        wear_mm[i] += depth * cycles

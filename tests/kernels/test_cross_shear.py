@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from kernels.cross_shear import INTERVAL_RULES, reduce_cross_shear
-from kernels.runtime import REAL
+from kernels.cross_shear import INTERVAL_RULES, node_cross_shear
+from kernels.runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
 from kernels.wear import wear_coefficient
 
 from .conftest import make_state
@@ -17,6 +17,19 @@ def tangent_frame(normals):
     t1 = np.cross(normals, ref)
     t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
     return t1, np.cross(normals, t1)
+
+
+@ti.kernel
+def reduce_cross_shear(
+    normal: Vectors,
+    pressure_mpa: ScalarsKN,
+    slide_mm: ScalarsKN,
+    slide_dir: VectorsKN,
+    rule: ti.i32,
+    cross_shear: Scalars,
+):
+    for i in range(cross_shear.shape[0]):
+        cross_shear[i] = node_cross_shear(i, normal, pressure_mpa, slide_mm, slide_dir, rule)
 
 
 def csr_for(directions_fn, work_fn, n_t=16, rule="start"):

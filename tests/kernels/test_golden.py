@@ -1,7 +1,8 @@
 """Golden regression: a short, coarse job compared with stored scalars (tests/reference/).
 
 Not an independent check of the physics (the other tests are): it catches unintended changes.
-Regenerate on purpose only: ``HIPWEAR_REGEN_GOLDEN=1 python -m pytest tests/kernels/test_golden.py``.
+Regenerate on purpose only:
+``HIPWEAR_REGEN_GOLDEN=1 python -m pytest tests/kernels/test_golden.py``.
 """
 
 from __future__ import annotations

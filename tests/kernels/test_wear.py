@@ -6,33 +6,37 @@ import numpy as np
 import pytest
 
 from kernels.cross_shear import INTERVAL_RULES
-from kernels.wear import WEAR_LAWS, apply_wear, compute_wear_per_cycle
+from kernels.wear import WEAR_LAWS, compute_wear
 
 from .conftest import make_state
 
 C0 = 2.4513924e-10  # C(CSR = 0) = (8.5e-5)^0.15 x 1e-9
+C01 = 9.8918699e-10  # C(CSR = 0.1)
 
 
-def run_wear(pressure, slide, csr, rule, law, archard=1e-9):
-    mesh, state = make_state(n_t=len(pressure))
-    n = mesh.n_nodes
+def run_wear(pressure, slide, csr, rule, law, archard=1e-9, cycles=0.0, state=None):
+    """The same pattern on every node. Sliding alternates between the directions at +-a from
+    t1 with sin^2 a = csr: with equal work per interval the work tensor is diag(cos^2, sin^2),
+    so the CSR is csr exactly (csr = 0 is linear sliding whatever the work)."""
+    n_t = len(pressure)
+    if state is None:
+        _, state = make_state(n_t=n_t)
+    n = state.n_nodes
+    normals = state.normal.to_numpy()
+    ref = np.where(np.abs(normals[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    t1 = np.cross(normals, ref)
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t2 = np.cross(normals, t1)
+    a = np.arcsin(np.sqrt(csr))
+    dirs = np.stack([np.cos(a) * t1 + (-1) ** k * np.sin(a) * t2 for k in range(n_t)])
+    state.slide_dir.from_numpy(dirs)
     state.pressure_mpa.from_numpy(np.repeat(np.asarray(pressure, float)[:, None], n, axis=1))
     state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[:, None], n, axis=1))
-    state.cross_shear.from_numpy(np.full(n, csr))
-    compute_wear_per_cycle(
-        state.pressure_mpa,
-        state.slide_mm,
-        state.cross_shear,
-        INTERVAL_RULES[rule],
-        WEAR_LAWS[law],
-        8.5e-5,
-        9.3,
-        0.15,
-        1e-9,
-        archard,
-        state.wear_per_cycle_mm,
-        state.mean_pressure_mpa,
-    )
+    compute_wear(
+        state.normal, state.pressure_mpa, state.slide_mm, state.slide_dir,
+        INTERVAL_RULES[rule], WEAR_LAWS[law], 8.5e-5, 9.3, 0.15, 1e-9, archard, float(cycles),
+        state.cross_shear, state.wear_per_cycle_mm, state.mean_pressure_mpa, state.wear_mm,
+    )  # fmt: skip
     return state
 
 
@@ -46,6 +50,7 @@ def test_contact_area_law_single_node_start_rule():
     state = run_wear(P, L, 0.0, "start", "contact_area")
     np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), C0 * 10.0, rtol=1e-6)
     np.testing.assert_allclose(state.mean_pressure_mpa.to_numpy(), 23.0 / 8, rtol=1e-12)
+    np.testing.assert_allclose(state.cross_shear.to_numpy(), 0.0, atol=1e-15)
 
 
 def test_contact_area_law_single_node_trapezoid_rule():
@@ -56,26 +61,27 @@ def test_contact_area_law_single_node_trapezoid_rule():
 
 
 def test_archard_law_single_node():
-    # trapezoid work: 0.5(0+5)2 + 0.5(5+6)2 + 0.5(6+7)2 + 0.5(7+5)4 + 0.5(5+0)2 = 5+11+13+24+5 = 58
+    # trapezoid work: 0.5(0+5)2 + 0.5(5+6)2 + 0.5(6+7)2 + 0.5(7+5)4 + 0.5(5+0)2 = 58
     state = run_wear(P, L, 0.3, "trapezoid", "archard", archard=2e-9)
     np.testing.assert_allclose(state.wear_per_cycle_mm.to_numpy(), 2e-9 * 58.0, rtol=1e-12)
 
 
-def test_contact_area_law_ignores_the_pressure_level():
+def test_contact_area_law_uses_the_cross_shear_and_ignores_the_pressure_level():
     low = run_wear([1.0] * 8, [3.0] * 8, 0.1, "trapezoid", "contact_area")
     high = run_wear([9.0] * 8, [3.0] * 8, 0.1, "trapezoid", "contact_area")
+    np.testing.assert_allclose(low.cross_shear.to_numpy(), 0.1, rtol=1e-12)
     np.testing.assert_allclose(low.wear_per_cycle_mm.to_numpy(), high.wear_per_cycle_mm.to_numpy())
-    np.testing.assert_allclose(low.wear_per_cycle_mm.to_numpy(), 9.8918699e-10 * 24.0, rtol=1e-6)
+    np.testing.assert_allclose(low.wear_per_cycle_mm.to_numpy(), C01 * 24.0, rtol=1e-6)
 
 
 def test_wear_depth_is_linear_in_cycles():
-    state = run_wear(P, L, 0.0, "start", "contact_area")
-    apply_wear(state.wear_per_cycle_mm, 250_000.0, state.wear_mm)
-    apply_wear(state.wear_per_cycle_mm, 750_000.0, state.wear_mm)
+    state = run_wear(P, L, 0.0, "start", "contact_area", cycles=250_000)
+    run_wear(P, L, 0.0, "start", "contact_area", cycles=750_000, state=state)
     np.testing.assert_allclose(state.wear_mm.to_numpy(), C0 * 10.0 * 1e6, rtol=1e-6)
 
 
 @pytest.mark.parametrize("rule", ["start", "trapezoid"])
 def test_no_contact_no_wear(rule):
-    state = run_wear([0.0] * 8, L, 0.3, rule, "contact_area")
+    state = run_wear([0.0] * 8, L, 0.3, rule, "contact_area", cycles=1e6)
     assert np.all(state.wear_per_cycle_mm.to_numpy() == 0.0)
+    assert np.all(state.wear_mm.to_numpy() == 0.0)
