@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pint
 import pytest
@@ -182,3 +183,10 @@ def test_spec_is_frozen():
     spec = JobSpec()
     with pytest.raises(ValidationError):
         spec.bearing.head_diameter_mm = 30  # type: ignore[misc]
+
+
+def test_committed_json_schema_is_current():
+    """docs/jobspec.schema.json is what users' tools validate against: regenerate it with
+    ``hipwear schema --out docs/jobspec.schema.json`` whenever the spec changes."""
+    path = Path(__file__).parents[2] / "docs" / "jobspec.schema.json"
+    assert json.loads(path.read_text()) == JobSpec.model_json_schema()
