@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -94,3 +95,11 @@ def test_spec_file_with_unknown_key_or_bad_json_exits_2(tmp_path):
     bad.write_text("{not json")
     proc = hipwear("run", str(bad), "--out", str(tmp_path / "o"))
     assert proc.returncode == 2 and "is not valid JSON" in proc.stderr
+
+
+@pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has a GPU")
+def test_asking_for_cuda_without_a_gpu_fails_instead_of_falling_back(tmp_path):
+    proc = hipwear("run", "--arch", "cuda", "--cycles", "1000", "--out", str(tmp_path / "o"))
+    assert proc.returncode == 1
+    assert "arch='cuda' was asked for but Taichi started on cpu" in proc.stderr
+    assert not (tmp_path / "o" / "result.json").exists()
