@@ -41,7 +41,12 @@ import taichi as ti
 from kernels.mesh import BearingMesh
 from kernels.runtime import REAL
 
-from .hexmesh import HexShellMesh, bearing_mesh_from_shell, build_hex_shell
+from .hexmesh import (
+    HexShellMesh,
+    bearing_mesh_from_shell,
+    build_hex_shell,
+    symmetry_permutations,
+)
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
@@ -169,6 +174,10 @@ class FiniteElementContact:
             1e-6 of the radial clearance.
         candidate_margin_deg: angular margin added around the elastic-foundation contact
             zone when choosing the initial candidate nodes [deg].
+        backend: linear solver, "pardiso" or "superlu" (default: pardiso when installed).
+        use_symmetry: compute one compliance column per orbit of the mesh's 8 symmetries and
+            the others by permuting its rows (exact for the unworn mesh; ``hexmesh.
+            symmetry_permutations``), else one triangular solve per candidate column.
 
     Attributes:
         mesh: the bearing-surface nodes (``BearingMesh``) of the hex mesh.
@@ -183,6 +192,8 @@ class FiniteElementContact:
         inputs,
         penetration_tolerance_mm: float | None = None,
         candidate_margin_deg: float = 12.0,
+        backend: str | None = None,
+        use_symmetry: bool = True,
     ):
         self.clearance_mm = float(inputs.radial_clearance_mm)
         self.shell: HexShellMesh = build_hex_shell(
@@ -207,7 +218,10 @@ class FiniteElementContact:
         self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
         self.stats = {"solves": 0, "active_set_iterations": 0, "cg_iterations": 0, "expansions": 0}
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
+        self._backend = backend
         self._build_stiffness(self.shell)
+        self._symmetry = symmetry_permutations(self.mesh.normals) if use_symmetry else None
+        self._orbit_columns: dict[int, np.ndarray] = {}
         n = self.mesh.n_nodes
         self._candidates = np.zeros(0, dtype=np.int64)
         self._g_sc = np.zeros((n, 0))
@@ -221,7 +235,7 @@ class FiniteElementContact:
     def _build_stiffness(self, shell: HexShellMesh) -> None:
         fixed = np.zeros(3 * shell.n_nodes, dtype=bool)
         fixed[(3 * shell.layer_nodes(shell.layers)[:, None] + np.arange(3)).ravel()] = True
-        self.stiffness = ShellStiffness(shell, *self._elastic, fixed)
+        self.stiffness = ShellStiffness(shell, *self._elastic, fixed, backend=self._backend)
         for key in ("assembly", "factorization"):
             self.timings_s[key] += self.stiffness.timings_s[key]
 
@@ -238,15 +252,41 @@ class FiniteElementContact:
         if len(nodes) == 0:
             return
         t0 = time.perf_counter()
-        normals = self.mesh.normals
-        all_nodes = np.arange(self.mesh.n_nodes)
-        cols = self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+        cols = self._compliance_columns(nodes)
         self._candidates = np.concatenate([self._candidates, nodes])
         self._g_sc = np.ascontiguousarray(np.hstack([self._g_sc, cols]))
         g_cc = self._g_sc[self._candidates]
         self._g_cc = np.ascontiguousarray(0.5 * (g_cc + g_cc.T))
         self.timings_s["compliance"] += time.perf_counter() - t0
         logger.info("FE contact: %d candidate nodes", len(self._candidates))
+
+    def _compliance_columns(self, nodes: np.ndarray) -> np.ndarray:
+        """G[:, nodes] (n, len(nodes)) [mm/N], from the orbit representatives if symmetric.
+
+        With perm[q] the node map of symmetry q and r = perm[q, j] the smallest image of node j,
+        G[i, j] = G[perm[q, i], perm[q, j]] = G[perm[q, i], r]: column j is column r with its
+        rows gathered through perm[q]. Only representatives not computed before are solved for.
+        """
+        normals = self.mesh.normals
+        all_nodes = np.arange(self.mesh.n_nodes)
+        if self._symmetry is None:
+            return self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+        images = self._symmetry[:, nodes]  # (8, m)
+        q = np.argmin(images, axis=0)
+        reps = images[q, np.arange(len(nodes))]
+        new = np.array(sorted(set(reps.tolist()) - self._orbit_columns.keys()), dtype=np.int64)
+        if len(new):
+            g = self.stiffness.normal_compliance(all_nodes, normals, new, normals[new])
+            self._orbit_columns.update(zip(new.tolist(), g.T, strict=True))
+        known = np.array(list(self._orbit_columns), dtype=np.int64)
+        stack = np.stack([self._orbit_columns[r] for r in known.tolist()], axis=1)
+        slot = np.searchsorted(known, reps, sorter=np.argsort(known))
+        slot = np.argsort(known)[slot]
+        out = np.empty((self.mesh.n_nodes, len(nodes)))
+        for qk in np.unique(q).tolist():  # 8 symmetries at most
+            sel = np.flatnonzero(q == qk)
+            out[:, sel] = stack[np.ix_(self._symmetry[qk], slot[sel])]
+        return out
 
     def _initial_candidates(self, gap0: np.ndarray, load: np.ndarray) -> np.ndarray:
         p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
@@ -347,7 +387,13 @@ class FiniteElementContact:
         p[:, ~loaded] = 0.0
         active = (p > 0.0) & loaded[None, :]
         e = np.zeros((n_t, 3))
-        for it in range(self.max_iterations):
+        # Hysteresis against cycling on inexact inner solves: an active node leaves the set
+        # only if its force is below -p_tol, a force whose own displacement is a quarter of the
+        # tolerance; the few nodes left in (-p_tol, 0) are zeroed at the end and the load
+        # rebalanced over the others, which moves any gap by less than tol / 4.
+        p_tol = 0.25 * tol / diag
+        changed = np.zeros(n_t, dtype=bool)
+        for _ in range(self.max_iterations):
             self.stats["active_set_iterations"] += 1
             empty = loaded & ~active.any(axis=0)
             if empty.any():
@@ -356,17 +402,34 @@ class FiniteElementContact:
                     int(np.flatnonzero(empty)[0]),
                 )
             p, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, active, p)
-            new_active = loaded[None, :] & ((active & (p > 0.0)) | (~active & (gap < -tol)))
-            if np.array_equal(new_active, active):
-                return p, e
+            new_active = loaded[None, :] & ((active & (p > -p_tol)) | (~active & (gap < -tol)))
+            changed = np.any(new_active != active, axis=0)
+            if not changed.any():
+                return self._drop_negative(p, active, nrm, diag, load, loaded), e
             p = np.where(new_active, np.maximum(p, 0.0), 0.0)
             active = new_active
-        bad = int(np.flatnonzero(np.any(new_active != active, axis=0))[0])
+        bad = int(np.flatnonzero(changed)[0])
         raise ContactNotConvergedError(
             f"active-set contact solve did not settle in {self.max_iterations} iterations "
             f"at time point {bad}",
             bad,
         )
+
+    @staticmethod
+    def _drop_negative(p, active, nrm, diag, load, loaded):
+        """Zero the slightly negative active forces and restore sum P n = F on the others."""
+        keep = active & (p > 0.0)
+        if np.array_equal(keep, active):
+            return p
+        w = np.where(keep, 1.0 / diag, 0.0)
+        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
+        s_mat[~loaded] = np.eye(3)
+        p = np.where(keep, p, 0.0)
+        resid = load - p.T @ nrm
+        lam = np.einsum("tij,tj->ti", np.linalg.inv(s_mat), resid)
+        p = p + w * (nrm @ lam.T)
+        p[:, ~loaded] = 0.0
+        return np.maximum(p, 0.0)
 
     def _projected_cg(self, g_cc, nrm, phi, diag, load, loaded, active, p):
         """Projected PCG for min 1/2 P^T G P + phi^T P on the active set s.t. N^T P = F.
@@ -397,13 +460,23 @@ class FiniteElementContact:
         rz = np.einsum("ct,ct->t", r, z)
         tol = self.penetration_tolerance_mm
         done = ~loaded
+        # The iterates only change on the active rows (w = 0 elsewhere), so each CG step needs
+        # the product with G restricted to the union of the active sets, for the time points
+        # not yet converged: q = G[U, U] d[U, T].
+        rows = np.flatnonzero(active.any(axis=1))
+        g_uu = g_cc[np.ix_(rows, rows)]
+        q = np.zeros_like(r)
+        steps = 0
         for _ in range(4000):
             pen = np.max(np.abs(z * diag), axis=0)
-            done = done | (pen <= tol)
+            done = done | (pen <= 0.5 * tol)  # half: room for ``_drop_negative``
             if done.all():
                 break
             self.stats["cg_iterations"] += 1
-            q = g_cc @ d
+            steps += 1
+            cols = np.flatnonzero(~done)
+            q[:] = 0.0
+            q[np.ix_(rows, cols)] = g_uu @ d[np.ix_(rows, cols)]
             dq = np.einsum("ct,ct->t", d, q)
             alpha = np.where(done | (dq <= 0.0), 0.0, rz / np.where(dq > 0.0, dq, 1.0))
             p = p + alpha * d
@@ -412,7 +485,7 @@ class FiniteElementContact:
             rz_new = np.einsum("ct,ct->t", r, z)
             beta = np.where(done, 0.0, rz_new / np.where(rz != 0.0, rz, 1.0))
             # restart (steepest descent) on lost conjugacy and periodically against drift
-            restart = (dq <= 0.0) | (self.stats["cg_iterations"] % 100 == 0)
+            restart = (dq <= 0.0) | (steps % 100 == 0)
             beta = np.where(restart, 0.0, beta)
             d = -z + beta * d
             rz = rz_new
@@ -479,6 +552,8 @@ class FiniteElementContact:
         other.timings_s = dict(self.timings_s)
         other.stats = dict(self.stats)
         other._build_stiffness(moved)
+        other._symmetry = None  # the worn mesh is not symmetric
+        other._orbit_columns = {}
         cand = self._candidates
         other._candidates = np.zeros(0, dtype=np.int64)
         other._g_sc = np.zeros((self.mesh.n_nodes, 0))

@@ -206,6 +206,42 @@ def quad_node_areas(points_mm: np.ndarray, quads: np.ndarray) -> np.ndarray:
     return area
 
 
+def symmetry_permutations(directions: np.ndarray) -> np.ndarray:
+    """Node maps of the 8 symmetries of the cube-sphere hemisphere (the dihedral group D4).
+
+    The equiangular layout is invariant under rotations by multiples of 90 deg about the pole
+    axis z, each optionally composed with the mirror y -> -y; so is the hex mesh, its element
+    stiffness (the 2x2x2 Gauss rule is symmetric) and the bonded outer surface. Hence the normal
+    compliance is equivariant: G[perm[q, i], perm[q, j]] = G[i, j] for every symmetry q.
+
+    Args:
+        directions: (n, 3) unit directions of the surface nodes [-].
+
+    Returns:
+        (8, n) int64: perm[q, j] is the node at Q_q u_j.
+
+    Raises:
+        ValueError: the node set is not mapped onto itself (not a cube-sphere layout).
+    """
+    n = len(directions)
+    key = np.round(directions * 1e9).astype(np.int64)
+    out = np.empty((8, n), dtype=np.int64)
+    for q in range(8):
+        c, s = ((1, 0), (0, 1), (-1, 0), (0, -1))[q % 4]
+        rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])  # exact: 90 deg steps
+        if q >= 4:
+            rot = rot @ np.diag([1, -1, 1])
+        img = key @ rot.T
+        _, ids = np.unique(np.concatenate([key, img]), axis=0, return_inverse=True)
+        ids = ids.ravel()
+        node_of_id = np.full(ids.max() + 1, -1, dtype=np.int64)
+        node_of_id[ids[:n]] = np.arange(n)
+        out[q] = node_of_id[ids[n:]]
+        if np.any(out[q] < 0):
+            raise ValueError(f"symmetry {q} does not map the surface nodes onto themselves")
+    return out
+
+
 def bearing_mesh_from_shell(shell: HexShellMesh) -> BearingMesh:
     """The bearing-surface nodes of the shell as the wear loop's ``BearingMesh``.
 

@@ -4,7 +4,11 @@ K u = f with K = sum_e K^e [N/mm] (``elasticity.compute_element_stiffness``), u 
 displacement [mm], f nodal force [N]; constrained dofs (the bonded outer surface, and for the
 Lame test the rim-plane symmetry u_z = 0) are eliminated. K is factorised once (SuperLU, minimum
 degree on K + K^T, symmetric mode, i.e. an LDL^T without pivoting) and reused for every right-
-hand side. The normal compliance of the bearing surface,
+hand side. With the optional extra ``fe-fast`` (``pypardiso``, Intel MKL PARDISO: nested-
+dissection ordering, supernodal, multithreaded, many right-hand sides per call) K is factorised
+as an LDL^T of its upper triangle instead (``mtype = 2``, symmetric positive definite); the
+backend used is logged and kept in ``ShellStiffness.backend``. The normal compliance of the
+bearing surface,
 
     G_ij = n_i . (K^-1 n_j e_j)   [mm/N],
 
@@ -28,6 +32,49 @@ from .hexmesh import HexShellMesh
 
 logger = logging.getLogger(__name__)
 
+BACKENDS = ("pardiso", "superlu")
+
+
+def default_backend() -> str:
+    """'pardiso' when pypardiso (and MKL) can be loaded, else 'superlu'."""
+    try:
+        import pypardiso  # noqa: F401
+    except ImportError:
+        return "superlu"
+    return "pardiso"
+
+
+class _PardisoFactor:
+    """K = L D L^T by MKL PARDISO (upper triangle of the SPD K, mtype 2), reused per solve."""
+
+    def __init__(self, matrix: sp.spmatrix):
+        import pypardiso
+
+        self._upper = sp.triu(matrix, format="csr")
+        self._upper.sort_indices()
+        self._solver = pypardiso.PyPardisoSolver(mtype=2)
+        self._solver.factorize(self._upper)
+        self.nnz = int(self._solver.get_iparm(18))
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._solver.solve(self._upper, np.asfortranarray(rhs))
+
+
+class _SuperLUFactor:
+    """SuperLU with minimum degree on K + K^T, symmetric mode (an LDL^T without pivoting)."""
+
+    def __init__(self, matrix: sp.spmatrix):
+        self._lu = spla.splu(
+            matrix,
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+        self.nnz = int(self._lu.L.nnz + self._lu.U.nnz)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._lu.solve(rhs)
+
 
 class ShellStiffness:
     """Assembled and factorised stiffness of a ``HexShellMesh``.
@@ -37,8 +84,10 @@ class ShellStiffness:
         elastic_modulus_mpa: Young's modulus E [MPa].
         poisson_ratio: nu [-].
         fixed_dofs: boolean mask (3 * n_nodes) of constrained dofs (zero displacement).
+        backend: "pardiso" or "superlu"; default ``default_backend()``.
 
     Attributes:
+        backend: the linear solver used.
         timings_s: wall time of "assembly" and "factorization" [s].
     """
 
@@ -48,7 +97,12 @@ class ShellStiffness:
         elastic_modulus_mpa: float,
         poisson_ratio: float,
         fixed_dofs: np.ndarray,
+        backend: str | None = None,
     ):
+        backend = default_backend() if backend is None else backend
+        if backend not in BACKENDS:
+            raise ValueError(f"linear-solver backend {backend!r} is not one of {BACKENDS}")
+        self.backend = backend
         self.shell = shell
         self.timings_s: dict[str, float] = {}
         t0 = time.perf_counter()
@@ -70,20 +124,18 @@ class ShellStiffness:
         self.dof_index = index
         self.n_free = n_free
         t1 = time.perf_counter()
-        self._lu = spla.splu(
-            self.matrix,
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
+        factor = _PardisoFactor if backend == "pardiso" else _SuperLUFactor
+        self._lu = factor(self.matrix)
         t2 = time.perf_counter()
         self.timings_s["assembly"] = t1 - t0
         self.timings_s["factorization"] = t2 - t1
         logger.info(
-            "FE stiffness: %d free dofs, nnz(K)=%d, nnz(LU)=%d, assembly %.2fs, factor %.2fs",
+            "FE stiffness (%s): %d free dofs, nnz(K)=%d, nnz(factor)=%d, assembly %.2fs, "
+            "factor %.2fs",
+            backend,
             n_free,
             self.matrix.nnz,
-            self._lu.L.nnz + self._lu.U.nnz,
+            self._lu.nnz,
             t1 - t0,
             t2 - t1,
         )
@@ -102,7 +154,7 @@ class ShellStiffness:
         row_normals: np.ndarray,
         col_nodes: np.ndarray,
         col_normals: np.ndarray,
-        block: int = 384,
+        block: int = 256,
     ) -> np.ndarray:
         """G[r, c] = n_r . u_r under a unit force n_c on node c [mm/N].
 
@@ -124,7 +176,7 @@ class ShellStiffness:
         for s in range(0, len(col_nodes), block):
             cs = slice(s, min(s + block, len(col_nodes)))
             nb = cs.stop - cs.start
-            rhs = np.zeros((self.n_free, nb))
+            rhs = np.zeros((self.n_free, nb), order="F")
             for i in range(3):
                 rhs[col_dofs[cs, i], np.arange(nb)] = col_normals[cs, i]
             u = self._lu.solve(rhs)
