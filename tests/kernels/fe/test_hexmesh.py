@@ -26,6 +26,7 @@ def test_bearing_surface_covers_the_hemisphere_with_outward_quads():
     p = mesh.points_mm[mesh.triangles]
     nrm = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     assert np.all(np.einsum("ij,ij->i", nrm, p.sum(axis=1)) > 0.0)
-    edges = np.linalg.norm(np.diff(mesh.points_mm[shell.quads], axis=1, append=mesh.points_mm[shell.quads][:, :1]), axis=2)
+    corners = mesh.points_mm[shell.quads]
+    edges = np.linalg.norm(np.diff(corners, axis=1, append=corners[:, :1]), axis=2)
     assert edges.max() <= 0.5 * 1.05 and edges.max() / edges.min() < 1.5
     assert shell.n_elements == 4 * len(shell.quads)
