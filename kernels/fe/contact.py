@@ -213,7 +213,8 @@ class FiniteElementContact:
             else float(penetration_tolerance_mm)
         )
         self.force_tolerance = float(inputs.force_tolerance)
-        self.max_iterations = int(inputs.max_iterations)
+        # the active set may need more sweeps than the foundation's Newton (worn steps)
+        self.max_iterations = max(int(inputs.max_iterations), 200)
         self.candidate_margin_rad = np.deg2rad(candidate_margin_deg)
         self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
         self.stats = {"solves": 0, "active_set_iterations": 0, "cg_iterations": 0, "expansions": 0}
@@ -393,7 +394,7 @@ class FiniteElementContact:
         # rebalanced over the others, which moves any gap by less than tol / 4.
         p_tol = 0.25 * tol / diag
         changed = np.zeros(n_t, dtype=bool)
-        for _ in range(self.max_iterations):
+        for it in range(self.max_iterations):
             self.stats["active_set_iterations"] += 1
             empty = loaded & ~active.any(axis=0)
             if empty.any():
@@ -402,7 +403,13 @@ class FiniteElementContact:
                     int(np.flatnonzero(empty)[0]),
                 )
             p, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, active, p)
-            new_active = loaded[None, :] & ((active & (p > -p_tol)) | (~active & (gap < -tol)))
+            leave = active & (p <= -p_tol)
+            enter = ~active & (gap < -tol)
+            if it >= 3:
+                # PDAS may cycle when G is not an M-matrix (a worn step): then a time point
+                # that still has forces to release only releases them this iteration
+                enter &= ~leave.any(axis=0)[None, :]
+            new_active = loaded[None, :] & ((active & ~leave) | enter)
             changed = np.any(new_active != active, axis=0)
             if not changed.any():
                 return self._drop_negative(p, active, nrm, diag, load, loaded), e
