@@ -5,7 +5,8 @@ Measures
      ``succeeded``) minus the solver loop time (``loop_wall_s``), and minus the whole solver call
      (``run_wall_s``: set-up and kernel compilation included), after one warm-up job;
   2. ``POST /jobs`` latency with 50 concurrent clients;
-  3. ``GET /jobs/{id}`` latency with 50 concurrent pollers.
+  3. ``GET /jobs/{id}`` latency with 50 concurrent pollers, with the worker busy on a long job
+     and with no worker running.
 
     .venv/bin/python benchmarks/bench_service.py [--jobs 5] [--requests 40]
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import importlib.util
 import os
 import platform
 import signal
@@ -34,6 +36,8 @@ SHORT_JOB = {
     "mesh": {"bearing_nodes": 300},
     "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
 }
+#: Runs long enough (minutes on 2 cores) to keep the worker busy through one polling phase.
+LONG_JOB = {"mesh": {"bearing_nodes": 50000}, "schedule": {"cycles": 100_000_000}}
 N_CLIENTS = 50
 
 
@@ -59,6 +63,13 @@ def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
+
+
+def _server_stack() -> str:
+    """The event loop and HTTP parser uvicorn's "auto" picks in this environment."""
+    loop = "uvloop" if importlib.util.find_spec("uvloop") else "asyncio"
+    http = "httptools" if importlib.util.find_spec("httptools") else "h11"
+    return f"{loop} + {http}"
 
 
 def _pct(values: list[float], q: float) -> float:
@@ -143,8 +154,22 @@ def main() -> None:
             except httpx.HTTPError:
                 time.sleep(0.1)
         rows = overhead(url, args.jobs)
-        _stop(worker)  # latency phases measure the API alone (jobs stay queued)
         iv = args.interval
+        done = [j["id"] for j in httpx.get(f"{url}/jobs", params={"limit": 200}).json()["items"]]
+        long_id = httpx.post(f"{url}/jobs", json=LONG_JOB).json()["id"]
+
+        def long_status() -> str:
+            return httpx.get(f"{url}/jobs/{long_id}").json()["status"]
+
+        while long_status() == "queued":
+            time.sleep(0.05)
+        busy = asyncio.run(
+            _latency(
+                url, "GET", lambda k, i: f"/jobs/{done[(k * 7 + i) % len(done)]}", args.requests, iv
+            )
+        )
+        busy_throughout = long_status() == "running"
+        _stop(worker)  # the other latency phases measure the API alone (jobs stay queued)
         post = asyncio.run(_latency(url, "POST", None, args.requests, iv))
         ids = [j["id"] for j in httpx.get(f"{url}/jobs", params={"limit": 200}).json()["items"]]
 
@@ -164,7 +189,8 @@ def main() -> None:
     worst = {k: max(r[k] for r in rows) for k in rows[0]}
     lines = [
         f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}; API (uvicorn, 1 process) and 1 worker on the embedded "
+        f"{platform.python_version()}; API (uvicorn, 1 process, {_server_stack()}) and 1 worker "
+        "on the embedded "
         "default (SQLite store + SqliteHuey); clients on the same machine.",
         "",
         f"Short job ({SHORT_JOB}), {len(rows)} runs after one warm-up, median (worst):",
@@ -188,10 +214,15 @@ def main() -> None:
         "|---|---|---|---|",
         f"| `POST /jobs` | {_pct(post, 0.5) * ms:.1f} ms | {_pct(post, 0.99) * ms:.1f} ms | "
         f"{max(post) * ms:.1f} ms |",
-        f"| `GET /jobs/{{id}}` | {_pct(get, 0.5) * ms:.1f} ms | {_pct(get, 0.99) * ms:.1f} ms | "
-        f"{max(get) * ms:.1f} ms |",
+        f"| `GET /jobs/{{id}}`, no worker running | {_pct(get, 0.5) * ms:.1f} ms "
+        f"| {_pct(get, 0.99) * ms:.1f} ms | {max(get) * ms:.1f} ms |",
+        f"| `GET /jobs/{{id}}`, the worker running a {LONG_JOB['mesh']['bearing_nodes']}-node job"
+        f"{'' if busy_throughout else ' (it finished during the phase)'} "
+        f"| {_pct(busy, 0.5) * ms:.1f} ms | {_pct(busy, 0.99) * ms:.1f} ms "
+        f"| {max(busy) * ms:.1f} ms |",
         f"| `GET /jobs/{{id}}`, back to back (saturation, {sat_rps:.0f} requests/s) "
-        f"| {_pct(sat, .5) * ms:.1f} ms | {_pct(sat, .99) * ms:.1f} ms | {max(sat) * ms:.1f} ms |",
+        f"| {_pct(sat, 0.5) * ms:.1f} ms | {_pct(sat, 0.99) * ms:.1f} ms "
+        f"| {max(sat) * ms:.1f} ms |",
     ]
     print("\n".join(lines))
 

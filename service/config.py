@@ -42,6 +42,15 @@ class Settings(BaseSettings):
     arch: Literal["cpu", "cuda"] = Field("cpu", description="Taichi arch of the workers.")
     precision: Literal["f64"] = Field("f64", description="Solver precision.")
     workers: int = Field(1, ge=1, le=256, description="Worker processes per `hipwear worker`.")
+    worker_nice: int = Field(
+        10,
+        ge=0,
+        le=19,
+        description=(
+            "Niceness a worker process adds to itself before starting Taichi, so that on a shared "
+            "machine the API (and its pollers) get the CPU first; 0 keeps the inherited priority."
+        ),
+    )
     worker_poll_s: float = Field(
         0.2, gt=0.0, le=10.0, description="Longest wait between queue polls of an idle worker [s]."
     )

@@ -185,7 +185,8 @@ async def _on_unexpected(request: Request, exc: Exception) -> JSONResponse:
 
 def install_handlers(app: FastAPI) -> None:
     """Register the one handler table: every error leaves as problem+json."""
-    app.add_exception_handler(RequestValidationError, _on_validation)
-    app.add_exception_handler(WearServiceError, _on_service_error)
-    app.add_exception_handler(StarletteHTTPException, _on_http)
+    # Starlette types a handler as taking any Exception; each of these gets only its own class.
+    app.add_exception_handler(RequestValidationError, _on_validation)  # type: ignore[arg-type]
+    app.add_exception_handler(WearServiceError, _on_service_error)  # type: ignore[arg-type]
+    app.add_exception_handler(StarletteHTTPException, _on_http)  # type: ignore[arg-type]
     app.add_exception_handler(Exception, _on_unexpected)

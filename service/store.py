@@ -36,6 +36,7 @@ from sqlalchemy import (
     Table,
     Text,
     and_,
+    bindparam,
     create_engine,
     event,
     func,
@@ -131,6 +132,18 @@ workers = Table(
     Column("last_seen", Float, index=True),
 )
 
+#: What a job record read returns: everything the API shows, not the spec (which can be large) and
+#: not the lease internals. Checkpoints and results live in their own tables and are never joined.
+RECORD_COLUMNS = tuple(
+    c
+    for c in jobs.c
+    if c.name not in ("spec", "owner", "sweep_point", "lease_token", "lease_expires_at")
+)
+
+#: Built once: building a 30-column select costs more than running it against SQLite.
+_GET_JOB = select(*RECORD_COLUMNS).where(jobs.c.id == bindparam("job_id"))
+_GET_OWNED_JOB = _GET_JOB.where(jobs.c.owner == bindparam("owner"))
+
 ACTIVE = ("queued", "running")
 FINAL = ("succeeded", "failed", "cancelled")
 
@@ -155,7 +168,7 @@ class Mesh:
 
     def to_bytes(self) -> bytes:
         buf = io.BytesIO()
-        arrays = {"points_mm": self.points_mm, "triangles": self.triangles}
+        arrays: dict[str, Any] = {"points_mm": self.points_mm, "triangles": self.triangles}
         arrays.update({f"field.{k}": np.asarray(v) for k, v in self.fields.items()})
         np.savez_compressed(buf, **arrays)
         return buf.getvalue()
@@ -263,12 +276,14 @@ class Store:
         }
 
     def get_job(self, job_id: str, owner: str | None = None) -> dict[str, Any]:
-        """The job record; ``owner`` (when auth is on) hides other owners' jobs as unknown."""
-        cond = jobs.c.id == job_id
-        if owner is not None:
-            cond = and_(cond, jobs.c.owner == owner)
+        """The job record (``RECORD_COLUMNS``); ``owner`` (when auth is on) hides other owners'
+        jobs as unknown."""
+        if owner is None:
+            stmt, params = _GET_JOB, {"job_id": job_id}
+        else:
+            stmt, params = _GET_OWNED_JOB, {"job_id": job_id, "owner": owner}
         with self._read() as conn:
-            row = conn.execute(select(jobs).where(cond)).mappings().first()
+            row = conn.execute(stmt, params).mappings().first()
         if row is None:
             raise JobNotFoundError(job_id)
         return dict(row)
@@ -290,7 +305,12 @@ class Store:
         if sweep_id is not None:
             conds.append(jobs.c.sweep_id == sweep_id)
         where = and_(*conds) if conds else None
-        q = select(jobs).order_by(jobs.c.created_at, jobs.c.id).limit(limit).offset(offset)
+        q = (
+            select(*RECORD_COLUMNS, jobs.c.sweep_point)
+            .order_by(jobs.c.created_at, jobs.c.id)
+            .limit(limit)
+            .offset(offset)
+        )
         cq = select(func.count()).select_from(jobs)
         if where is not None:
             q, cq = q.where(where), cq.where(where)

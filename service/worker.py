@@ -36,6 +36,10 @@ def worker_name() -> str:
 def startup() -> None:
     """huey on_startup hook: start Taichi in this worker process and announce the worker."""
     settings = get_settings()
+    if settings.worker_nice:
+        # Before ti.init: the solver's CPU threads inherit it. The solver uses every core it
+        # sees, which on a machine shared with the API otherwise starves the request handlers.
+        os.nice(settings.worker_nice)
     try:
         arch = init_runtime(settings.arch, settings.precision)
     except Exception:

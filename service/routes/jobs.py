@@ -28,10 +28,12 @@ from ..store import Store
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
 
-PROBLEM = {"model": Problem, "content": {"application/problem+json": {}}}
-ERRORS_READ = {401: PROBLEM, 404: PROBLEM}
-ERRORS_RESULT = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
-ERRORS_WRITE = {400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
+Responses = dict[int | str, dict[str, Any]]
+
+PROBLEM: dict[str, Any] = {"model": Problem, "content": {"application/problem+json": {}}}
+ERRORS_READ: Responses = {401: PROBLEM, 404: PROBLEM}
+ERRORS_RESULT: Responses = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
+ERRORS_WRITE: Responses = {400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
 
 
 def _ts(value: float | None) -> datetime | None:
@@ -146,7 +148,13 @@ def list_jobs(
 
 
 @router.get("/{job_id}", response_model=JobPublic, responses=ERRORS_READ, summary="Read a job")
-def get_job(job_id: str, store: StoreDep, owner: OwnerDep) -> JobPublic:
+async def get_job(job_id: str, store: StoreDep, owner: OwnerDep) -> JobPublic:
+    """The job record with its progress; the route dashboards poll.
+
+    ``async`` on purpose: the read is one primary-key lookup of a few hundred bytes (~0.1 ms on
+    SQLite), far cheaper than the two thread-pool hops a sync route costs (run the endpoint,
+    then validate the response), and those hops contend for the GIL with the event loop.
+    """
     return job_public(store.get_job(job_id, owner))
 
 
