@@ -388,39 +388,92 @@ class FiniteElementContact:
         p[:, ~loaded] = 0.0
         active = (p > 0.0) & loaded[None, :]
         e = np.zeros((n_t, 3))
-        # Hysteresis against cycling on inexact inner solves: an active node leaves the set
-        # only if its force is below -p_tol, a force whose own displacement is a quarter of the
-        # tolerance; the few nodes left in (-p_tol, 0) are zeroed at the end and the load
-        # rebalanced over the others, which moves any gap by less than tol / 4.
-        p_tol = 0.25 * tol / diag
-        changed = np.zeros(n_t, dtype=bool)
-        for it in range(self.max_iterations):
+        p_tol = 0.25 * tol / diag  # a force whose own displacement is tol / 4 [N]
+        # Fast path: primal-dual active set (Hintermueller et al.), a few sweeps. It converges
+        # superlinearly when G is close to an M-matrix, but may cycle on worn cups (a worn
+        # step makes G's off-diagonal coupling matter), so it is only tried briefly.
+        x_feasible = np.maximum(p, 0.0)  # the warm start: P >= 0 and sum P n = F
+        act = active
+        for _ in range(6):
             self.stats["active_set_iterations"] += 1
-            empty = loaded & ~active.any(axis=0)
-            if empty.any():
-                raise ContactNotConvergedError(
-                    "the contact active set became empty under a non-zero load",
-                    int(np.flatnonzero(empty)[0]),
-                )
-            p, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, active, p)
-            leave = active & (p <= -p_tol)
-            enter = ~active & (gap < -tol)
-            if it >= 3:
-                # PDAS may cycle when G is not an M-matrix (a worn step): then a time point
-                # that still has forces to release only releases them this iteration
-                enter &= ~leave.any(axis=0)[None, :]
-            new_active = loaded[None, :] & ((active & ~leave) | enter)
-            changed = np.any(new_active != active, axis=0)
-            if not changed.any():
-                return self._drop_negative(p, active, nrm, diag, load, loaded), e
-            p = np.where(new_active, np.maximum(p, 0.0), 0.0)
-            active = new_active
-        bad = int(np.flatnonzero(changed)[0])
+            if (loaded & ~act.any(axis=0)).any():
+                break
+            y, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, act, p)
+            leave = act & (y <= -p_tol)
+            enter = ~act & (gap < -tol)
+            if not (leave.any() or enter.any()):
+                return self._drop_negative(y, act, nrm, diag, load, loaded), e
+            act = loaded[None, :] & ((act & ~leave) | enter)
+            p = np.where(act, np.maximum(y, 0.0), 0.0)
+        # Safe path: the Polonsky-Keer projected conjugate gradient (Wear 231 (1999) 206) for
+        # the bound-constrained problem, generalised to a load vector: every iterate has P >= 0
+        # (negative forces clipped, penetrating free nodes re-entered within the iteration)
+        # and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps P >= 0),
+        # so active-set changes happen inside one CG sequence and cannot cycle the way PDAS
+        # sweeps do. Warm-started from the PDAS iterate.
+        x = self._balance_multiplicative(np.where(act, np.maximum(p, 0.0), 0.0), nrm, load,
+                                         loaded, fallback=x_feasible)
+        x, e = self._polonsky_keer(g_cc, nrm, phi, load, loaded, x)
+        return x, e
+
+    def _balance_multiplicative(self, p, nrm, load, loaded, fallback=None):
+        """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P."""
+        m = np.einsum("ct,ci,cj->tij", p, nrm, nrm)
+        m[~loaded] = np.eye(3)
+        resid = load - p.T @ nrm
+        mu = np.linalg.solve(m, resid[:, :, None])[:, :, 0]
+        scale = 1.0 + nrm @ mu.T
+        if fallback is not None and np.any(scale[p > 0.0] <= 0.0):
+            return fallback
+        out = p * scale
+        out[:, ~loaded] = 0.0
+        return out
+
+    def _polonsky_keer(self, g_cc, nrm, phi, load, loaded, p):
+        """Projected CG of Polonsky & Keer over all time points; returns (P, e)."""
+        tol = self.penetration_tolerance_mm
+        n_t = p.shape[1]
+        t = np.zeros_like(p)
+        g_old = np.ones(n_t)
+        delta = np.zeros(n_t)
+        e = np.zeros((n_t, 3))
+        for _ in range(20 * self.max_iterations):
+            self.stats["cg_iterations"] += 1
+            u = g_cc @ p + phi
+            contact = (p > 0.0) & loaded[None, :]
+            e = self._rigid_approach(u, nrm, contact, loaded)
+            gap = u - nrm @ e.T
+            g_in = np.where(contact, gap, 0.0)
+            pen = np.max(np.abs(g_in), axis=0)
+            free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
+            done = ~loaded | ((pen <= tol) & (free_pen >= -tol))
+            if done.all():
+                return p, np.where(loaded[:, None], e, 0.0)
+            g_norm = np.einsum("ct,ct->t", g_in, g_in)
+            t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
+            g_old = np.where(g_norm > 0.0, g_norm, 1.0)
+            r = g_cc @ t
+            r = r - nrm @ self._rigid_approach(r, nrm, contact, loaded).T
+            rt = np.einsum("ct,ct->t", np.where(contact, r, 0.0), t)
+            tau = np.where(done | (rt <= 0.0), 0.0, np.einsum("ct,ct->t", g_in, t)
+                           / np.where(rt > 0.0, rt, 1.0))
+            p = np.maximum(p - tau * t, 0.0)
+            overlap = (p == 0.0) & (gap < 0.0) & ~done[None, :] & loaded[None, :]
+            delta = np.where(overlap.any(axis=0), 0.0, 1.0)
+            p = np.where(overlap, -tau * gap, p)
+            p = self._balance_multiplicative(p, nrm, load, loaded)
         raise ContactNotConvergedError(
-            f"active-set contact solve did not settle in {self.max_iterations} iterations "
-            f"at time point {bad}",
-            bad,
+            "Polonsky-Keer contact iteration did not converge", int(np.argmin(done))
         )
+
+    @staticmethod
+    def _rigid_approach(u, nrm, contact, loaded):
+        """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
+        w = contact.astype(np.float64)
+        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
+        s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
+        rhs = np.einsum("ct,ci,ct->ti", w, nrm, u)
+        return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
 
     @staticmethod
     def _drop_negative(p, active, nrm, diag, load, loaded):

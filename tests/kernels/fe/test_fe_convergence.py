@@ -1,0 +1,49 @@
+"""Mesh convergence of the FE contact (slow: CI runs them, each under about two minutes).
+
+Element sizes 2.0 -> 1.0 -> 0.5 mm on the bearing surface (6 layers, the default). 0.25 mm
+(25.7k bearing nodes, ~16k candidate columns, a 3 GB compliance) is out of reach on two
+cores, so the 0.5 -> 0.25 change is estimated by Richardson extrapolation from the observed
+order (docs/fe.md states the gap).
+"""
+
+import numpy as np
+import pytest
+
+from kernels.fe.contact import FiniteElementContact
+from kernels.gait import sample_cycle
+from kernels.loop import run_simulation
+
+from .helpers import fe_inputs
+
+pytestmark = pytest.mark.usefixtures("taichi_arch")
+
+SIZES_MM = (2.0, 1.0, 0.5)
+
+
+def unworn_peak_and_area(element_size_mm):
+    """Peak pressure [MPa] and node-counted contact area [mm^2] at the peak load, unworn."""
+    inputs = fe_inputs(element_size_mm=element_size_mm, layers=6)
+    cycle = sample_cycle(inputs.gait, inputs.time_points_per_cycle, inputs.inclination_rad)
+    model = FiniteElementContact(inputs)
+    force, _, _ = model.solve_arrays(np.zeros(model.mesh.n_nodes), cycle.load_cup_n)
+    a = model.mesh.node_area_mm2
+    k = int(np.argmax(np.linalg.norm(cycle.load_cup_n, axis=1)))
+    return float((force[k] / a).max()), float(a[force[k] > 0.0].sum())
+
+
+def observed_order_and_next_change(q):
+    """Order p from three values at h, h/2, h/4, and the Richardson estimate of |q(h/8) -
+    q(h/4)| / q(h/4), i.e. the last change divided by 2^p [-]."""
+    d1, d2 = abs(q[1] - q[0]), abs(q[2] - q[1])
+    order = np.log2(d1 / d2) if d2 > 0 else np.inf
+    return order, (d2 / 2.0**order) / abs(q[2])
+
+
+@pytest.mark.slow
+def test_unworn_peak_pressure_and_area_converge_to_two_percent():
+    values = np.array([unworn_peak_and_area(h) for h in SIZES_MM])  # (3, 2)
+    for j in range(2):
+        q = values[:, j]
+        assert abs(q[2] / q[1] - 1.0) < 0.02  # default mesh vs the one coarser
+        order, next_change = observed_order_and_next_change(q)
+        assert next_change < 0.02  # estimated default (0.5) vs refined-twice (0.25) change
