@@ -2,7 +2,8 @@
 
 Frictional work of interval k at node i is w_ik = p~_ik L_ik (pressure [MPa] times sliding
 distance [mm]; the paper drops the friction coefficient, which cancels in the ratio). With the
-unit sliding direction s_ik in the tangent plane, the work tensor is
+unit sliding direction s_ik in the tangent plane (stored on the node's tangent basis), the work
+tensor is
 
     T_i = sum_k w_ik s_ik s_ik^T          (2 x 2 in the tangent plane)
 
@@ -35,17 +36,6 @@ def interval_value(rule: ti.i32, start: REAL, end: REAL) -> REAL:
 
 
 @ti.func
-def tangent_basis(n: ti.template()):
-    """Two unit vectors spanning the tangent plane of the unit normal n."""
-    ref = ti.Vector([1.0, 0.0, 0.0], dt=REAL)
-    if ti.abs(n[0]) > 0.9:
-        ref = ti.Vector([0.0, 1.0, 0.0], dt=REAL)
-    t1 = n.cross(ref).normalized()
-    t2 = n.cross(t1)
-    return t1, t2
-
-
-@ti.func
 def cross_shear_ratio(txx: REAL, tyy: REAL, txy: REAL) -> REAL:
     """lambda_min / (lambda_min + lambda_max) of the 2x2 tensor [[txx, txy], [txy, tyy]]."""
     trace = txx + tyy
@@ -60,21 +50,19 @@ def cross_shear_ratio(txx: REAL, tyy: REAL, txy: REAL) -> REAL:
 @ti.func
 def node_cross_shear(
     i: ti.i32,
-    normal: ti.template(),
     pressure_mpa: ti.template(),
     slide_mm: ti.template(),
     slide_dir: ti.template(),
     rule: ti.i32,
 ) -> REAL:
-    """CSR of node i from one cycle of its pressure and sliding [-]."""
+    """CSR of node i from one cycle of its pressure (n_t, n) and sliding (n, n_t) [-]."""
     n_t = pressure_mpa.shape[0]
-    t1, t2 = tangent_basis(normal[i])
     txx, tyy, txy = 0.0, 0.0, 0.0
     for k in range(n_t):
         p = interval_value(rule, pressure_mpa[k, i], pressure_mpa[(k + 1) % n_t, i])
-        w = p * slide_mm[k, i]
-        a = slide_dir[k, i].dot(t1)
-        b = slide_dir[k, i].dot(t2)
+        w = p * slide_mm[i, k]
+        a = slide_dir[i, k][0]
+        b = slide_dir[i, k][1]
         txx += w * a * a
         tyy += w * b * b
         txy += w * a * b

@@ -54,7 +54,7 @@ class _Loop:
         self.state.load_n.from_numpy(self.cycle.load_cup_n)
         axis, angle = interval_rotations(self.cycle)
         s = self.state
-        compute_sliding(s.point_ref_mm, axis, angle, s.slide_mm, s.slide_dir)
+        compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
         self.rule = INTERVAL_RULES[inputs.interval_pressure]
         self.law = WEAR_LAWS[inputs.wear_law]
 
@@ -66,7 +66,6 @@ class _Loop:
         """Steps 2-3: CSR, C(CSR) and the wear of ``cycles_added`` cycles of this contact."""
         s, i = self.state, self.inputs
         compute_wear(
-            s.normal,
             s.pressure_mpa,
             s.slide_mm,
             s.slide_dir,

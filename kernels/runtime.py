@@ -14,6 +14,7 @@ logger = logging.getLogger(__name__)
 
 #: Real type of every array and kernel argument.
 REAL = ti.f64
+VEC2 = ti.types.vector(2, REAL)
 VEC3 = ti.types.vector(3, REAL)
 IVEC3 = ti.types.vector(3, ti.i32)
 
@@ -23,7 +24,8 @@ IVEC3 = ti.types.vector(3, ti.i32)
 Scalars = ti.types.ndarray(dtype=REAL, ndim=1)  # (n,) or (n_t,)
 ScalarsKN = ti.types.ndarray(dtype=REAL, ndim=2)  # (n_t, n)
 Vectors = ti.types.ndarray(dtype=VEC3, ndim=1)  # (n,) or (n_t,) 3-vectors
-VectorsKN = ti.types.ndarray(dtype=VEC3, ndim=2)  # (n_t, n) 3-vectors
+ScalarsNK = ti.types.ndarray(dtype=REAL, ndim=2)  # (n, n_t), node-major
+TangentsNK = ti.types.ndarray(dtype=VEC2, ndim=2)  # (n, n_t) tangent-plane 2-vectors
 Triangles = ti.types.ndarray(dtype=IVEC3, ndim=1)  # (m,) node triples
 
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda}

@@ -15,32 +15,46 @@ run on the unworn geometry, as in the paper ("based on the original FE model geo
 
 import taichi as ti
 
-from .runtime import REAL, ScalarsKN, Vectors, VectorsKN
+from .runtime import REAL, ScalarsNK, TangentsNK, Vectors
+
+
+@ti.func
+def tangent_basis(n: ti.template()):
+    """Two unit vectors spanning the tangent plane of the unit normal n (t1, t2, n right-handed)."""
+    ref = ti.Vector([1.0, 0.0, 0.0], dt=REAL)
+    if ti.abs(n[0]) > 0.9:
+        ref = ti.Vector([0.0, 1.0, 0.0], dt=REAL)
+    t1 = n.cross(ref).normalized()
+    t2 = n.cross(t1)
+    return t1, t2
 
 
 @ti.kernel
 def compute_sliding(
     point_mm: Vectors,
+    normal: Vectors,
     axis: ti.types.ndarray(dtype=REAL, ndim=2),
     angle_rad: ti.types.ndarray(dtype=REAL, ndim=1),
-    slide_mm: ScalarsKN,
-    slide_dir: VectorsKN,
+    slide_mm: ScalarsNK,
+    slide_dir: TangentsNK,
 ):
     """Sliding distance and direction of every node over every interval.
 
-    Reads: point_mm (n) [mm], axis (n_t, 3) [-], angle_rad (n_t) [rad].
-    Writes: slide_mm (n_t, n) [mm], slide_dir (n_t, n) [-].
+    Reads: point_mm, normal (n) [mm], [-]; axis (n_t, 3) [-]; angle_rad (n_t) [rad].
+    Writes: slide_mm (n, n_t) [mm]; slide_dir (n, n_t): the unit direction's components on the
+    node's tangent basis (t1, t2) [-].
     """
-    for k, i in ti.ndrange(slide_mm.shape[0], slide_mm.shape[1]):
+    for i, k in ti.ndrange(slide_mm.shape[0], slide_mm.shape[1]):
         x = point_mm[i]
+        t1, t2 = tangent_basis(normal[i])
         w = ti.Vector([axis[k, 0], axis[k, 1], axis[k, 2]], dt=REAL)
         velocity = w.cross(x)
         speed = velocity.norm()
         arc = angle_rad[k] * speed
-        direction = ti.Vector.zero(REAL, 3)
+        direction = ti.Vector.zero(REAL, 2)
         if speed > 1e-14 * x.norm():
-            direction = velocity / speed
+            direction = ti.Vector([velocity.dot(t1), velocity.dot(t2)], dt=REAL) / speed
         else:
             arc = 0.0
-        slide_mm[k, i] = arc
-        slide_dir[k, i] = direction
+        slide_mm[i, k] = arc
+        slide_dir[i, k] = direction

@@ -1,6 +1,9 @@
 """``CupState``: one Taichi ndarray per nodal or per-time-point quantity; no physics here.
 
 Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`` triangles.
+Per-(time point, node) arrays written by the contact models are (n_t, n); the sliding, read only
+per node, is (n, n_t). Sliding directions are stored in each node's tangent basis
+(``kernels.sliding.tangent_basis``).
 Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
 """
 
@@ -8,7 +11,7 @@ import numpy as np
 import taichi as ti
 
 from .mesh import BearingMesh, triangle_areas
-from .runtime import IVEC3, REAL, VEC3
+from .runtime import IVEC3, REAL, VEC2, VEC3
 
 
 class CupState:
@@ -41,8 +44,10 @@ class CupState:
         self.force_residual_n = ti.ndarray(VEC3, shape=n_t)  # sum p A n - F [N]
         self.pressure_mpa = ti.ndarray(REAL, shape=(n_t, n))  # contact pressure [MPa]
         self.contact_level_mm = ti.ndarray(REAL, shape=(n_t, n))  # >0 in contact, <0 open [mm]
-        self.slide_mm = ti.ndarray(REAL, shape=(n_t, n))  # sliding distance of interval k [mm]
-        self.slide_dir = ti.ndarray(VEC3, shape=(n_t, n))  # unit sliding direction, interval k [-]
+        # sliding of interval k, node-major (n, n_t): the per-node wear kernel reads a node's
+        # whole cycle contiguously
+        self.slide_mm = ti.ndarray(REAL, shape=(n, n_t))  # sliding distance [mm]
+        self.slide_dir = ti.ndarray(VEC2, shape=(n, n_t))  # unit direction, tangent basis [-]
         # per-cycle results
         self.cross_shear = ti.ndarray(REAL, shape=n)  # CSR [-]
         self.wear_per_cycle_mm = ti.ndarray(REAL, shape=n)  # wear depth per cycle [mm]

@@ -20,7 +20,7 @@ The depth of one representative cycle is multiplied by the cycles of the update 
 import taichi as ti
 
 from .cross_shear import interval_value, node_cross_shear
-from .runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
+from .runtime import REAL, Scalars, ScalarsKN, ScalarsNK, TangentsNK
 
 WEAR_LAWS = {"contact_area": 0, "archard": 1}
 
@@ -33,10 +33,9 @@ def wear_coefficient(csr: REAL, offset: REAL, slope: REAL, exponent: REAL, scale
 
 @ti.kernel
 def compute_wear(
-    normal: Vectors,
     pressure_mpa: ScalarsKN,
-    slide_mm: ScalarsKN,
-    slide_dir: VectorsKN,
+    slide_mm: ScalarsNK,
+    slide_dir: TangentsNK,
     rule: ti.i32,
     law: ti.i32,
     csr_offset: REAL,
@@ -52,13 +51,13 @@ def compute_wear(
 ):
     """Cross-shear, wear depth of one cycle, and ``cycles`` cycles of it accumulated.
 
-    Reads: normal (n); pressure_mpa, slide_mm, slide_dir (n_t, n).
+    Reads: pressure_mpa (n_t, n); slide_mm, slide_dir (n, n_t).
     Writes: cross_shear (n) [-], wear_per_cycle_mm (n) [mm/cycle], mean_pressure_mpa (n)
     [MPa] (for creep); adds wear_per_cycle_mm * cycles to wear_mm (n) [mm].
     """
     n_t = pressure_mpa.shape[0]
     for i in range(wear_mm.shape[0]):
-        csr = node_cross_shear(i, normal, pressure_mpa, slide_mm, slide_dir, rule)
+        csr = node_cross_shear(i, pressure_mpa, slide_mm, slide_dir, rule)
         sliding_in_contact = 0.0
         work = 0.0
         p_sum = 0.0
@@ -66,8 +65,8 @@ def compute_wear(
             p0 = pressure_mpa[k, i]
             p1 = pressure_mpa[(k + 1) % n_t, i]
             chi = interval_value(rule, ti.cast(p0 > 0.0, REAL), ti.cast(p1 > 0.0, REAL))
-            sliding_in_contact += chi * slide_mm[k, i]
-            work += interval_value(rule, p0, p1) * slide_mm[k, i]
+            sliding_in_contact += chi * slide_mm[i, k]
+            work += interval_value(rule, p0, p1) * slide_mm[i, k]
             p_sum += p0
         depth = 0.0
         if law == 0:

@@ -5,77 +5,69 @@ import pytest
 import taichi as ti
 
 from kernels.cross_shear import INTERVAL_RULES, node_cross_shear
-from kernels.runtime import REAL, Scalars, ScalarsKN, Vectors, VectorsKN
+from kernels.runtime import REAL, Scalars, ScalarsKN, ScalarsNK, TangentsNK
 from kernels.wear import wear_coefficient
 
 from .conftest import make_state
 
 
-def tangent_frame(normals):
-    """The same tangent basis the kernel uses (any orthonormal pair would give the same CSR)."""
-    ref = np.where(np.abs(normals[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    t1 = np.cross(normals, ref)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return t1, np.cross(normals, t1)
-
-
 @ti.kernel
 def reduce_cross_shear(
-    normal: Vectors,
     pressure_mpa: ScalarsKN,
-    slide_mm: ScalarsKN,
-    slide_dir: VectorsKN,
+    slide_mm: ScalarsNK,
+    slide_dir: TangentsNK,
     rule: ti.i32,
     cross_shear: Scalars,
 ):
     for i in range(cross_shear.shape[0]):
-        cross_shear[i] = node_cross_shear(i, normal, pressure_mpa, slide_mm, slide_dir, rule)
+        cross_shear[i] = node_cross_shear(i, pressure_mpa, slide_mm, slide_dir, rule)
 
 
-def csr_for(directions_fn, work_fn, n_t=16, rule="start"):
+def csr_for(angles_rad, work, rule="start"):
+    """CSR on every node of a small mesh for strokes at the given tangent-plane angles, one
+    per interval, with the given work (pressure; sliding 1 mm per interval)."""
+    n_t = len(angles_rad)
     mesh, state = make_state(n_t=n_t)
-    t1, t2 = tangent_frame(mesh.normals)
-    k = np.arange(n_t)
-    dirs = np.stack([directions_fn(kk, t1, t2) for kk in k])  # (n_t, n, 3)
-    state.slide_dir.from_numpy(dirs)
-    state.slide_mm.from_numpy(np.ones((n_t, mesh.n_nodes)))
-    state.pressure_mpa.from_numpy(np.repeat(work_fn(k)[:, None], mesh.n_nodes, axis=1))
+    n = mesh.n_nodes
+    dirs = np.stack([np.cos(angles_rad), np.sin(angles_rad)], axis=-1)  # (n_t, 2)
+    state.slide_dir.from_numpy(np.broadcast_to(dirs, (n, n_t, 2)).copy())
+    state.slide_mm.from_numpy(np.ones((n, n_t)))
+    state.pressure_mpa.from_numpy(np.repeat(np.asarray(work, float)[:, None], n, axis=1))
     reduce_cross_shear(
-        state.normal,
-        state.pressure_mpa,
-        state.slide_mm,
-        state.slide_dir,
-        INTERVAL_RULES[rule],
+        state.pressure_mpa, state.slide_mm, state.slide_dir, INTERVAL_RULES[rule],
         state.cross_shear,
-    )
+    )  # fmt: skip
     return state.cross_shear.to_numpy()
 
 
 def test_linear_reciprocating_sliding_has_zero_cross_shear():
-    csr = csr_for(lambda k, t1, t2: t1 * (1 if k % 2 else -1), lambda k: np.full(len(k), 5.0))
-    np.testing.assert_allclose(csr, 0.0, atol=1e-14)
+    angles = np.where(np.arange(16) % 2, 0.0, np.pi)  # back and forth along one line
+    np.testing.assert_allclose(csr_for(angles, np.full(16, 5.0)), 0.0, atol=1e-14)
 
 
 def test_circular_sliding_has_cross_shear_one_half():
-    n_t = 16
-
-    def circle(k, t1, t2):
-        a = 2 * np.pi * k / n_t
-        return np.cos(a) * t1 + np.sin(a) * t2
-
-    csr = csr_for(circle, lambda k: np.full(len(k), 3.0), n_t=n_t)
-    np.testing.assert_allclose(csr, 0.5, rtol=1e-12)
+    angles = 2 * np.pi * np.arange(16) / 16
+    np.testing.assert_allclose(csr_for(angles, np.full(16, 3.0)), 0.5, rtol=1e-12)
 
 
 def test_two_perpendicular_strokes_of_equal_work_give_one_half():
-    csr = csr_for(lambda k, t1, t2: t1 if k < 8 else t2, lambda k: np.full(len(k), 2.0))
-    np.testing.assert_allclose(csr, 0.5, rtol=1e-12)
+    angles = np.where(np.arange(16) < 8, 0.0, np.pi / 2)
+    np.testing.assert_allclose(csr_for(angles, np.full(16, 2.0)), 0.5, rtol=1e-12)
 
 
 def test_perpendicular_strokes_of_unequal_work_give_the_work_fraction():
     # work 3 along t1 over 8 intervals, 1 along t2 over 8: CSR = 8 / (24 + 8) = 0.25
-    csr = csr_for(lambda k, t1, t2: t1 if k < 8 else t2, lambda k: np.where(k < 8, 3.0, 1.0))
-    np.testing.assert_allclose(csr, 0.25, rtol=1e-12)
+    k = np.arange(16)
+    angles = np.where(k < 8, 0.0, np.pi / 2)
+    np.testing.assert_allclose(csr_for(angles, np.where(k < 8, 3.0, 1.0)), 0.25, rtol=1e-12)
+
+
+def test_cross_shear_does_not_depend_on_the_tangent_basis():
+    """Rotating every stroke by the same angle (another choice of t1, t2) changes nothing."""
+    k = np.arange(16)
+    angles = np.where(k < 8, 0.3, 1.2)
+    work = np.where(k < 8, 3.0, 1.0)
+    np.testing.assert_allclose(csr_for(angles + 0.7, work), csr_for(angles, work), rtol=1e-12)
 
 
 @ti.kernel

@@ -15,25 +15,20 @@ C01 = 9.8918699e-10  # C(CSR = 0.1)
 
 
 def run_wear(pressure, slide, csr, rule, law, archard=1e-9, cycles=0.0, state=None):
-    """The same pattern on every node. Sliding alternates between the directions at +-a from
-    t1 with sin^2 a = csr: with equal work per interval the work tensor is diag(cos^2, sin^2),
-    so the CSR is csr exactly (csr = 0 is linear sliding whatever the work)."""
+    """The same pattern on every node. Sliding alternates between the tangent directions at
+    +-a from t1 with sin^2 a = csr: with equal work per interval the work tensor is
+    diag(cos^2, sin^2), so the CSR is csr exactly (csr = 0 is linear whatever the work)."""
     n_t = len(pressure)
     if state is None:
         _, state = make_state(n_t=n_t)
     n = state.n_nodes
-    normals = state.normal.to_numpy()
-    ref = np.where(np.abs(normals[:, :1]) > 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    t1 = np.cross(normals, ref)
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(normals, t1)
     a = np.arcsin(np.sqrt(csr))
-    dirs = np.stack([np.cos(a) * t1 + (-1) ** k * np.sin(a) * t2 for k in range(n_t)])
-    state.slide_dir.from_numpy(dirs)
+    dirs = np.stack([[np.cos(a), (-1) ** k * np.sin(a)] for k in range(n_t)])  # (n_t, 2)
+    state.slide_dir.from_numpy(np.broadcast_to(dirs, (n, n_t, 2)).copy())
     state.pressure_mpa.from_numpy(np.repeat(np.asarray(pressure, float)[:, None], n, axis=1))
-    state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[:, None], n, axis=1))
+    state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[None, :], n, axis=0))
     compute_wear(
-        state.normal, state.pressure_mpa, state.slide_mm, state.slide_dir,
+        state.pressure_mpa, state.slide_mm, state.slide_dir,
         INTERVAL_RULES[rule], WEAR_LAWS[law], 8.5e-5, 9.3, 0.15, 1e-9, archard, float(cycles),
         state.cross_shear, state.wear_per_cycle_mm, state.mean_pressure_mpa, state.wear_mm,
     )  # fmt: skip
