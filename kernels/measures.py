@@ -31,7 +31,7 @@ def reduce_measures(
     n_t = pressure_mpa.shape[0]
     n_blocks = (n + block - 1) // block
     for b in range(n_blocks):
-        v_w, v_c, m_h, m_w, m_c, m_p = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        v_w, v_c, m_h, m_w, m_c = 0.0, 0.0, 0.0, 0.0, 0.0
         for j in range(block):
             i = b * block + j
             if i < n:
@@ -41,11 +41,16 @@ def reduce_measures(
                 m_h = ti.max(m_h, w + c)
                 m_w = ti.max(m_w, w)
                 m_c = ti.max(m_c, c)
-                for k in range(n_t):
-                    m_p = ti.max(m_p, pressure_mpa[k, i])
         out[0] += v_w  # atomic sums and maxima: one per block
         out[1] += v_c
         ti.atomic_max(out[2], m_h)
         ti.atomic_max(out[3], m_w)
         ti.atomic_max(out[4], m_c)
+    # peak pressure: along the rows of the (n_t, n) pressure, so reads are contiguous
+    for k, b in ti.ndrange(n_t, n_blocks):
+        m_p = 0.0
+        for j in range(block):
+            i = b * block + j
+            if i < n:
+                m_p = ti.max(m_p, pressure_mpa[k, i])
         ti.atomic_max(out[5], m_p)
