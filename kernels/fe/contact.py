@@ -18,7 +18,11 @@ whose KKT conditions are g >= 0, P >= 0, P_i g_i = 0 (exact complementarity) and
 with e the multiplier of the force constraint. It is solved by a primal-dual active-set method;
 on each active set a projected preconditioned CG (Gould, Hribar & Nocedal 2001) keeps
 sum P_i n_i = F exactly in every iterate, so force balance holds to round-off whatever the CG
-tolerance, which bounds the penetration |g_i| on the active set instead.
+tolerance, which bounds the penetration |g_i| on the active set instead. Each CG step multiplies
+only by G restricted to the active rows and the time points not yet converged. PDAS may cycle
+when G is far from an M-matrix (worn cups with a wear step at the contact edge); after six
+sweeps the solve falls back to the Polonsky-Keer projected CG (Polonsky & Keer, Wear 231
+(1999) 206), generalised to a load vector, which cannot cycle.
 
 Reported nodal pressure p_i = P_i / A_i [MPa] with A_i the consistent nodal area, so the wear
 loop's sum p_i A_i n_i equals the FE contact force. ``contact_level_mm`` = p_i / K_ef - g_i,
@@ -184,7 +188,8 @@ class FiniteElementContact:
         shell: the hex mesh.
         timings_s: accumulated wall time by phase [s] ("assembly", "factorization",
             "compliance", "contact").
-        stats: counters ("solves", "active_set_iterations", "cg_iterations", "expansions").
+        stats: counters ("solves", "active_set_iterations", "cg_iterations", "expansions",
+            "polonsky_keer": solves that needed the non-cycling fallback).
     """
 
     def __init__(
@@ -217,7 +222,13 @@ class FiniteElementContact:
         self.max_iterations = max(int(inputs.max_iterations), 200)
         self.candidate_margin_rad = np.deg2rad(candidate_margin_deg)
         self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
-        self.stats = {"solves": 0, "active_set_iterations": 0, "cg_iterations": 0, "expansions": 0}
+        self.stats = {
+            "solves": 0,
+            "active_set_iterations": 0,
+            "cg_iterations": 0,
+            "expansions": 0,
+            "polonsky_keer": 0,
+        }
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
         self._backend = backend
         self._build_stiffness(self.shell)
@@ -371,7 +382,7 @@ class FiniteElementContact:
     def _solve_candidates(
         self, gap0: np.ndarray, load: np.ndarray, warm_force: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Primal-dual active set over all time points at once on the candidate nodes.
+        """PDAS (then Polonsky-Keer) over all time points at once on the candidate nodes.
 
         Returns:
             (P on the candidates (n_c, n_t) [N], e (n_t, 3) [mm]).
@@ -413,6 +424,7 @@ class FiniteElementContact:
         # sweeps do. Warm-started from the PDAS iterate.
         x = self._balance_multiplicative(np.where(act, np.maximum(p, 0.0), 0.0), nrm, load,
                                          loaded, fallback=x_feasible)
+        self.stats["polonsky_keer"] += 1
         x, e = self._polonsky_keer(g_cc, nrm, phi, load, loaded, x)
         return x, e
 
