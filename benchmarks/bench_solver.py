@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
-import platform
 import resource
 import time
 from pathlib import Path
@@ -29,10 +28,14 @@ _spec.loader.exec_module(numpy_baseline)
 from report import machine_line, write_section  # noqa: E402
 
 
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def state_bytes(n_nodes: int, n_t: int) -> int:
     """Bytes of the per-run Taichi arrays (CupState): 8-byte reals, 12-byte index triples."""
     per_node = 8 * (3 * 3 + 3 + 4 + 3)  # vectors (normal, points), scalars, accumulators
-    per_kn = 8 * (1 + 1 + 1 + 3)  # pressure, level, slide length, slide direction
+    per_kn = 8 * (1 + 1 + 1 + 2)  # pressure, level, slide length, slide direction (2D)
     return n_nodes * per_node + n_t * n_nodes * per_kn + 2 * n_nodes * (12 + 8)
 
 
@@ -79,7 +82,7 @@ def main() -> None:
         f"{args.repeat}; NumPy baseline (same loop, vectorised NumPy) in the same process.",
         "",
         machine_line(arch),
-        f"Peak RSS of the benchmark process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB.",
+        f"Peak RSS of the benchmark process: {peak_rss_mb():.0f} MB.",
         "",
         "| bearing nodes | Taichi loop [s] | whole call [s] | NumPy loop [s] | NumPy / Taichi | "
         "loop time / node vs 5k | state arrays [MB] | 5 Mc wear [mm^3] |",

@@ -23,7 +23,7 @@ from schemas.kernel_inputs import KernelInputs
 def solve_contact(normal, area, stiff, h, clearance, load, disp, tol, max_it=60):
     """Newton with backtracking on the foundation energy, all time points at once."""
     mag = np.linalg.norm(load, axis=1)
-    reach = (clearance + h.max() + mag / (stiff.mean() * np.pi)) [:, None] * load / mag[:, None]
+    reach = (clearance + h.max() + mag / (stiff.mean() * np.pi))[:, None] * load / mag[:, None]
     e = disp.copy()
     for _ in range(max_it):
         overlap = e @ normal.T - clearance - h[None, :]  # (n_t, n)
@@ -36,19 +36,24 @@ def solve_contact(normal, area, stiff, h, clearance, load, disp, tol, max_it=60)
         hess = np.einsum("tn,ni,nj->tij", ka, normal, normal)
         trace = np.trace(hess, axis1=1, axis2=2)
         open_ = trace <= 0  # nothing in contact: move along the load until something is
-        hess = np.where(open_[:, None, None], np.eye(3), hess + 1e-12 * trace[:, None, None] * np.eye(3))
+        regular = hess + 1e-12 * trace[:, None, None] * np.eye(3)
+        hess = np.where(open_[:, None, None], np.eye(3), regular)
         step = -np.linalg.solve(hess, grad[:, :, None])[:, :, 0]
         step[open_] = reach[open_]
 
-        def energy(x):
+        def energy_and_residual(x):
             o = np.maximum(x @ normal.T - clearance - h[None, :], 0.0)
-            return 0.5 * (stiff * area * o**2).sum(axis=1) - (load * x).sum(axis=1)
+            f = (stiff * area * o) @ normal
+            energy = 0.5 * (stiff * area * o**2).sum(axis=1) - (load * x).sum(axis=1)
+            return energy, np.linalg.norm(f - load, axis=1)
 
-        e0 = energy(e)
+        e0, r0 = energy_and_residual(e)
         t = np.ones(len(e))
         for _ in range(40):
-            trial = e + t[:, None] * step
-            bad = energy(trial) > e0 + 1e-4 * t * (grad * step).sum(axis=1)
+            trial_e, trial_r = energy_and_residual(e + t[:, None] * step)
+            # Armijo on the energy, or (near convergence, where energy differences are
+            # round-off) a smaller force residual
+            bad = (trial_e > e0 + 1e-4 * t * (grad * step).sum(axis=1)) & (trial_r >= r0)
             if not bad.any():
                 break
             t = np.where(bad, 0.5 * t, t)
@@ -76,19 +81,22 @@ def run(inputs: KernelInputs) -> dict:
     n = mesh.n_nodes
     wear, creep, hist = np.zeros(n), np.zeros(n), np.zeros(n)
     load = cycle.load_cup_n
-    mag = np.linalg.norm(load, axis=1)
     disp = np.zeros_like(load)
     schedule = build_schedule(
-        inputs.cycles, inputs.initial_phase_minutes, inputs.initial_phase_steps,
-        inputs.cycles_per_minute, inputs.update_interval_cycles,
+        inputs.cycles,
+        inputs.initial_phase_minutes,
+        inputs.initial_phase_steps,
+        inputs.cycles_per_minute,
+        inputs.update_interval_cycles,
     )
     t0 = time.perf_counter()
     done = 0
     for upd in schedule:
         h = wear + creep
         stiff = modulus / (mesh.thickness_mm - h)
-        disp, p = solve_contact(normal, area, stiff, h, inputs.radial_clearance_mm, load, disp,
-                                inputs.force_tolerance)
+        disp, p = solve_contact(
+            normal, area, stiff, h, inputs.radial_clearance_mm, load, disp, inputs.force_tolerance
+        )
         p_int = 0.5 * (p + np.roll(p, -1, axis=0))
         on = (p > 0).astype(float)
         chi = 0.5 * (on + np.roll(on, -1, axis=0))
@@ -97,7 +105,9 @@ def run(inputs: KernelInputs) -> dict:
         tr = txx + tyy
         root = np.sqrt((txx - tyy) ** 2 + 4 * txy**2)
         csr = np.where(tr > 0, np.maximum(0.5 * (tr - root), 0) / np.where(tr > 0, tr, 1), 0.0)
-        coeff = inputs.csr_scale * (inputs.csr_offset + inputs.csr_slope * csr) ** inputs.csr_exponent
+        coeff = (
+            inputs.csr_scale * (inputs.csr_offset + inputs.csr_slope * csr) ** inputs.csr_exponent
+        )
         wear = wear + coeff * (chi * slide).sum(0) * upd.cycles_added
         hist = (p.mean(0) * upd.cycles_added + hist * done) / (done + upd.cycles_added)
         done = upd.cycles_end
