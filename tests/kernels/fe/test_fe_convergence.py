@@ -6,6 +6,8 @@ cores, so the 0.5 -> 0.25 change is estimated by Richardson extrapolation from t
 order (docs/fe.md states the gap).
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -47,3 +49,32 @@ def test_unworn_peak_pressure_and_area_converge_to_two_percent():
         assert abs(q[2] / q[1] - 1.0) < 0.02  # default mesh vs the one coarser
         order, next_change = observed_order_and_next_change(q)
         assert next_change < 0.02  # estimated default (0.5) vs refined-twice (0.25) change
+
+
+def five_million_cycle_wear_mm3(element_size_mm, creep):
+    inputs = fe_inputs(element_size_mm=element_size_mm, layers=6)
+    inputs = dataclasses.replace(inputs, creep=creep)
+    return run_simulation(inputs).summary["wear_volume_mm3"]
+
+
+@pytest.mark.slow
+def test_five_million_cycle_wear_without_creep_changes_less_than_two_percent_from_2_to_1_mm():
+    # 52.4 -> 51.6 mm^3 (-1.6%)
+    w2, w1 = (five_million_cycle_wear_mm3(h, creep=False) for h in (2.0, 1.0))
+    assert abs(w1 / w2 - 1.0) < 0.02
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "with creep, 5 Mc FE wear is not mesh-converged (63.4 mm^3 at 2.0 mm, 49.8 at 1.0 mm): "
+        "the loop's explicit creep update amplifies short-wavelength pressure ripples, which "
+        "the FE (stiffness ~E/wavelength) resists far more than the foundation; without creep "
+        "the wear converges (test above). Needs an implicit or under-relaxed creep update in "
+        "kernels/loop.py; see docs/fe.md."
+    ),
+)
+def test_five_million_cycle_wear_with_creep_changes_less_than_two_percent_from_2_to_1_mm():
+    w2, w1 = (five_million_cycle_wear_mm3(h, creep=True) for h in (2.0, 1.0))
+    assert abs(w1 / w2 - 1.0) < 0.02
