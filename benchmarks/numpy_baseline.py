@@ -16,7 +16,7 @@ import numpy as np
 from kernels.contact import constrained_modulus_mpa
 from kernels.gait import interval_rotations, sample_cycle
 from kernels.mesh import build_hemisphere_mesh
-from kernels.schedule import build_schedule
+from kernels.schedule import schedule_for
 from schemas.kernel_inputs import KernelInputs
 
 
@@ -82,13 +82,7 @@ def run(inputs: KernelInputs) -> dict:
     wear, creep, hist = np.zeros(n), np.zeros(n), np.zeros(n)
     load = cycle.load_cup_n
     disp = np.zeros_like(load)
-    schedule = build_schedule(
-        inputs.cycles,
-        inputs.initial_phase_minutes,
-        inputs.initial_phase_steps,
-        inputs.cycles_per_minute,
-        inputs.update_interval_cycles,
-    )
+    schedule = schedule_for(inputs)
     t0 = time.perf_counter()
     done = 0
     for upd in schedule:

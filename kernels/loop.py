@@ -33,7 +33,7 @@ from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
 from .results import Checkpoint, SimulationResult, UpdateReport
 from .runtime import active_arch
-from .schedule import Update, build_schedule
+from .schedule import Update, schedule_for
 from .sliding import compute_sliding
 from .state import CupState
 from .wear import WEAR_LAWS, compute_wear
@@ -215,13 +215,7 @@ def run_simulation(
         raise RuntimeError("call kernels.init_runtime() before run_simulation()")
     model = contact_model or make_contact_model(inputs)
     loop = _Loop(inputs, model)
-    schedule = build_schedule(
-        inputs.cycles,
-        inputs.initial_phase_minutes,
-        inputs.initial_phase_steps,
-        inputs.cycles_per_minute,
-        inputs.update_interval_cycles,
-    )
+    schedule = schedule_for(inputs)
     series: dict[str, list[float]] = {name: [] for name in SERIES_UNITS}
     start_index, cycles_done = 0, 0
     if resume is not None:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from schemas.kernel_inputs import KernelInputs
+
 
 @dataclass(frozen=True)
 class Update:
@@ -48,3 +50,14 @@ def build_schedule(
         out.append(Update(cycles_end=end, cycles_added=end - prev, phase=phase))
         prev = end
     return out
+
+
+def schedule_for(inputs: KernelInputs) -> list[Update]:
+    """The geometry updates of a job."""
+    return build_schedule(
+        inputs.cycles,
+        inputs.initial_phase_minutes,
+        inputs.initial_phase_steps,
+        inputs.cycles_per_minute,
+        inputs.update_interval_cycles,
+    )

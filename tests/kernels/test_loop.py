@@ -10,6 +10,8 @@ from kernels.contact import ElasticFoundationContact
 from kernels.schedule import build_schedule
 from schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
 
+from .recording import recording
+
 SMALL = {
     "mesh": {"bearing_nodes": 800},
     "schedule": {"cycles": 600_000, "update_interval_cycles": 100_000},
@@ -23,24 +25,7 @@ def spec_of(extra=None) -> JobSpec:
     return JobSpec.model_validate(data)
 
 
-class RecordingContact(ElasticFoundationContact):
-    """The foundation model, recording the independent load balance after every solve."""
-
-    def __init__(self, inputs):
-        super().__init__(inputs)
-        self.worst = 0.0
-        self.solves = 0
-        self.min_pressure = np.inf
-
-    def solve(self, state):
-        super().solve(state)
-        p = state.pressure_mpa.to_numpy()
-        load = state.load_n.to_numpy()
-        force = np.einsum("ti,i,ij->tj", p, self.mesh.node_area_mm2, self.mesh.normals)
-        rel = np.linalg.norm(force - load, axis=1) / np.linalg.norm(load, axis=1)
-        self.worst = max(self.worst, float(rel.max()))
-        self.min_pressure = min(self.min_pressure, float(p.min()))
-        self.solves += 1
+RecordingContact = recording(ElasticFoundationContact)
 
 
 @pytest.mark.parametrize(
