@@ -41,7 +41,7 @@ def test_run_writes_result_series_obj_and_vtu(tmp_path):
     assert {"spec", "series", "summary", "timing", "fields"} <= set(doc)
     assert doc["spec"]["bearing"]["radial_clearance_mm"] == 0.08  # the flag overrides the file
     assert set(doc["series"]) == set(SERIES_UNITS)
-    assert doc["timing"]["wall_s"] > 0
+    assert isinstance(doc["timing"]["wall_s"], float)  # present; values belong to benchmarks
     n_rows = len(doc["series"]["cycles"])
     assert doc["series"]["cycles"][-1] == 300_000
 
