@@ -131,8 +131,10 @@ class _Loop:
         n = s.n_nodes
         for name in ("wear_mm", "creep_mm", "history_pressure_mpa"):
             arr = getattr(cp, name)
-            if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+            if arr.shape != (n,):
                 raise ValueError(f"checkpoint field {name} has shape {arr.shape}, expected ({n},)")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"checkpoint field {name} holds non-finite values")
         if cp.head_displacement_mm.shape != (s.n_t, 3):
             raise ValueError(
                 f"checkpoint head_displacement_mm has shape {cp.head_displacement_mm.shape}, "

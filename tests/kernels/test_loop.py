@@ -124,3 +124,19 @@ def test_volumes_are_depths_integrated_over_the_nodal_areas():
     assert result.series["creep_volume_mm3"][-1] == pytest.approx(
         float(result.fields["creep_depth_mm"] @ area), rel=1e-12
     )
+
+
+def test_a_checkpoint_of_another_mesh_or_with_nan_is_refused_with_the_field_named():
+    spec = spec_of()
+    saved = []
+    run_simulation(
+        spec.to_kernel_inputs(), on_update=lambda r: saved.append(r.checkpoint),
+        should_stop=lambda: len(saved) >= 2,
+    )  # fmt: skip
+    cp = saved[-1]
+    other = spec_of({"mesh": {"bearing_nodes": 400}}).to_kernel_inputs()
+    with pytest.raises(ValueError, match="checkpoint field wear_mm has shape"):
+        run_simulation(other, resume=cp)
+    cp.creep_mm[3] = np.nan
+    with pytest.raises(ValueError, match="checkpoint field creep_mm holds non-finite values"):
+        run_simulation(spec.to_kernel_inputs(), resume=cp)
