@@ -27,7 +27,7 @@ from schemas.results import SERIES_UNITS
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
 from .creep import update_creep
 from .cross_shear import INTERVAL_RULES
-from .errors import ContactSolveError, SimulationDivergedError, SimulationError
+from .errors import SimulationDivergedError, SimulationError
 from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
@@ -277,11 +277,7 @@ def run_simulation(
 
 def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict[str, float]:
     """One geometry update: contact, wear, creep, geometry; appends and returns the series row."""
-    try:
-        loop.solve_contact()
-    except ContactSolveError as err:
-        err.cycle = cycles_before
-        raise
+    loop.solve_contact()  # a ContactSolveError gets its cycle in run_simulation
     loop.wear(upd.cycles_added)
     loop.creep(cycles_before, upd.cycles_added)
     (v_w, v_c, m_h, m_w, m_c, p_max), area = loop.measure()

@@ -63,13 +63,3 @@ class CupState:
         self.thickness_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
         self.triangles.from_numpy(mesh.triangles.astype(np.int32))
         self.triangle_area_mm2.from_numpy(triangle_areas(mesh.points_mm, mesh.triangles))
-
-    def snapshot(self) -> dict[str, np.ndarray]:
-        """NumPy copies of the accumulated nodal state."""
-        return {
-            "wear_mm": self.wear_mm.to_numpy(),
-            "creep_mm": self.creep_mm.to_numpy(),
-            "penetration_mm": self.penetration_mm.to_numpy(),
-            "history_pressure_mpa": self.history_pressure_mpa.to_numpy(),
-            "head_disp_mm": self.head_disp_mm.to_numpy(),
-        }

@@ -41,7 +41,7 @@ def test_run_writes_result_series_obj_and_vtu(tmp_path):
     assert {"spec", "series", "summary", "timing", "fields"} <= set(doc)
     assert doc["spec"]["bearing"]["radial_clearance_mm"] == 0.08  # the flag overrides the file
     assert set(doc["series"]) == set(SERIES_UNITS)
-    assert isinstance(doc["timing"]["wall_s"], float)  # present; values belong to benchmarks
+    assert set(doc["timing"]) == {"wall_s", "run_simulation_s"}  # values: benchmarks/
     n_rows = len(doc["series"]["cycles"])
     assert doc["series"]["cycles"][-1] == 300_000
 
