@@ -12,11 +12,101 @@ with B [1/(MPa decade)] the creep constant (7.97e-4, reconstructed from the pape
 text), t the loading time in minutes and d_i the unworn polyethylene thickness [mm] (creep is a
 strain of the original layer). The law is fitted from 1 minute on: below 1 minute the creep
 depth is zero (log10(t) < 0 would mean negative creep).
+
+Two ways to advance it over one geometry update (``schedule.creep_update``):
+
+- explicit (the paper's): p_bar from the contact solved on the geometry before the update. A
+  pressure ripple dp answers a creep change dh with dp = -S dh (S = dp/dh: the foundation
+  stiffness K for the elastic foundation, ~E / wavelength for the FE), so the update maps a
+  creep error e to -a S e with a = (dN / (N_0 + dN)) B log10(t) d. It is stable only while
+  a S < 1; early intervals (dN / (N_0 + dN) = 0.53-0.74) of the FE model exceed it.
+- implicit: the creep at the end of the interval is the fixed point
+  h = T(h) = B log10(t) d [w p_bar(h_wear + h) + (1 - w) p'_0], w = dN / (N_0 + dN), with
+  p_bar(h) from a contact solve on the geometry wear + h. ``solve_creep_fixed_point`` finds it
+  by Anderson acceleration (Walker & Ni, SIAM J Numer Anal 49 (2011) 1715), which on the
+  linearised problem (I + a S) e = r behaves like GMRES and so converges for any gain, where
+  the plain iteration h <- T(h) is the explicit update and diverges for a S > 1.
 """
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
 import taichi as ti
 
+from .errors import CreepNotConvergedError
 from .runtime import REAL, Scalars
+
+
+@dataclass(frozen=True)
+class CreepFixedPoint:
+    """Result of ``solve_creep_fixed_point``.
+
+    Attributes:
+        creep_mm: (n,) the accepted iterate h (the last one T was evaluated at) [mm].
+        evaluations: evaluations of T (contact solves) it took [-].
+        residual_mm: max |T(h) - h| at the accepted iterate [mm].
+        scale_mm: max |T(h)|, the reference of the relative tolerance [mm].
+    """
+
+    creep_mm: np.ndarray
+    evaluations: int
+    residual_mm: float
+    scale_mm: float
+
+
+def solve_creep_fixed_point(
+    creep_law: Callable[[np.ndarray], np.ndarray],
+    start_mm: np.ndarray,
+    rtol: float,
+    max_evaluations: int,
+    memory: int = 6,
+    mixing: float = 0.5,
+) -> CreepFixedPoint:
+    """Solve h = T(h), h >= 0, by Anderson acceleration (type II, least-squares form).
+
+    Args:
+        creep_law: T; returns the creep [mm] that the pressure on geometry ``h`` produces.
+            Each call is one contact solve; the iterate T was last called with is accepted.
+        start_mm: (n,) first iterate [mm] (e.g. the creep of the previous update).
+        rtol: accept when max |T(h) - h| <= rtol max |T(h)|.
+        max_evaluations: calls of T before giving up.
+        memory: past residual differences kept in the least-squares fit.
+        mixing: Anderson's relaxation beta (x_{k+1} = x_k + beta f_k - (dX + beta dF) gamma);
+            below 1 it damps the first, unaccelerated step.
+
+    Raises:
+        CreepNotConvergedError: max_evaluations reached; the message has the residual.
+    """
+    x = np.maximum(np.asarray(start_mm, dtype=np.float64), 0.0)
+    d_x: list[np.ndarray] = []
+    d_f: list[np.ndarray] = []
+    x_prev = f_prev = None
+    residual = scale = 0.0
+    for k in range(1, max_evaluations + 1):
+        f = creep_law(x) - x
+        residual = float(np.max(np.abs(f), initial=0.0))
+        scale = float(np.max(np.abs(f + x), initial=0.0))
+        if residual <= rtol * scale or residual == 0.0:
+            return CreepFixedPoint(x, k, residual, scale)
+        if x_prev is not None:
+            d_x.append(x - x_prev)
+            d_f.append(f - f_prev)
+            if len(d_x) > memory:
+                d_x.pop(0)
+                d_f.pop(0)
+        x_prev, f_prev = x, f
+        step = mixing * f
+        if d_f:
+            df = np.stack(d_f, axis=1)
+            gamma = np.linalg.lstsq(df, f, rcond=None)[0]
+            step = step - (np.stack(d_x, axis=1) + mixing * df) @ gamma
+        x = np.maximum(x + step, 0.0)
+    raise CreepNotConvergedError(
+        f"implicit creep did not converge in {max_evaluations} contact solves: max |T(h) - h| = "
+        f"{residual:.3e} mm against {rtol:g} x {scale:.3e} mm (schedule.creep_tolerance, "
+        "schedule.creep_max_iterations)"
+    )
 
 
 @ti.kernel

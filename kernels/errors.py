@@ -16,9 +16,13 @@ class SimulationError(Exception):
         return f"{self.message}{where}"
 
 
-class ContactSolveError(ArithmeticError, SimulationError):
+class ContactSolveError(SimulationError, ArithmeticError):
     """The head-displacement solve did not balance the load within tolerance."""
 
 
-class SimulationDivergedError(ArithmeticError, SimulationError):
+class SimulationDivergedError(SimulationError, ArithmeticError):
     """A state field became non-finite."""
+
+
+class CreepNotConvergedError(SimulationError, ArithmeticError):
+    """The implicit creep fixed point did not reach its tolerance."""

@@ -5,7 +5,9 @@ For every geometry update of the schedule (``kernels.schedule``):
 1. contact at every time point of one cycle on the current geometry (``kernels.contact``),
 2. cross-shear ratio per node (``kernels.cross_shear``) and the wear coefficient C(CSR),
 3. wear depth of one cycle times the interval's cycles, accumulated (``kernels.wear``),
-4. history-mean pressure and creep from it (``kernels.creep``),
+4. history-mean pressure and creep from it (``kernels.creep``): explicit (the paper's, from the
+   pressure of step 1) or implicit (creep and the pressure it produces solved together, see
+   ``_Loop.creep_implicit``),
 5. total penetration = wear + creep along the normals: the new geometry (``kernels.geometry``).
 
 Python loops over updates (about 30 for 5 Mc) and over Newton iterations of the 3-unknown head
@@ -25,7 +27,7 @@ from schemas.kernel_inputs import KernelInputs
 from schemas.results import SERIES_UNITS
 
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
-from .creep import update_creep
+from .creep import solve_creep_fixed_point, update_creep
 from .cross_shear import INTERVAL_RULES
 from .errors import SimulationDivergedError, SimulationError
 from .gait import interval_rotations, sample_cycle
@@ -57,10 +59,16 @@ class _Loop:
         compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
         self.rule = INTERVAL_RULES[inputs.interval_pressure]
         self.law = WEAR_LAWS[inputs.wear_law]
+        self.implicit_creep = inputs.creep and inputs.creep_update == "implicit"
+        #: True while state's contact fields belong to the current geometry (the implicit creep
+        #: solve ends on it), so the next update need not solve it again.
+        self.contact_current = False
+        self.contact_solves = 0
 
     # -- one step of the paper's loop each -------------------------------------------------
     def solve_contact(self) -> None:
         self.model.solve(self.state)
+        self.contact_solves += 1
 
     def wear(self, cycles_added: int) -> None:
         """Steps 2-3: CSR, C(CSR) and the wear of ``cycles_added`` cycles of this contact."""
@@ -97,6 +105,52 @@ class _Loop:
             s.history_pressure_mpa,
             s.creep_mm,
         )
+
+    def creep_implicit(self, cycles_before: int, cycles_added: int) -> None:
+        """Step 4, implicit: creep at the end of the interval consistent with its own pressure.
+
+        Solves h = T(h) = B log10(t) d [w p_bar(wear + h) + (1 - w) p'_0] (``kernels.creep``).
+        A contact model with ``solve_with_creep`` solves it in one coupled contact problem;
+        otherwise T is iterated with Anderson acceleration, one contact solve per evaluation.
+        Ends with the contact fields of the accepted geometry in the state.
+        """
+        s, i = self.state, self.inputs
+        history0 = s.history_pressure_mpa.to_numpy()
+        if hasattr(self.model, "solve_with_creep"):
+            # T is affine in p_bar = sum_k P_k / (n_t A): T = T(p_bar = 0) + kappa sum_k P_k,
+            # both read off the creep kernel itself (p_bar = 0 and 1 MPa), so the law stays in
+            # one place; kappa = B log10(t) d w / (n_t A) [mm/N]
+            creep_at = {}
+            for p_bar in (0.0, 1.0):
+                s.mean_pressure_mpa.fill(p_bar)
+                s.history_pressure_mpa.from_numpy(history0)
+                self.creep(cycles_before, cycles_added)
+                creep_at[p_bar] = s.creep_mm.to_numpy()
+            kappa = (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())
+            self.model.solve_with_creep(s, s.wear_mm.to_numpy() + creep_at[0.0], kappa)
+            self.contact_solves += 1
+            self.wear(0)  # p_bar of the coupled solution
+            s.history_pressure_mpa.from_numpy(history0)
+            self.creep(cycles_before, cycles_added)
+        else:
+
+            def creep_law(h: np.ndarray) -> np.ndarray:
+                s.creep_mm.from_numpy(h)
+                self.update_geometry()
+                self.solve_contact()
+                self.wear(0)  # p_bar on geometry wear + h; adds no wear
+                s.history_pressure_mpa.from_numpy(history0)
+                self.creep(cycles_before, cycles_added)
+                return s.creep_mm.to_numpy()
+
+            fixed = solve_creep_fixed_point(
+                creep_law, s.creep_mm.to_numpy(), i.creep_tolerance, i.creep_max_iterations
+            )
+            # keep the iterate the last contact solve saw: geometry, contact and p' agree, and
+            # the creep law holds to the tolerance
+            s.creep_mm.from_numpy(fixed.creep_mm)
+        self.update_geometry()
+        self.contact_current = True
 
     def update_geometry(self) -> None:
         s = self.state
@@ -173,7 +227,8 @@ class _Loop:
     def final_fields(self) -> dict[str, np.ndarray]:
         """Contact, CSR and pressures on the final geometry, with the accumulated depths."""
         s = self.state
-        self.solve_contact()
+        if not self.contact_current:  # the implicit creep solve ends on the final geometry
+            self.solve_contact()
         self.wear(0)
         wear = s.wear_mm.to_numpy()
         creep = s.creep_mm.to_numpy()
@@ -267,7 +322,10 @@ def run_simulation(
         fields=fields,
         points_mm=loop.state.point_mm.to_numpy(),
         triangles=model.mesh.triangles.copy(),
-        summary=summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
+        summary={
+            **summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
+            "contact_solves": loop.contact_solves,
+        },
         completed=completed,
         arch=arch,
         loop_wall_s=loop_wall_s,
@@ -277,9 +335,14 @@ def run_simulation(
 
 def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict[str, float]:
     """One geometry update: contact, wear, creep, geometry; appends and returns the series row."""
-    loop.solve_contact()  # a ContactSolveError gets its cycle in run_simulation
+    if not loop.contact_current:
+        loop.solve_contact()  # a ContactSolveError gets its cycle in run_simulation
+    loop.contact_current = False
     loop.wear(upd.cycles_added)
-    loop.creep(cycles_before, upd.cycles_added)
+    if loop.implicit_creep:
+        loop.creep_implicit(cycles_before, upd.cycles_added)
+    else:
+        loop.creep(cycles_before, upd.cycles_added)
     (v_w, v_c, m_h, m_w, m_c, p_max), area = loop.measure()
     loop.update_geometry()
     if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):

@@ -17,6 +17,10 @@ from .solver import ContactSpec, Schedule
 MM3_PER_NM_TO_MM3_PER_NMM = 1.0e-3
 DEG_TO_RAD = math.pi / 180.0
 
+#: ``schedule.creep_update`` when the job leaves it null: the paper's explicit update for the
+#: foundation (gain below 1, see README "Model choices"), the implicit one for the FE model.
+DEFAULT_CREEP_UPDATE = {"elastic_foundation": "explicit", "finite_element": "implicit"}
+
 
 class JobSpec(SpecModel):
     """A bearing design and how to simulate it. Defaults: the paper's 28 mm / 0.04 mm case."""
@@ -96,4 +100,7 @@ class JobSpec(SpecModel):
             cycles_per_minute=s.cycles_per_minute,
             update_interval_cycles=s.update_interval_cycles,
             interval_pressure=s.interval_pressure,
+            creep_update=s.creep_update or DEFAULT_CREEP_UPDATE[c.model],
+            creep_tolerance=s.creep_tolerance,
+            creep_max_iterations=s.creep_max_iterations,
         )

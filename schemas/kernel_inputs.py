@@ -62,6 +62,9 @@ class KernelInputs:
     cycles_per_minute: float
     update_interval_cycles: int
     interval_pressure: str  # "trapezoid" | "start"
+    creep_update: str  # "explicit" | "implicit"
+    creep_tolerance: float  # relative, of the largest creep depth
+    creep_max_iterations: int
 
     @property
     def cup_radius_mm(self) -> float:

@@ -114,6 +114,33 @@ class Schedule(SpecModel):
         ),
     )
 
+    creep_update: Literal["explicit", "implicit"] | None = Field(
+        None,
+        description=(
+            "How each geometry update computes creep. 'explicit' (the paper's scheme): from the "
+            "pressure solved on the geometry before the update. 'implicit': the creep depth at "
+            "the end of the interval is solved together with the pressure it produces (a fixed "
+            "point, one contact solve per iteration), which stays stable where the explicit "
+            "update's gain B log10(t) d dp/dh exceeds 1 (finite-element contact). Default "
+            "(null): explicit for 'elastic_foundation', implicit for 'finite_element'."
+        ),
+    )
+    creep_tolerance: float = Field(
+        1.0e-3,
+        gt=0.0,
+        le=0.1,
+        description=(
+            "Implicit creep: accept when max |creep law(h) - h| <= this times the largest creep "
+            "depth [-]."
+        ),
+    )
+    creep_max_iterations: int = Field(
+        40,
+        ge=1,
+        le=500,
+        description="Implicit creep: fixed-point iterations (contact solves) per update [-].",
+    )
+
     @model_validator(mode="after")
     def _not_too_many_updates(self) -> Schedule:
         after = max(0, self.cycles) // self.update_interval_cycles

@@ -42,6 +42,7 @@ import time
 import numpy as np
 import taichi as ti
 
+from kernels.errors import ContactSolveError
 from kernels.mesh import BearingMesh
 from kernels.runtime import REAL
 
@@ -56,15 +57,19 @@ from .solver import ShellStiffness
 logger = logging.getLogger(__name__)
 
 
-class ContactNotConvergedError(ArithmeticError):
-    """The active-set contact solve did not converge; records the time point."""
+class ContactNotConvergedError(ContactSolveError):
+    """The active-set contact solve did not converge; records the time point (and, once the
+    loop has seen it, the cycle), so a job fails with the loop's own error type."""
 
-    def __init__(self, message: str, time_point: int):
-        super().__init__(message)
+    def __init__(self, message: str, time_point: int, cycle: int | None = None):
+        super().__init__(message, cycle)
         self.time_point = time_point
 
+    def __str__(self) -> str:
+        return f"{super().__str__()} [time point {self.time_point}]"
+
     def __reduce__(self):
-        return (type(self), (str(self), self.time_point))
+        return (type(self), (self.message, self.time_point, self.cycle))
 
 
 _VEC3 = ti.types.vector(3, REAL)
@@ -189,7 +194,8 @@ class FiniteElementContact:
         timings_s: accumulated wall time by phase [s] ("assembly", "factorization",
             "compliance", "contact").
         stats: counters ("solves", "active_set_iterations", "cg_iterations", "expansions",
-            "polonsky_keer": solves that needed the non-cycling fallback).
+            "polonsky_keer": solves that needed the non-cycling fallback, "coupled_creep":
+            solves with the implicit creep built in, ``solve_with_creep``).
     """
 
     def __init__(
@@ -228,6 +234,7 @@ class FiniteElementContact:
             "cg_iterations": 0,
             "expansions": 0,
             "polonsky_keer": 0,
+            "coupled_creep": 0,
         }
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
         self._backend = backend
@@ -334,14 +341,49 @@ class FiniteElementContact:
         self._write_state(state, force, e, gap)
         self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
 
+    def solve_with_creep(self, state, penetration_mm: np.ndarray, creep_mm_per_n: np.ndarray):
+        """Contact at every time point with the implicit creep of the interval built in.
+
+        The creep that the interval's own pressure adds is h_c,i = kappa_i sum_k P_ik (kappa =
+        B log10(t) d w / (n_t A), ``kernels.loop._Loop.creep_implicit``), so the gap
+        g_ik = c + h_i + kappa_i sum_l P_il - e_k . n_i + (G P_k)_i couples the time points
+        through the cycle mean. It is still the KKT system of one convex QP,
+
+            min sum_k (1/2 P_k^T G P_k + (c + h)^T P_k) + 1/2 sum_i kappa_i (sum_k P_ik)^2
+            s.t. P >= 0, sum_i P_ik n_i = F_k,
+
+        solved by the Polonsky-Keer projected CG over all time points together (the creep term
+        is a positive diagonal in node and rank one in time, so the Hessian stays SPD and
+        better conditioned than G alone). One solve replaces the fixed-point iterations.
+
+        Args:
+            state: as ``solve``; ``state.penetration_mm`` is not read.
+            penetration_mm: (n,) wear + the creep that does not depend on this interval [mm].
+            creep_mm_per_n: (n,) kappa [mm/N].
+        """
+        t0 = time.perf_counter()
+        h = np.asarray(penetration_mm, dtype=np.float64)
+        kappa = np.asarray(creep_mm_per_n, dtype=np.float64)
+        load = state.load_n.to_numpy()
+        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(kappa)) and np.all(kappa >= 0)):
+            raise ValueError("penetration and creep compliance must be finite (and >= 0)")
+        force, e, gap = self.solve_arrays(h, load, creep_mm_per_n=kappa)
+        self._write_state(state, force, e, gap)
+        self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
+
     def solve_arrays(
-        self, penetration_mm: np.ndarray, load_n: np.ndarray
+        self,
+        penetration_mm: np.ndarray,
+        load_n: np.ndarray,
+        creep_mm_per_n: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """NumPy core of ``solve``.
+        """NumPy core of ``solve`` and ``solve_with_creep``.
 
         Args:
             penetration_mm: (n,) accumulated wear + creep h [mm].
             load_n: (n_t, 3) load on the head [N].
+            creep_mm_per_n: (n,) implicit creep compliance kappa [mm/N] (``solve_with_creep``);
+                None for the plain contact problem.
 
         Returns:
             (nodal contact force P (n_t, n) [N], head displacement e (n_t, 3) [mm],
@@ -359,10 +401,18 @@ class FiniteElementContact:
             warm = p_ef * self.mesh.node_area_mm2
         tol = self.penetration_tolerance_mm
         for _ in range(20):
-            force_c, e = self._solve_candidates(gap0, load, warm)
+            if creep_mm_per_n is None:
+                force_c, e = self._solve_candidates(gap0, load, warm)
+                creep_c = np.zeros(n)
+            else:
+                force_c, e = self._solve_candidates_with_creep(
+                    gap0, load, warm, creep_mm_per_n[self._candidates]
+                )
+                creep_c = np.zeros(n)
+                creep_c[self._candidates] = creep_mm_per_n[self._candidates] * force_c.sum(axis=1)
             force = np.zeros((n_t, n))
             force[:, self._candidates] = force_c.T
-            gap = (self._g_sc @ force_c).T + gap0[None, :] - e @ self.mesh.normals.T
+            gap = (self._g_sc @ force_c).T + (gap0 + creep_c)[None, :] - e @ self.mesh.normals.T
             outside = np.ones(n, dtype=bool)
             outside[self._candidates] = False
             closing = outside & np.any(gap < tol, axis=0)
@@ -422,11 +472,29 @@ class FiniteElementContact:
         # and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps P >= 0),
         # so active-set changes happen inside one CG sequence and cannot cycle the way PDAS
         # sweeps do. Warm-started from the PDAS iterate.
-        x = self._balance_multiplicative(np.where(act, np.maximum(p, 0.0), 0.0), nrm, load,
-                                         loaded, fallback=x_feasible)
+        x = self._balance_multiplicative(
+            np.where(act, np.maximum(p, 0.0), 0.0), nrm, load, loaded, fallback=x_feasible
+        )
         self.stats["polonsky_keer"] += 1
         x, e = self._polonsky_keer(g_cc, nrm, phi, load, loaded, x)
         return x, e
+
+    def _solve_candidates_with_creep(
+        self, gap0: np.ndarray, load: np.ndarray, warm_force: np.ndarray, kappa: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The coupled problem of ``solve_with_creep`` on the candidates: (P (n_c, n_t), e)."""
+        c = self._candidates
+        nrm = self.mesh.normals[c]
+        loaded = np.linalg.norm(load, axis=1) > 0.0
+        p = np.ascontiguousarray(warm_force[:, c].T)
+        p[:, ~loaded] = 0.0
+        # a feasible start: the warm start (P >= 0, balanced), else the foundation solution
+        x = self._balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
+        if not np.allclose(x.T @ nrm, load, rtol=1e-12, atol=1e-9 * np.abs(load).max()):
+            p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
+            x = np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T)
+        self.stats["coupled_creep"] += 1
+        return self._polonsky_keer(self._g_cc, nrm, gap0[c][:, None], load, loaded, x, kappa)
 
     def _balance_multiplicative(self, p, nrm, load, loaded, fallback=None):
         """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P."""
@@ -441,17 +509,35 @@ class FiniteElementContact:
         out[:, ~loaded] = 0.0
         return out
 
-    def _polonsky_keer(self, g_cc, nrm, phi, load, loaded, p):
-        """Projected CG of Polonsky & Keer over all time points; returns (P, e)."""
+    def _polonsky_keer(self, g_cc, nrm, phi, load, loaded, p, kappa=None):
+        """Projected CG of Polonsky & Keer over all time points; returns (P, e).
+
+        Without ``kappa`` the time points are independent problems that share each dense
+        product (per-time-point CG scalars). With ``kappa`` (n_c,) [mm/N] the displacement
+        gains kappa_i sum_k P_ik (``solve_with_creep``): one CG over all time points, scalars
+        summed over them, so the coupling enters every search direction.
+        """
         tol = self.penetration_tolerance_mm
         n_t = p.shape[1]
+        coupled = kappa is not None
+
+        def hessian(x):
+            out = g_cc @ x
+            if coupled:
+                out += kappa[:, None] * x.sum(axis=1, keepdims=True)
+            return out
+
+        def dot(a, b):
+            per_t = np.einsum("ct,ct->t", a, b)
+            return np.full(n_t, per_t.sum()) if coupled else per_t
+
         t = np.zeros_like(p)
         g_old = np.ones(n_t)
         delta = np.zeros(n_t)
         e = np.zeros((n_t, 3))
         for _ in range(20 * self.max_iterations):
             self.stats["cg_iterations"] += 1
-            u = g_cc @ p + phi
+            u = hessian(p) + phi
             contact = (p > 0.0) & loaded[None, :]
             e = self._rigid_approach(u, nrm, contact, loaded)
             gap = u - nrm @ e.T
@@ -461,17 +547,20 @@ class FiniteElementContact:
             done = ~loaded | ((pen <= tol) & (free_pen >= -tol))
             if done.all():
                 return p, np.where(loaded[:, None], e, 0.0)
-            g_norm = np.einsum("ct,ct->t", g_in, g_in)
+            if coupled:
+                done = ~loaded  # one CG: every loaded time point moves until all are done
+            g_norm = dot(g_in, g_in)
             t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
             g_old = np.where(g_norm > 0.0, g_norm, 1.0)
-            r = g_cc @ t
+            r = hessian(t)
             r = r - nrm @ self._rigid_approach(r, nrm, contact, loaded).T
-            rt = np.einsum("ct,ct->t", np.where(contact, r, 0.0), t)
-            tau = np.where(done | (rt <= 0.0), 0.0, np.einsum("ct,ct->t", g_in, t)
-                           / np.where(rt > 0.0, rt, 1.0))
+            rt = dot(np.where(contact, r, 0.0), t)
+            tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
             p = np.maximum(p - tau * t, 0.0)
             overlap = (p == 0.0) & (gap < 0.0) & ~done[None, :] & loaded[None, :]
             delta = np.where(overlap.any(axis=0), 0.0, 1.0)
+            if coupled:
+                delta = np.full(n_t, 0.0 if overlap.any() else 1.0)
             p = np.where(overlap, -tau * gap, p)
             p = self._balance_multiplicative(p, nrm, load, loaded)
         raise ContactNotConvergedError(

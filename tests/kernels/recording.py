@@ -6,7 +6,7 @@ import numpy as np
 def recording(model_cls):
     """Subclass of a contact model that records, after every ``solve``, the worst relative
     load residual |sum_i p_i A_i n_i - F| / |F| recomputed from the pressures it wrote, and
-    the smallest pressure."""
+    the smallest pressure (``solve_with_creep`` too, where the model has it)."""
 
     class Recording(model_cls):
         def __init__(self, inputs, *args, **kwargs):
@@ -17,6 +17,15 @@ def recording(model_cls):
 
         def solve(self, state):
             super().solve(state)
+            self._record(state)
+
+        if hasattr(model_cls, "solve_with_creep"):
+
+            def solve_with_creep(self, state, *args):
+                super().solve_with_creep(state, *args)
+                self._record(state)
+
+        def _record(self, state):
             p = state.pressure_mpa.to_numpy()
             load = state.load_n.to_numpy()
             force = np.einsum("ti,i,ij->tj", p, self.mesh.node_area_mm2, self.mesh.normals)

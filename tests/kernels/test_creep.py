@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from kernels.creep import update_creep
 
@@ -49,3 +50,79 @@ def test_creep_off_keeps_the_history_but_no_creep():
     creep_step(state, 5.0, 0, 64_000, on=False)
     np.testing.assert_allclose(state.history_pressure_mpa.to_numpy(), 5.0)
     assert np.all(state.creep_mm.to_numpy() == 0.0)
+
+
+# -- implicit creep (schedule.creep_update = "implicit") -----------------------------------
+
+
+def test_fixed_point_solver_converges_where_the_explicit_iteration_diverges():
+    """Linear model of one update, T(h) = b - a S h with a S of gain up to 6 (the FE's early
+    intervals): Anderson acceleration reaches the closed-form solution (I + a S)^-1 b, while the
+    plain iteration h <- T(h), which is the explicit update, grows without bound."""
+    from kernels.creep import CreepNotConvergedError, solve_creep_fixed_point
+
+    rng = np.random.default_rng(3)
+    n = 200
+    q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    a_s = (q * np.linspace(0.05, 6.0, n)) @ q.T
+    exact = 0.1 + np.abs(rng.normal(size=n))  # >= 0, as creep is
+    b = exact + a_s @ exact
+    result = solve_creep_fixed_point(lambda h: b - a_s @ h, np.zeros(n), 1e-6, 100)
+    np.testing.assert_allclose(result.creep_mm, exact, rtol=0, atol=1e-5 * exact.max())
+    assert result.residual_mm <= 1e-6 * result.scale_mm
+    h = np.zeros(n)
+    for _ in range(20):
+        h = b - a_s @ h
+    assert np.abs(h - exact).max() > 1e3 * exact.max()
+    with pytest.raises(CreepNotConvergedError, match="creep_max_iterations"):
+        solve_creep_fixed_point(lambda h: b - a_s @ h, np.zeros(n), 1e-12, 3)
+
+
+def constant_axial_load_job(creep_update: str) -> dict:
+    """3 kN along the cup axis, no motion (so no wear), one 64,000-cycle (2000 min) update."""
+    return {
+        "bearing": {"inclination_deg": 0.0},
+        "gait": {
+            "table": {
+                "time_s": [0.0, 0.25, 0.5, 0.75],
+                "load_n": [3000.0] * 4,
+                "flexion_deg": [0.0] * 4,
+                "rotation_deg": [0.0] * 4,
+            }
+        },
+        "schedule": {
+            "cycles": 64_000,
+            "initial_phase_steps": 1,
+            "time_points_per_cycle": 4,
+            "creep_update": creep_update,
+            "creep_tolerance": 1e-8,
+        },
+    }
+
+
+def test_implicit_creep_under_constant_load_is_a_softer_foundation():
+    """Closed form: from a fresh cup (w = 1, p'_0 = 0) the implicit creep h = beta p with
+    p = K max(0, e.n - c - h) is the elastic foundation of stiffness K / (1 + beta K),
+    beta = B log10(2000 min) d, whose axisymmetric solution is closed form (test_contact).
+    The explicit update instead creeps by beta times the pressure of the stiff, uncrept cup."""
+    from kernels.contact import constrained_modulus_mpa
+    from kernels.loop import run_simulation
+    from schemas import JobSpec
+
+    from .test_contact import closed_form
+
+    spec = JobSpec.model_validate(constant_axial_load_job("implicit"))
+    inputs = spec.to_kernel_inputs()
+    d = spec.bearing.thickness_mm
+    k = constrained_modulus_mpa(500.0, 0.4) / d
+    beta = B * math.log10(2000.0) * d
+    implicit = run_simulation(inputs).summary
+    soft = closed_form(spec.bearing.cup_radius_mm, 0.04, k / (1.0 + beta * k), 3000.0)
+    assert implicit["wear_volume_mm3"] == 0.0
+    assert implicit["max_creep_mm"] == pytest.approx(beta * soft["peak_pressure_mpa"], rel=0.01)
+
+    explicit = run_simulation(JobSpec.model_validate(
+        constant_axial_load_job("explicit")).to_kernel_inputs()).summary  # fmt: skip
+    stiff = closed_form(spec.bearing.cup_radius_mm, 0.04, k, 3000.0)
+    assert explicit["max_creep_mm"] == pytest.approx(beta * stiff["peak_pressure_mpa"], rel=0.01)
+    assert implicit["max_creep_mm"] < 0.9 * explicit["max_creep_mm"]  # 0.167 vs 0.201 mm

@@ -51,6 +51,31 @@ def test_contact_balances_the_load_without_tension_or_penetration(model, depth_m
     assert np.all(level[p > 0.0] > -tol) and np.all(level[gap > tol] < 0.0)
 
 
+def test_contact_with_implicit_creep_is_the_complementarity_of_the_crept_gap(model):
+    """``solve_with_creep``: with kappa sum_k P_ik of creep added to every gap, the KKT
+    conditions hold for the coupled gap (balance to 1e-8, P >= 0, gap >= -tol, gap = 0 where
+    loaded), checked here from the returned forces and G, not from the solver's own fields;
+    kappa -> 0 is the plain contact problem (limiting case)."""
+    load = twin_peak_load_n()
+    n_t, mesh = len(load), model.mesh
+    h = wear_like_penetration_mm(mesh, 0.05)
+    # the schedule's first steady interval: w = 0.74, log10(t) = 3.9, d = 8 mm
+    kappa = 7.97e-4 * 3.9 * 8.0 * 0.74 / (n_t * mesh.node_area_mm2)
+    force, e, _ = model.solve_arrays(h, load, creep_mm_per_n=kappa)
+    rel = np.linalg.norm(force @ mesh.normals - load, axis=1) / np.linalg.norm(load, axis=1)
+    assert rel.max() <= 1e-8 and force.min() >= 0.0
+    creep = kappa * force.sum(axis=0)
+    assert creep.max() > 0.01  # the coupling matters: ~0.05 mm of creep
+    c = model._candidates
+    gap = (model._g_sc @ force[:, c].T).T + (0.04 + h + creep)[None, :] - e @ mesh.normals.T
+    tol = model.penetration_tolerance_mm
+    assert gap.min() >= -tol
+    assert np.abs(gap[force > 0.0]).max() <= tol
+    plain, _, _ = model.solve_arrays(h, load)
+    tiny, _, _ = model.solve_arrays(h, load, creep_mm_per_n=1e-9 * kappa)
+    np.testing.assert_allclose(tiny, plain, rtol=0, atol=1e-6 * plain.max())
+
+
 def test_thin_cup_agrees_with_the_elastic_foundation():
     # 28 mm head in a 30 mm cup: d = 0.96 mm, the bonded thin layer's constrained modulus
     model = FiniteElementContact(fe_inputs(element_size_mm=1.0, layers=2, outer_mm=30.0))

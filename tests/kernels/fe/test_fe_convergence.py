@@ -65,16 +65,9 @@ def test_five_million_cycle_wear_without_creep_changes_less_than_two_percent_fro
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "with creep, 5 Mc FE wear is not mesh-converged (63.4 mm^3 at 2.0 mm, 49.8 at 1.0 mm): "
-        "the loop's explicit creep update amplifies short-wavelength pressure ripples, which "
-        "the FE (stiffness ~E/wavelength) resists far more than the foundation; without creep "
-        "the wear converges (test above). Needs an implicit or under-relaxed creep update in "
-        "kernels/loop.py; see docs/fe.md."
-    ),
-)
 def test_five_million_cycle_wear_with_creep_changes_less_than_two_percent_from_2_to_1_mm():
+    """With creep (the FE default, implicit update): 67.79 -> 67.44 mm^3 (-0.5%). The paper's
+    explicit update is not mesh-converged with the FE (63.4 -> 49.8 mm^3): it amplifies
+    pressure ripples whose stiffness ~E / wavelength grows under refinement (docs/fe.md)."""
     w2, w1 = (five_million_cycle_wear_mm3(h, creep=True) for h in (2.0, 1.0))
     assert abs(w1 / w2 - 1.0) < 0.02

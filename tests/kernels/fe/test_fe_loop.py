@@ -24,3 +24,30 @@ def test_full_five_million_cycle_run_balances_the_load_at_every_time_point():
     assert model.worst <= 1e-8
     assert model.min_pressure >= 0.0
     assert 30.0 < result.summary["wear_volume_mm3"] < 100.0
+
+
+class FixedPointOnly:
+    """The FE model without ``solve_with_creep``: the loop then finds the implicit creep by
+    Anderson-accelerated fixed-point iteration, one plain contact solve per evaluation."""
+
+    def __init__(self, model):
+        self.model, self.mesh = model, model.mesh
+
+    def solve(self, state):
+        self.model.solve(state)
+
+
+@pytest.mark.slow
+def test_coupled_creep_solve_equals_the_fixed_point_of_the_creep_law():
+    """Two independent routes to the implicit creep of every update: the coupled QP (one
+    solve per update) and the fixed point h = T(h) of plain contact solves agree on the 5 Mc
+    run (2.0 mm: 67.79 vs 67.78 mm^3 wear, 58.07 vs 58.05 mm^3 creep; the fixed point stops
+    at 1e-3 of the creep), with about one contact solve per update instead of ~4-5."""
+    inputs = fe_inputs(element_size_mm=2.0, layers=6)
+    assert inputs.creep_update == "implicit"  # the FE default
+    model = FiniteElementContact(inputs)
+    coupled = run_simulation(inputs, contact_model=model).summary
+    fixed = run_simulation(inputs, contact_model=FixedPointOnly(model)).summary
+    for key in ("wear_volume_mm3", "creep_volume_mm3", "max_creep_mm", "max_wear_depth_mm"):
+        assert fixed[key] == pytest.approx(coupled[key], rel=3e-3), key
+    assert coupled["contact_solves"] < 0.5 * fixed["contact_solves"]
