@@ -15,14 +15,15 @@ The contact problem is the convex QP
     min 1/2 P^T G P + (c + h)^T P   s.t.  P >= 0,  sum_i P_i n_i = F,
 
 whose KKT conditions are g >= 0, P >= 0, P_i g_i = 0 (exact complementarity) and force balance,
-with e the multiplier of the force constraint. It is solved by a primal-dual active-set method;
-on each active set a projected preconditioned CG (Gould, Hribar & Nocedal 2001) keeps
-sum P_i n_i = F exactly in every iterate, so force balance holds to round-off whatever the CG
-tolerance, which bounds the penetration |g_i| on the active set instead. Each CG step multiplies
-only by G restricted to the active rows and the time points not yet converged. PDAS may cycle
-when G is far from an M-matrix (worn cups with a wear step at the contact edge); after six
-sweeps the solve falls back to the Polonsky-Keer projected CG (Polonsky & Keer, Wear 231
-(1999) 206), generalised to a load vector, which cannot cycle.
+with e the multiplier of the force constraint. It is solved by the Polonsky-Keer projected
+conjugate gradient (Polonsky & Keer, Wear 231 (1999) 206), generalised to a load vector: every
+iterate has P >= 0 (negative forces clipped, penetrating free nodes re-entered within the
+iteration) and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps the
+sign), so force balance holds to round-off and active-set changes happen inside one CG sequence,
+which cannot cycle. The time points share each dense product (one BLAS-3 call per step). A
+primal-dual active-set method tried first in an earlier version cycled on worn cups and, at
+0.5 mm, spent ~50 s in six failing sweeps on the unworn cup that this CG solves in 22 steps.
+``solve_with_creep`` solves the same problem with the interval's implicit creep in the gap.
 
 Reported nodal pressure p_i = P_i / A_i [MPa] with A_i the consistent nodal area, so the wear
 loop's sum p_i A_i n_i equals the FE contact force. ``contact_level_mm`` = p_i / K_ef - g_i,
@@ -32,8 +33,7 @@ Only nodes that can touch (the candidates) get compliance columns; the gap at ev
 is still evaluated after each solve (the rows of G cover the whole surface) and a candidate set
 that proves too small is enlarged and the solve repeated, so the restriction is exact.
 
-Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908;
-Hintermueller, Ito & Kunisch, SIAM J Optim 13 (2002) 865 (primal-dual active set).
+Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908.
 """
 
 import logging
@@ -193,9 +193,9 @@ class FiniteElementContact:
         shell: the hex mesh.
         timings_s: accumulated wall time by phase [s] ("assembly", "factorization",
             "compliance", "contact").
-        stats: counters ("solves", "active_set_iterations", "cg_iterations", "expansions",
-            "polonsky_keer": solves that needed the non-cycling fallback, "coupled_creep":
-            solves with the implicit creep built in, ``solve_with_creep``).
+        stats: counters ("solves", "cg_iterations", "expansions": candidate-set
+            enlargements, "coupled_creep": solves with the implicit creep built in,
+            ``solve_with_creep``).
     """
 
     def __init__(
@@ -230,10 +230,8 @@ class FiniteElementContact:
         self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
         self.stats = {
             "solves": 0,
-            "active_set_iterations": 0,
             "cg_iterations": 0,
             "expansions": 0,
-            "polonsky_keer": 0,
             "coupled_creep": 0,
         }
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
@@ -245,6 +243,7 @@ class FiniteElementContact:
         self._candidates = np.zeros(0, dtype=np.int64)
         self._g_sc = np.zeros((n, 0))
         self._g_cc = np.zeros((0, 0))
+        self._g_cc32 = np.zeros((0, 0), dtype=np.float32)
         self._warm_force: np.ndarray | None = None
         self._fields_nt = -1
         self._last_compliance_s = 0.0
@@ -276,6 +275,8 @@ class FiniteElementContact:
         self._g_sc = np.ascontiguousarray(np.hstack([self._g_sc, cols]))
         g_cc = self._g_sc[self._candidates]
         self._g_cc = np.ascontiguousarray(0.5 * (g_cc + g_cc.T))
+        # single-precision copy for the CG's search-direction products (step lengths only)
+        self._g_cc32 = self._g_cc.astype(np.float32)
         self.timings_s["compliance"] += time.perf_counter() - t0
         logger.info("FE contact: %d candidate nodes", len(self._candidates))
 
@@ -405,7 +406,7 @@ class FiniteElementContact:
                 force_c, e = self._solve_candidates(gap0, load, warm)
                 creep_c = np.zeros(n)
             else:
-                force_c, e = self._solve_candidates_with_creep(
+                force_c, e = self._solve_candidates(
                     gap0, load, warm, creep_mm_per_n[self._candidates]
                 )
                 creep_c = np.zeros(n)
@@ -430,70 +431,35 @@ class FiniteElementContact:
         return force, e, gap
 
     def _solve_candidates(
-        self, gap0: np.ndarray, load: np.ndarray, warm_force: np.ndarray
+        self,
+        gap0: np.ndarray,
+        load: np.ndarray,
+        warm_force: np.ndarray,
+        kappa: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """PDAS (then Polonsky-Keer) over all time points at once on the candidate nodes.
+        """Polonsky-Keer over all time points at once on the candidate nodes.
+
+        Args:
+            gap0: (n,) c + h [mm]. load: (n_t, 3) [N]. warm_force: (n_t, n) start [N].
+            kappa: (n_c,) implicit creep compliance on the candidates [mm/N], or None.
 
         Returns:
             (P on the candidates (n_c, n_t) [N], e (n_t, 3) [mm]).
         """
         c = self._candidates
-        g_cc = self._g_cc
         nrm = self.mesh.normals[c]  # (n_c, 3)
-        phi = gap0[c][:, None]  # (n_c, 1)
-        diag = np.diag(g_cc)[:, None]
-        tol = self.penetration_tolerance_mm
-        n_t = len(load)
         loaded = np.linalg.norm(load, axis=1) > 0.0
         p = np.ascontiguousarray(warm_force[:, c].T)
         p[:, ~loaded] = 0.0
-        active = (p > 0.0) & loaded[None, :]
-        e = np.zeros((n_t, 3))
-        p_tol = 0.25 * tol / diag  # a force whose own displacement is tol / 4 [N]
-        # Fast path: primal-dual active set (Hintermueller et al.), a few sweeps. It converges
-        # superlinearly when G is close to an M-matrix, but may cycle on worn cups (a worn
-        # step makes G's off-diagonal coupling matter), so it is only tried briefly.
-        x_feasible = np.maximum(p, 0.0)  # the warm start: P >= 0 and sum P n = F
-        act = active
-        for _ in range(6):
-            self.stats["active_set_iterations"] += 1
-            if (loaded & ~act.any(axis=0)).any():
-                break
-            y, e, gap = self._projected_cg(g_cc, nrm, phi, diag, load, loaded, act, p)
-            leave = act & (y <= -p_tol)
-            enter = ~act & (gap < -tol)
-            if not (leave.any() or enter.any()):
-                return self._drop_negative(y, act, nrm, diag, load, loaded), e
-            act = loaded[None, :] & ((act & ~leave) | enter)
-            p = np.where(act, np.maximum(y, 0.0), 0.0)
-        # Safe path: the Polonsky-Keer projected conjugate gradient (Wear 231 (1999) 206) for
-        # the bound-constrained problem, generalised to a load vector: every iterate has P >= 0
-        # (negative forces clipped, penetrating free nodes re-entered within the iteration)
-        # and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps P >= 0),
-        # so active-set changes happen inside one CG sequence and cannot cycle the way PDAS
-        # sweeps do. Warm-started from the PDAS iterate.
-        x = self._balance_multiplicative(
-            np.where(act, np.maximum(p, 0.0), 0.0), nrm, load, loaded, fallback=x_feasible
-        )
-        self.stats["polonsky_keer"] += 1
-        x, e = self._polonsky_keer(g_cc, nrm, phi, load, loaded, x)
-        return x, e
-
-    def _solve_candidates_with_creep(
-        self, gap0: np.ndarray, load: np.ndarray, warm_force: np.ndarray, kappa: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The coupled problem of ``solve_with_creep`` on the candidates: (P (n_c, n_t), e)."""
-        c = self._candidates
-        nrm = self.mesh.normals[c]
-        loaded = np.linalg.norm(load, axis=1) > 0.0
-        p = np.ascontiguousarray(warm_force[:, c].T)
-        p[:, ~loaded] = 0.0
-        # a feasible start: the warm start (P >= 0, balanced), else the foundation solution
+        # a feasible start (P >= 0, sum P n = F): the warm start rescaled, else the foundation's
         x = self._balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
-        if not np.allclose(x.T @ nrm, load, rtol=1e-12, atol=1e-9 * np.abs(load).max()):
+        if not np.allclose(x.T @ nrm, load, rtol=0.0, atol=1e-9 * np.abs(load).max()):
             p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
-            x = np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T)
-        self.stats["coupled_creep"] += 1
+            x = self._balance_multiplicative(
+                np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T), nrm, load, loaded
+            )
+        if kappa is not None:
+            self.stats["coupled_creep"] += 1
         return self._polonsky_keer(self._g_cc, nrm, gap0[c][:, None], load, loaded, x, kappa)
 
     def _balance_multiplicative(self, p, nrm, load, loaded, fallback=None):
@@ -517,15 +483,19 @@ class FiniteElementContact:
         gains kappa_i sum_k P_ik (``solve_with_creep``): one CG over all time points, scalars
         summed over them, so the coupling enters every search direction.
         """
-        tol = self.penetration_tolerance_mm
         n_t = p.shape[1]
         coupled = kappa is not None
 
-        def hessian(x):
-            out = g_cc @ x
+        def hessian(x, matrix=g_cc):
+            out = (matrix @ x.astype(matrix.dtype)).astype(np.float64)
             if coupled:
                 out += kappa[:, None] * x.sum(axis=1, keepdims=True)
             return out
+
+        # The direction product r = H t only sets the step length tau, so it is taken in single
+        # precision (half the memory traffic of this memory-bound product); u = H p + phi, whose
+        # gaps decide convergence and complementarity, stays in double.
+        g_dir = self._g_cc32 if self._g_cc32.shape == g_cc.shape else g_cc
 
         def dot(a, b):
             per_t = np.einsum("ct,ct->t", a, b)
@@ -539,12 +509,8 @@ class FiniteElementContact:
             self.stats["cg_iterations"] += 1
             u = hessian(p) + phi
             contact = (p > 0.0) & loaded[None, :]
-            e = self._rigid_approach(u, nrm, contact, loaded)
-            gap = u - nrm @ e.T
+            done, e, gap = self._kkt_check(u, nrm, p, loaded)
             g_in = np.where(contact, gap, 0.0)
-            pen = np.max(np.abs(g_in), axis=0)
-            free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
-            done = ~loaded | ((pen <= tol) & (free_pen >= -tol))
             if done.all():
                 return p, np.where(loaded[:, None], e, 0.0)
             if coupled:
@@ -552,7 +518,7 @@ class FiniteElementContact:
             g_norm = dot(g_in, g_in)
             t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
             g_old = np.where(g_norm > 0.0, g_norm, 1.0)
-            r = hessian(t)
+            r = hessian(t, g_dir)
             r = r - nrm @ self._rigid_approach(r, nrm, contact, loaded).T
             rt = dot(np.where(contact, r, 0.0), t)
             tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
@@ -567,6 +533,18 @@ class FiniteElementContact:
             "Polonsky-Keer contact iteration did not converge", int(np.argmin(done))
         )
 
+    def _kkt_check(self, u, nrm, p, loaded):
+        """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
+        a time point is done when its gap is within the tolerance on the loaded nodes and no
+        free node penetrates beyond it (e by least squares over the loaded nodes)."""
+        tol = self.penetration_tolerance_mm
+        contact = (p > 0.0) & loaded[None, :]
+        e = self._rigid_approach(u, nrm, contact, loaded)
+        gap = u - nrm @ e.T
+        pen = np.max(np.abs(np.where(contact, gap, 0.0)), axis=0)
+        free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
+        return ~loaded | ((pen <= tol) & (free_pen >= -tol)), e, gap
+
     @staticmethod
     def _rigid_approach(u, nrm, contact, loaded):
         """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
@@ -575,90 +553,6 @@ class FiniteElementContact:
         s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
         rhs = np.einsum("ct,ci,ct->ti", w, nrm, u)
         return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
-
-    @staticmethod
-    def _drop_negative(p, active, nrm, diag, load, loaded):
-        """Zero the slightly negative active forces and restore sum P n = F on the others."""
-        keep = active & (p > 0.0)
-        if np.array_equal(keep, active):
-            return p
-        w = np.where(keep, 1.0 / diag, 0.0)
-        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
-        s_mat[~loaded] = np.eye(3)
-        p = np.where(keep, p, 0.0)
-        resid = load - p.T @ nrm
-        lam = np.einsum("tij,tj->ti", np.linalg.inv(s_mat), resid)
-        p = p + w * (nrm @ lam.T)
-        p[:, ~loaded] = 0.0
-        return np.maximum(p, 0.0)
-
-    def _projected_cg(self, g_cc, nrm, phi, diag, load, loaded, active, p):
-        """Projected PCG for min 1/2 P^T G P + phi^T P on the active set s.t. N^T P = F.
-
-        Every iterate satisfies the force constraint exactly (its directions lie in the null
-        space of N^T), the preconditioner is diag(G). Stops when the penetration on the active
-        set, |g_A| = |G P + phi - N e|, is below the tolerance at every time point.
-        """
-        w = np.where(active, 1.0 / diag, 0.0)  # (n_c, n_t), M^-1 on the active set
-
-        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
-        s_mat[~loaded] = np.eye(3)
-        s_inv = np.linalg.inv(s_mat)
-
-        def project(r):
-            lam = np.einsum("tij,cj,ct->ti", s_inv, nrm, w * r)
-            return w * (r - nrm @ lam.T), lam
-
-        def restore_balance(p):
-            resid = load - p.T @ nrm  # (n_t, 3)
-            lam = np.einsum("tij,tj->ti", s_inv, resid)
-            return p + w * (nrm @ lam.T)
-
-        p = restore_balance(np.where(active, p, 0.0))
-        r = g_cc @ p + phi
-        z, lam = project(r)
-        d = -z
-        rz = np.einsum("ct,ct->t", r, z)
-        tol = self.penetration_tolerance_mm
-        done = ~loaded
-        # The iterates only change on the active rows (w = 0 elsewhere), so each CG step needs
-        # the product with G restricted to the union of the active sets, for the time points
-        # not yet converged: q = G[U, U] d[U, T].
-        rows = np.flatnonzero(active.any(axis=1))
-        g_uu = g_cc[np.ix_(rows, rows)]
-        q = np.zeros_like(r)
-        steps = 0
-        for _ in range(4000):
-            pen = np.max(np.abs(z * diag), axis=0)
-            done = done | (pen <= 0.5 * tol)  # half: room for ``_drop_negative``
-            if done.all():
-                break
-            self.stats["cg_iterations"] += 1
-            steps += 1
-            cols = np.flatnonzero(~done)
-            q[:] = 0.0
-            q[np.ix_(rows, cols)] = g_uu @ d[np.ix_(rows, cols)]
-            dq = np.einsum("ct,ct->t", d, q)
-            alpha = np.where(done | (dq <= 0.0), 0.0, rz / np.where(dq > 0.0, dq, 1.0))
-            p = p + alpha * d
-            r = r + alpha * q
-            z, lam = project(r)
-            rz_new = np.einsum("ct,ct->t", r, z)
-            beta = np.where(done, 0.0, rz_new / np.where(rz != 0.0, rz, 1.0))
-            # restart (steepest descent) on lost conjugacy and periodically against drift
-            restart = (dq <= 0.0) | (steps % 100 == 0)
-            beta = np.where(restart, 0.0, beta)
-            d = -z + beta * d
-            rz = rz_new
-        else:
-            raise ContactNotConvergedError("projected CG did not converge", int(np.argmin(done)))
-        p = restore_balance(p)
-        r = g_cc @ p + phi
-        _, lam = project(r)
-        e = np.where(loaded[:, None], lam, 0.0)
-        gap = r - nrm @ e.T
-        p[:, ~loaded] = 0.0
-        return p, e, gap
 
     # ------------------------------------------------------------------ output
     def _ensure_fields(self, n_t: int) -> None:

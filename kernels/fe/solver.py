@@ -154,7 +154,7 @@ class ShellStiffness:
         row_normals: np.ndarray,
         col_nodes: np.ndarray,
         col_normals: np.ndarray,
-        block: int = 256,
+        block: int = 128,
     ) -> np.ndarray:
         """G[r, c] = n_r . u_r under a unit force n_c on node c [mm/N].
 
@@ -162,7 +162,8 @@ class ShellStiffness:
             row_nodes, row_normals: nodes (global indices) and unit normals where the normal
                 displacement is read.
             col_nodes, col_normals: nodes and unit normals where a unit force is applied.
-            block: right-hand sides per triangular solve (memory vs BLAS-3 efficiency).
+            block: right-hand sides per triangular solve (memory vs BLAS-3 efficiency; at
+                0.5 mm 128 takes ~33 ms per column, 256 ~43, 32 ~39).
 
         Returns:
             (len(row_nodes), len(col_nodes)) compliance [mm/N].
