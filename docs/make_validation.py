@@ -1,6 +1,6 @@
 """Regenerate docs/validation.md: the paper's numbers (MODEL.md §7) beside this model's.
 
-    python docs/make_validation.py [--contact elastic_foundation finite_element] [--fe-size 2.0]
+    python docs/make_validation.py [--contact elastic_foundation finite_element] [--fe-size 1.0]
 
 Every run is the full 5 Mc schedule; only the quantity named in a row changes. Both readings
 of the load direction are shown for the elastic foundation (default mesh): the cup inclined
@@ -22,7 +22,7 @@ from schemas import JobSpec
 
 OUT = Path(__file__).with_name("validation.md")
 CLEARANCE_RANGE = (0.02, 0.35)
-FE_SIZE_MM = [2.0]  # set by --fe-size before any run
+FE_SIZE_MM = [1.0]  # set by --fe-size before any run
 PAPER_CUPS = ((22.0, 11.0), (28.0, 8.0), (32.0, 6.0), (36.0, 4.0))  # head, PE thickness [mm]
 
 

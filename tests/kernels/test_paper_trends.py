@@ -53,9 +53,10 @@ def test_wear_rate_grows_with_head_diameter_at_fixed_clearance(rates, i):
 @pytest.mark.slow
 def test_rates_fall_in_the_papers_ranges(rates):
     """Paper: 6-14 / 10-24 mm^3/Mc for 28 / 36 mm over c = 0.02-0.35 (with 25% margin: our load
-    and gait waveforms are reconstructions). The 22 mm cup (11 mm of PE) is left out: the
-    elastic foundation is too soft for so thick a layer and gives 5.7-7.9 against the paper's
-    4-6 (docs/validation.md); the finite-element model is the one to compare there."""
+    and gait waveforms are reconstructions). The 22 mm cup (11 mm of PE) is left out: it gives
+    5.6-7.9 against the paper's 4-6, and the finite-element model gives nearly the same
+    (5.2-7.9, docs/validation.md), so the excess is not the foundation's thin-layer stiffness
+    but the reconstructed inputs; a range this test would pass only by a wider margin."""
     for head, (lo, hi) in {28: (6, 14), 36: (10, 24)}.items():
         assert 0.75 * lo <= min(rates[head]) and max(rates[head]) <= 1.25 * hi
 
