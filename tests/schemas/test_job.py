@@ -114,6 +114,13 @@ def test_json_schema_exports_every_contract_field_with_units():
         ({"material": {"poisson_ratio": 0.5}}, ("material", "poisson_ratio"), "less than 0.5"),
         ({"contact": {"model": "magic"}}, ("contact", "model"), "elastic_foundation"),
         ({"wear_law": {"kind": "linear"}}, ("wear_law", "kind"), "contact_area"),
+        ({"schedule": {"creep_update": "semi"}}, ("schedule", "creep_update"), "'implicit'"),
+        ({"schedule": {"creep_tolerance": 0}}, ("schedule", "creep_tolerance"), "greater than"),
+        (
+            {"schedule": {"creep_max_iterations": 0}},
+            ("schedule", "creep_max_iterations"),
+            "greater than or equal",
+        ),
     ],
 )
 def test_invalid_specs_name_the_field_and_value(data, loc, needle):
@@ -190,3 +197,14 @@ def test_committed_json_schema_is_current():
     ``hipwear schema --out docs/jobspec.schema.json`` whenever the spec changes."""
     path = Path(__file__).parents[2] / "docs" / "jobspec.schema.json"
     assert json.loads(path.read_text()) == JobSpec.model_json_schema()
+
+
+def test_creep_update_defaults_to_explicit_for_the_foundation_and_implicit_for_the_fe():
+    """The paper's explicit update for the foundation, the implicit one for the FE (docs/fe.md:
+    the explicit one is not mesh-converged there); an explicit choice is kept for both."""
+    assert JobSpec().to_kernel_inputs().creep_update == "explicit"
+    fe = {"contact": {"model": "finite_element"}}
+    assert JobSpec.model_validate(fe).to_kernel_inputs().creep_update == "implicit"
+    for choice in ("explicit", "implicit"):
+        spec = JobSpec.model_validate({**fe, "schedule": {"creep_update": choice}})
+        assert spec.to_kernel_inputs().creep_update == choice

@@ -1,4 +1,4 @@
-"""Mesh convergence of the FE contact (slow: CI runs them, each under about two minutes).
+"""Mesh convergence of the FE contact (slow: CI runs them, about three minutes in all).
 
 Element sizes 2.0 -> 1.0 -> 0.5 mm on the bearing surface (6 layers, the default). 0.25 mm
 (25.7k bearing nodes, ~16k candidate columns, a 3 GB compliance) is out of reach on two
@@ -7,6 +7,7 @@ order (docs/fe.md states the gap).
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
@@ -22,11 +23,23 @@ pytestmark = pytest.mark.usefixtures("taichi_arch")
 SIZES_MM = (2.0, 1.0, 0.5)
 
 
+@functools.cache
+def fe_model(element_size_mm):
+    """One model per mesh for the whole module: the 0.5 mm compliance (~35 s) is built once."""
+    return FiniteElementContact(fe_inputs(element_size_mm=element_size_mm, layers=6))
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _free_models():
+    yield
+    fe_model.cache_clear()  # the 0.5 mm model holds ~3 GB (factor and compliance)
+
+
 def unworn_peak_and_area(element_size_mm):
     """Peak pressure [MPa] and node-counted contact area [mm^2] at the peak load, unworn."""
     inputs = fe_inputs(element_size_mm=element_size_mm, layers=6)
     cycle = sample_cycle(inputs.gait, inputs.time_points_per_cycle, inputs.inclination_rad)
-    model = FiniteElementContact(inputs)
+    model = fe_model(element_size_mm)
     force, _, _ = model.solve_arrays(np.zeros(model.mesh.n_nodes), cycle.load_cup_n)
     a = model.mesh.node_area_mm2
     k = int(np.argmax(np.linalg.norm(cycle.load_cup_n, axis=1)))
@@ -54,7 +67,9 @@ def test_unworn_peak_pressure_and_area_converge_to_two_percent():
 def five_million_cycle_wear_mm3(element_size_mm, creep):
     inputs = fe_inputs(element_size_mm=element_size_mm, layers=6)
     inputs = dataclasses.replace(inputs, creep=creep)
-    return run_simulation(inputs).summary["wear_volume_mm3"]
+    return run_simulation(inputs, contact_model=fe_model(element_size_mm)).summary[
+        "wear_volume_mm3"
+    ]
 
 
 @pytest.mark.slow
@@ -65,9 +80,12 @@ def test_five_million_cycle_wear_without_creep_changes_less_than_two_percent_fro
 
 
 @pytest.mark.slow
-def test_five_million_cycle_wear_with_creep_changes_less_than_two_percent_from_2_to_1_mm():
-    """With creep (the FE default, implicit update): 67.79 -> 67.44 mm^3 (-0.5%). The paper's
-    explicit update is not mesh-converged with the FE (63.4 -> 49.8 mm^3): it amplifies
-    pressure ripples whose stiffness ~E / wavelength grows under refinement (docs/fe.md)."""
-    w2, w1 = (five_million_cycle_wear_mm3(h, creep=True) for h in (2.0, 1.0))
-    assert abs(w1 / w2 - 1.0) < 0.02
+def test_five_million_cycle_wear_with_creep_changes_less_than_two_percent_down_to_the_default():
+    """With creep (the FE default, implicit update): 67.79 -> 67.44 -> 66.81 mm^3 at 2.0 -> 1.0
+    -> 0.5 mm (-0.5%, -0.9%); the 0.5 mm run reuses the compliance of the unworn test (~1 min).
+    The paper's explicit update is not mesh-converged with the FE (63.4 -> 49.8 mm^3 at 2.0 ->
+    1.0 mm): it amplifies pressure ripples whose stiffness ~E / wavelength grows under
+    refinement (docs/fe.md)."""
+    w = [five_million_cycle_wear_mm3(h, creep=True) for h in SIZES_MM]
+    assert abs(w[1] / w[0] - 1.0) < 0.02
+    assert abs(w[2] / w[1] - 1.0) < 0.02  # the default mesh against the one coarser
