@@ -49,7 +49,7 @@ def fe_run(element_size_mm: float, creep_update: str | None = None) -> dict:
         **{f"{k}_s": v for k, v in t.items()},
         "rest_s": total - sum(t.values()),
         **model.stats,
-        "contact_calls": s["contact_solves"],
+        "contact_calls": result.contact_solves,
         "initial_peak_pressure_mpa": s["initial_peak_pressure_mpa"],
         "wear_volume_mm3": s["wear_volume_mm3"],
         "creep_volume_mm3": s["creep_volume_mm3"],

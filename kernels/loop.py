@@ -322,14 +322,12 @@ def run_simulation(
         fields=fields,
         points_mm=loop.state.point_mm.to_numpy(),
         triangles=model.mesh.triangles.copy(),
-        summary={
-            **summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
-            "contact_solves": loop.contact_solves,
-        },
+        summary=summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
         completed=completed,
         arch=arch,
         loop_wall_s=loop_wall_s,
         checkpoint=final_cp,
+        contact_solves=loop.contact_solves,
     )
 
 

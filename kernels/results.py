@@ -97,6 +97,8 @@ class SimulationResult:
         completed: False when the run was stopped early by ``should_stop``.
         arch: the Taichi arch actually used.
         loop_wall_s: wall time of the simulation loop, excluding set-up and compilation [s].
+        contact_solves: contact solves of this call (a cost, not a result: a resumed run
+            makes its own count), including the compile and final ones [-].
     """
 
     series: dict[str, np.ndarray]
@@ -108,6 +110,7 @@ class SimulationResult:
     arch: str
     loop_wall_s: float
     checkpoint: Checkpoint | None = None
+    contact_solves: int = 0
 
     def series_json(self) -> dict[str, list[float]]:
         return {k: np.asarray(v, dtype=float).tolist() for k, v in self.series.items()}

@@ -46,8 +46,8 @@ def test_coupled_creep_solve_equals_the_fixed_point_of_the_creep_law():
     inputs = fe_inputs(element_size_mm=2.0, layers=6)
     assert inputs.creep_update == "implicit"  # the FE default
     model = FiniteElementContact(inputs)
-    coupled = run_simulation(inputs, contact_model=model).summary
-    fixed = run_simulation(inputs, contact_model=FixedPointOnly(model)).summary
+    coupled = run_simulation(inputs, contact_model=model)
+    fixed = run_simulation(inputs, contact_model=FixedPointOnly(model))
     for key in ("wear_volume_mm3", "creep_volume_mm3", "max_creep_mm", "max_wear_depth_mm"):
-        assert fixed[key] == pytest.approx(coupled[key], rel=3e-3), key
-    assert coupled["contact_solves"] < 0.5 * fixed["contact_solves"]
+        assert fixed.summary[key] == pytest.approx(coupled.summary[key], rel=3e-3), key
+    assert coupled.contact_solves < 0.5 * fixed.contact_solves
