@@ -402,20 +402,17 @@ class FiniteElementContact:
             warm = p_ef * self.mesh.node_area_mm2
         tol = self.penetration_tolerance_mm
         for _ in range(20):
-            if creep_mm_per_n is None:
-                force_c, e = self._solve_candidates(gap0, load, warm)
-                creep_c = np.zeros(n)
-            else:
-                force_c, e = self._solve_candidates(
-                    gap0, load, warm, creep_mm_per_n[self._candidates]
-                )
-                creep_c = np.zeros(n)
-                creep_c[self._candidates] = creep_mm_per_n[self._candidates] * force_c.sum(axis=1)
+            c = self._candidates
+            kappa_c = None if creep_mm_per_n is None else creep_mm_per_n[c]
+            force_c, e = self._solve_candidates(gap0, load, warm, kappa_c)
+            creep_c = np.zeros(n)  # the interval's own creep, kappa sum_k P_k
+            if kappa_c is not None:
+                creep_c[c] = kappa_c * force_c.sum(axis=1)
             force = np.zeros((n_t, n))
-            force[:, self._candidates] = force_c.T
+            force[:, c] = force_c.T
             gap = (self._g_sc @ force_c).T + (gap0 + creep_c)[None, :] - e @ self.mesh.normals.T
             outside = np.ones(n, dtype=bool)
-            outside[self._candidates] = False
+            outside[c] = False
             closing = outside & np.any(gap < tol, axis=0)
             if not closing.any():
                 break
@@ -453,7 +450,8 @@ class FiniteElementContact:
         p[:, ~loaded] = 0.0
         # a feasible start (P >= 0, sum P n = F): the warm start rescaled, else the foundation's
         x = self._balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
-        if not np.allclose(x.T @ nrm, load, rtol=0.0, atol=1e-9 * np.abs(load).max()):
+        balanced = np.allclose(x.T @ nrm, load, rtol=0.0, atol=1e-9 * np.abs(load).max())
+        if not balanced or x.min() < 0.0:
             p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
             x = self._balance_multiplicative(
                 np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T), nrm, load, loaded
@@ -462,15 +460,14 @@ class FiniteElementContact:
             self.stats["coupled_creep"] += 1
         return self._polonsky_keer(self._g_cc, nrm, gap0[c][:, None], load, loaded, x, kappa)
 
-    def _balance_multiplicative(self, p, nrm, load, loaded, fallback=None):
-        """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P."""
+    def _balance_multiplicative(self, p, nrm, load, loaded):
+        """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P while the
+        correction is small (1 + n_i . mu > 0)."""
         m = np.einsum("ct,ci,cj->tij", p, nrm, nrm)
         m[~loaded] = np.eye(3)
         resid = load - p.T @ nrm
         mu = np.linalg.solve(m, resid[:, :, None])[:, :, 0]
         scale = 1.0 + nrm @ mu.T
-        if fallback is not None and np.any(scale[p > 0.0] <= 0.0):
-            return fallback
         out = p * scale
         out[:, ~loaded] = 0.0
         return out
