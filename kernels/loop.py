@@ -112,10 +112,18 @@ class _Loop:
         Solves h = T(h) = B log10(t) d [w p_bar(wear + h) + (1 - w) p'_0] (``kernels.creep``).
         A contact model with ``solve_with_creep`` solves it in one coupled contact problem;
         otherwise T is iterated with Anderson acceleration, one contact solve per evaluation.
-        Ends with the contact fields of the accepted geometry in the state.
+        Ends with the contact fields of geometry wear + creep in the state; the caller's
+        ``update_geometry`` (step 5) then applies that geometry.
         """
         s, i = self.state, self.inputs
         history0 = s.history_pressure_mpa.to_numpy()
+
+        def creep_of_mean_pressure() -> np.ndarray:
+            """The creep law on the interval's p_bar (state.mean_pressure_mpa), from p'_0."""
+            s.history_pressure_mpa.from_numpy(history0)
+            self.creep(cycles_before, cycles_added)
+            return s.creep_mm.to_numpy()
+
         if hasattr(self.model, "solve_with_creep"):
             # T is affine in p_bar = sum_k P_k / (n_t A): T = T(p_bar = 0) + kappa sum_k P_k,
             # both read off the creep kernel itself (p_bar = 0 and 1 MPa), so the law stays in
@@ -123,15 +131,12 @@ class _Loop:
             creep_at = {}
             for p_bar in (0.0, 1.0):
                 s.mean_pressure_mpa.fill(p_bar)
-                s.history_pressure_mpa.from_numpy(history0)
-                self.creep(cycles_before, cycles_added)
-                creep_at[p_bar] = s.creep_mm.to_numpy()
+                creep_at[p_bar] = creep_of_mean_pressure()
             kappa = (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())
             self.model.solve_with_creep(s, s.wear_mm.to_numpy() + creep_at[0.0], kappa)
             self.contact_solves += 1
             self.wear(0)  # p_bar of the coupled solution
-            s.history_pressure_mpa.from_numpy(history0)
-            self.creep(cycles_before, cycles_added)
+            creep_of_mean_pressure()
         else:
 
             def creep_law(h: np.ndarray) -> np.ndarray:
@@ -139,9 +144,7 @@ class _Loop:
                 self.update_geometry()
                 self.solve_contact()
                 self.wear(0)  # p_bar on geometry wear + h; adds no wear
-                s.history_pressure_mpa.from_numpy(history0)
-                self.creep(cycles_before, cycles_added)
-                return s.creep_mm.to_numpy()
+                return creep_of_mean_pressure()
 
             fixed = solve_creep_fixed_point(
                 creep_law, s.creep_mm.to_numpy(), i.creep_tolerance, i.creep_max_iterations
@@ -149,7 +152,7 @@ class _Loop:
             # keep the iterate the last contact solve saw: geometry, contact and p' agree, and
             # the creep law holds to the tolerance
             s.creep_mm.from_numpy(fixed.creep_mm)
-        self.update_geometry()
+        # the contact in the state is that of wear + creep, the geometry the caller applies next
         self.contact_current = True
 
     def update_geometry(self) -> None:

@@ -333,14 +333,7 @@ class FiniteElementContact:
             ContactNotConvergedError: the active-set iteration did not settle.
             ValueError: non-finite penetration or load.
         """
-        t0 = time.perf_counter()
-        h = state.penetration_mm.to_numpy()
-        load = state.load_n.to_numpy()
-        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(load))):
-            raise ValueError("penetration_mm and load_n must be finite for the FE contact solve")
-        force, e, gap = self.solve_arrays(h, load)
-        self._write_state(state, force, e, gap)
-        self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
+        self._solve_into(state, state.penetration_mm.to_numpy(), None)
 
     def solve_with_creep(self, state, penetration_mm: np.ndarray, creep_mm_per_n: np.ndarray):
         """Contact at every time point with the implicit creep of the interval built in.
@@ -362,12 +355,20 @@ class FiniteElementContact:
             penetration_mm: (n,) wear + the creep that does not depend on this interval [mm].
             creep_mm_per_n: (n,) kappa [mm/N].
         """
+        self._solve_into(state, penetration_mm, creep_mm_per_n)
+
+    def _solve_into(self, state, penetration_mm, creep_mm_per_n) -> None:
+        """Shared by ``solve`` and ``solve_with_creep``: checks, solve, state fields, timing."""
         t0 = time.perf_counter()
         h = np.asarray(penetration_mm, dtype=np.float64)
-        kappa = np.asarray(creep_mm_per_n, dtype=np.float64)
         load = state.load_n.to_numpy()
-        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(kappa)) and np.all(kappa >= 0)):
-            raise ValueError("penetration and creep compliance must be finite (and >= 0)")
+        if not (np.all(np.isfinite(h)) and np.all(np.isfinite(load))):
+            raise ValueError("penetration_mm and load_n must be finite for the FE contact solve")
+        kappa = None
+        if creep_mm_per_n is not None:
+            kappa = np.asarray(creep_mm_per_n, dtype=np.float64)
+            if not (np.all(np.isfinite(kappa)) and np.all(kappa >= 0.0)):
+                raise ValueError("the creep compliance must be finite and >= 0")
         force, e, gap = self.solve_arrays(h, load, creep_mm_per_n=kappa)
         self._write_state(state, force, e, gap)
         self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
