@@ -55,6 +55,7 @@ class JobSpec(SpecModel):
             self.schedule,
         )
         if g.table is None:
+            assert g.preset is not None  # Gait fills the default preset when there is no table
             gait = GaitInputs(preset=g.preset)
         else:
             t = g.table

@@ -17,6 +17,9 @@ from .base import SpecModel
 
 MAX_TABLE_ROWS = 10_000
 
+#: The gait a spec without preset or table gets: the paper's ProSim walking cycle.
+DEFAULT_PRESET = "prosim_walking"
+
 
 class GaitTable(SpecModel):
     """One gait cycle sampled at increasing times, periodic with period ``period_s``."""
@@ -84,20 +87,33 @@ class GaitTable(SpecModel):
 
 
 class Gait(SpecModel):
-    """The gait cycle: a named preset, or a table (which then replaces the preset)."""
+    """The gait cycle: a named preset, or a table (which then replaces the preset).
 
-    preset: Literal["prosim_walking", "iso14242_1"] = Field(
-        "prosim_walking",
+    Exactly one of the two is set after validation: ``preset`` is filled with the paper's
+    ``prosim_walking`` when neither is given, and is null when a table is. A dumped spec
+    (``model_dump_json``) therefore validates back to the same spec, table or preset alike.
+    """
+
+    preset: Literal["prosim_walking", "iso14242_1"] | None = Field(
+        None,
         description=(
-            "'prosim_walking': the paper's two-axis ProSim walking cycle; 'iso14242_1': the "
-            "ISO 14242-1 three-axis walking cycle. Ignored when table is given."
+            "'prosim_walking' (the default when no table is given): the paper's two-axis ProSim "
+            "walking cycle; 'iso14242_1': the ISO 14242-1 three-axis walking cycle. Must be "
+            "null or absent when table is given."
         ),
     )
     table: GaitTable | None = Field(None, description="User waveform for one cycle.")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _default_preset(cls, data: object) -> object:
+        if isinstance(data, dict) and data.get("table") is None and data.get("preset") is None:
+            return {**data, "preset": DEFAULT_PRESET}
+        return data
+
     @model_validator(mode="after")
     def _preset_or_table(self) -> Gait:
-        if self.table is not None and "preset" in self.model_fields_set:
+        if self.table is not None and self.preset is not None:
             raise ValueError(
                 f"gait gives both preset={self.preset!r} and a table; give one of them"
             )

@@ -1,0 +1,178 @@
+"""A stored spec reads back as the spec that was stored: validate -> dump -> validate is the
+identity, for presets and gait tables alike.
+
+The service stores ``spec.model_dump_json()`` and the worker reads it with
+``JobSpec.model_validate_json``; a default written out by the dump that the validator then
+refuses (as ``gait.preset`` next to a table once was) fails every such job on the worker.
+"""
+
+from __future__ import annotations
+
+import json
+
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+
+from schemas import JobSpec
+from schemas.api import SweepCreate
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+
+
+def _table(n: int, with_abduction: bool, periodic_end: bool) -> st.SearchStrategy[dict]:
+    angles = st.lists(st.floats(-60, 60), min_size=n, max_size=n)
+    loads = st.lists(st.floats(0, 4000), min_size=n, max_size=n).filter(lambda v: max(v) > 0)
+    period = st.floats(0.5, 2.0)
+
+    def build(load, flex, rot, abd, per):
+        times = [per * j / (n - (1 if periodic_end else 0)) for j in range(n)]
+        if periodic_end:
+            times[-1] = per
+            for col in (load, flex, rot, abd):
+                col[-1] = col[0]
+        table = {
+            "time_s": times,
+            "load_n": load,
+            "flexion_deg": flex,
+            "rotation_deg": rot,
+            "period_s": per,
+        }
+        if with_abduction:
+            table["abduction_deg"] = abd
+        return table
+
+    return st.builds(build, loads, angles, angles, angles, period)
+
+
+tables = st.integers(4, 12).flatmap(
+    lambda n: st.booleans().flatmap(
+        lambda abd: st.booleans().flatmap(lambda per: _table(n, abd, per))
+    )
+)
+gaits = st.one_of(
+    st.just({}),
+    st.sampled_from([{"preset": "prosim_walking"}, {"preset": "iso14242_1"}]),
+    st.builds(lambda t: {"table": t}, tables),
+    st.builds(lambda t: {"preset": None, "table": t}, tables),
+)
+bearings = st.fixed_dictionaries(
+    {},
+    optional={
+        "head_diameter_mm": st.floats(10, 80),
+        "radial_clearance_mm": st.floats(0.001, 2.0),
+        "cup_outer_diameter_mm": st.floats(20, 120),
+        "inclination_deg": st.floats(0, 75),
+    },
+)
+materials = st.fixed_dictionaries(
+    {},
+    optional={
+        "elastic_modulus_mpa": st.floats(1, 1e5),
+        "poisson_ratio": st.floats(0, 0.499),
+        "creep_coefficient_per_mpa": st.floats(0, 1),
+    },
+)
+wear_laws = st.one_of(
+    st.just({}),
+    st.builds(
+        lambda k: {"kind": "archard", "archard_factor_mm3_per_nm": k}, st.floats(1e-9, 1e-4)
+    ),
+)
+contacts = st.one_of(
+    st.just({}),
+    st.builds(
+        lambda size, layers: {
+            "model": "finite_element",
+            "fe": {"element_size_mm": size, "layers": layers},
+        },
+        st.floats(0.5, 3.0),
+        st.integers(1, 8),
+    ),
+)
+schedules = st.fixed_dictionaries(
+    {},
+    optional={
+        "cycles": st.integers(1, 10_000_000),
+        "time_points_per_cycle": st.integers(4, 64),
+        "creep": st.booleans(),
+        "update_interval_cycles": st.integers(1000, 1_000_000),
+        "interval_pressure": st.sampled_from(["trapezoid", "start"]),
+        "creep_update": st.sampled_from([None, "explicit", "implicit"]),
+    },
+)
+specs = st.fixed_dictionaries(
+    {},
+    optional={
+        "name": st.one_of(st.none(), st.text(max_size=40)),
+        "bearing": bearings,
+        "material": materials,
+        "wear_law": wear_laws,
+        "gait": gaits,
+        "contact": contacts,
+        "mesh": st.builds(lambda n: {"bearing_nodes": n}, st.integers(50, 400_000)),
+        "schedule": schedules,
+    },
+)
+
+
+def _valid(data: dict) -> JobSpec:
+    try:
+        return JobSpec.model_validate(data)
+    except ValidationError:
+        assume(False)
+        raise  # unreachable: assume(False) aborts the example
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(specs)
+def test_a_dumped_spec_validates_back_to_itself(data):
+    """Checked against the identity: what the API stores is what the worker reads."""
+    spec = _valid(data)
+    assert JobSpec.model_validate_json(spec.model_dump_json()) == spec
+    assert JobSpec.model_validate(json.loads(spec.model_dump_json())) == spec
+    assert JobSpec.model_validate(spec.model_dump(mode="json")) == spec
+
+
+@settings(max_examples=60, deadline=None)
+@given(tables)
+def test_a_table_spec_round_trips_and_keeps_the_table_not_a_preset(table):
+    spec = _valid({"gait": {"table": table}})
+    back = JobSpec.model_validate_json(spec.model_dump_json())
+    assert back.gait.preset is None and back.gait.table == spec.gait.table
+    assert back.to_kernel_inputs() == spec.to_kernel_inputs()
+
+
+def test_a_spec_with_no_gait_gets_the_papers_preset_and_a_table_gets_none():
+    assert JobSpec().gait.preset == "prosim_walking"
+    assert JobSpec.model_validate({"gait": {"preset": None}}).gait.preset == "prosim_walking"
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [3000, 1000, 3000, 300],
+        "flexion_deg": [30, 0, -15, 0],
+        "rotation_deg": [0, 5, 0, -5],
+    }
+    assert JobSpec.model_validate({"gait": {"table": table}}).gait.preset is None
+
+
+def test_a_preset_next_to_a_table_is_still_refused():
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [3000, 1000, 3000, 300],
+        "flexion_deg": [30, 0, -15, 0],
+        "rotation_deg": [0, 5, 0, -5],
+    }
+    try:
+        JobSpec.model_validate({"gait": {"preset": "prosim_walking", "table": table}})
+    except ValidationError as err:
+        assert "give one of them" in str(err)
+    else:
+        raise AssertionError("a preset and a table together must be refused")
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(specs)
+def test_a_sweep_body_with_any_base_round_trips(data):
+    base = _valid(data)
+    body = SweepCreate(base=base, grid={"bearing.radial_clearance_mm": [0.02, 0.04]})
+    assert SweepCreate.model_validate_json(body.model_dump_json()) == body
