@@ -8,11 +8,13 @@ field naming its location and the rejected value.
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from sqlalchemy.exc import SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 logger = logging.getLogger(__name__)
@@ -91,16 +93,36 @@ class LeaseLostError(RuntimeError, WearServiceError):
         return (type(self), (self.job_id,))
 
 
-class RequestTooLargeError(ValueError, WearServiceError):
-    status = 413
-    title = "Request too large"
+class StoreUnavailableError(RuntimeError, WearServiceError):
+    """The job store cannot be read or written right now (a transient fault: retry later)."""
 
-    def __init__(self, limit: int) -> None:
-        super().__init__(f"The request body is larger than the limit of {limit} bytes.")
-        self.limit = limit
+    status = 503
+    title = "Storage unavailable"
+
+    def __init__(self, what: str = "The job store") -> None:
+        super().__init__(f"{what} cannot be reached or written right now; retry shortly.")
+        self.what = what
 
     def __reduce__(self):
-        return (type(self), (self.limit,))
+        return (type(self), (self.what,))
+
+
+class TooManyJobsError(RuntimeError, WearServiceError):
+    """An owner already has as many queued and running jobs as the service allows (429)."""
+
+    status = 429
+    title = "Too many jobs"
+
+    def __init__(self, active: int, adding: int, limit: int, retry_after_s: int) -> None:
+        super().__init__(
+            f"You have {active} queued or running jobs and this request adds {adding}; at most "
+            f"{limit} are allowed. Retry after some have finished."
+        )
+        self.active, self.adding, self.limit = active, adding, limit
+        self.retry_after_s = retry_after_s
+
+    def __reduce__(self):
+        return (type(self), (self.active, self.adding, self.limit, self.retry_after_s))
 
 
 def problem(
@@ -120,16 +142,37 @@ def problem(
     return JSONResponse(body, status_code=status, media_type=PROBLEM_MEDIA_TYPE, headers=headers)
 
 
-def _jsonable(value: Any) -> Any:
-    if value is None or isinstance(value, bool | int | float | str):
+def render_value(value: Any, limit: int = 200) -> Any:
+    """``value`` as something JSON can always carry: non-finite floats as their names, lone
+    surrogates escaped, long strings and containers cut. Errors echo user input through this,
+    so no value, however odd, can make an error response fail to render."""
+    if value is None or isinstance(value, bool | int):
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**300:
+            return str(value)[:40] + "..."
         return value
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "NaN"
+        if math.isinf(value):
+            return "Infinity" if value > 0 else "-Infinity"
+        return value
     if isinstance(value, bytes):
-        return value.decode("utf-8", "replace")
-    return str(value)
+        value = value.decode("utf-8", "replace")
+    if isinstance(value, str):
+        text = value.encode("utf-8", "backslashreplace").decode("utf-8")
+        return text if len(text) <= limit else text[:limit] + "..."
+    if isinstance(value, list | tuple):
+        items = [render_value(v, limit) for v in value[:20]]
+        return items + ["..."] if len(value) > 20 else items
+    if isinstance(value, dict):
+        out = {}
+        for j, (k, v) in enumerate(value.items()):
+            if j == 20:
+                out["..."] = "..."
+                break
+            out[str(render_value(str(k), limit))] = render_value(v, limit)
+        return out
+    return render_value(str(value), limit)
 
 
 def _validation_entries(exc: RequestValidationError) -> list[dict[str, Any]]:
@@ -137,7 +180,7 @@ def _validation_entries(exc: RequestValidationError) -> list[dict[str, Any]]:
     for err in exc.errors():
         loc = ".".join(str(p) for p in err.get("loc", ()))
         entries.append(
-            {"loc": loc, "msg": err.get("msg", ""), "value": _jsonable(err.get("input"))}
+            {"loc": loc, "msg": err.get("msg", ""), "value": render_value(err.get("input"))}
         )
     return entries
 
@@ -154,10 +197,24 @@ async def _on_validation(request: Request, exc: RequestValidationError) -> JSONR
 async def _on_service_error(request: Request, exc: WearServiceError) -> JSONResponse:
     extra: dict[str, Any] = {}
     if isinstance(exc, SpecRejectedError):
-        extra["errors"] = [{**e, "value": _jsonable(e.get("value"))} for e in exc.errors]
+        extra["errors"] = [{**e, "value": render_value(e.get("value"))} for e in exc.errors]
     if exc.status >= 500:
-        logger.error("unhandled service error: %s", exc)
-    return problem(exc.status, exc.title, str(exc), request.url.path, **extra)
+        logger.error("service error: %s", exc)
+    resp = problem(exc.status, exc.title, str(exc), request.url.path, **extra)
+    if isinstance(exc, TooManyJobsError):
+        resp.headers["Retry-After"] = str(exc.retry_after_s)
+    elif isinstance(exc, StoreUnavailableError):
+        resp.headers["Retry-After"] = "5"
+    return resp
+
+
+async def _on_storage_error(request: Request, exc: SQLAlchemyError) -> JSONResponse:
+    """A store fault the route did not expect: 503, without SQL, parameters or tokens."""
+    logger.error("store error on %s %s: %s", request.method, request.url.path, type(exc).__name__)
+    err = StoreUnavailableError()
+    resp = problem(err.status, err.title, str(err), request.url.path)
+    resp.headers["Retry-After"] = "5"
+    return resp
 
 
 async def _on_http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
@@ -167,6 +224,8 @@ async def _on_http(request: Request, exc: StarletteHTTPException) -> JSONRespons
         404: "Not found",
         405: "Method not allowed",
         413: "Request too large",
+        415: "Unsupported media type",
+        429: "Too many requests",
     }
     title = titles.get(exc.status_code, "HTTP error")
     detail = exc.detail if isinstance(exc.detail, str) else title
@@ -188,5 +247,6 @@ def install_handlers(app: FastAPI) -> None:
     # Starlette types a handler as taking any Exception; each of these gets only its own class.
     app.add_exception_handler(RequestValidationError, _on_validation)  # type: ignore[arg-type]
     app.add_exception_handler(WearServiceError, _on_service_error)  # type: ignore[arg-type]
+    app.add_exception_handler(SQLAlchemyError, _on_storage_error)  # type: ignore[arg-type]
     app.add_exception_handler(StarletteHTTPException, _on_http)  # type: ignore[arg-type]
     app.add_exception_handler(Exception, _on_unexpected)

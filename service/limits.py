@@ -1,14 +1,133 @@
-"""ASGI middleware that refuses request bodies over a size limit with a 413 problem document."""
+"""ASGI middleware at the edge of the API: what a request body may be, and a last line of defence.
+
+``RequestGuard`` buffers the body (it is small by construction) and, before any route sees it:
+
+- refuses a body over ``max_bytes`` with 413 (Content-Length up front, chunked bodies counted);
+- refuses a non-empty body whose Content-Type is not JSON with 415;
+- refuses a body that is not JSON at all with 400 (the position of the syntax error named);
+- refuses JSON that Python's parser accepts but JSON does not (``NaN``, ``Infinity``), numbers
+  that overflow a double (``1e400``) and strings with lone UTF-16 surrogates (``"\\ud800"``)
+  with 422, naming each bad value's location (``body.bearing.head_diameter_mm``) and showing
+  the value as the text it was sent as. Such values cannot be rendered back in a JSON error,
+  stored or simulated, so they never reach validation.
+
+It also turns an exception that escapes the app into a 500 problem document *without*
+re-raising, so uvicorn keeps the keep-alive connection: one bad request never resets the next.
+"""
 
 from __future__ import annotations
 
 import json
+import logging
+import math
+import re
+from typing import Any
 
-from .errors import PROBLEM_MEDIA_TYPE
+from .errors import PROBLEM_MEDIA_TYPE, render_value
+
+logger = logging.getLogger(__name__)
+
+_BODY_METHODS = {"POST", "PUT", "PATCH"}
+_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
-class BodySizeLimit:
-    """Checks Content-Length up front and counts the bytes of chunked bodies."""
+class _NotJsonNumber:
+    """A number literal that JSON cannot carry as a finite double, kept as its text."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+
+def _parse_float(text: str) -> float | _NotJsonNumber:
+    value = float(text)
+    return value if math.isfinite(value) else _NotJsonNumber(text)
+
+
+def _parse_int(text: str) -> int | _NotJsonNumber:
+    # Python ints are unbounded; a 5000-digit integer is a denial of service to convert.
+    if len(text.lstrip("-")) > 300:
+        return _NotJsonNumber(text[:20] + "...")
+    return int(text)
+
+
+def strict_json_errors(body: bytes) -> tuple[int, str, list[dict[str, Any]]] | None:
+    """(status, detail, errors) for a body that must be refused, or None if it is clean JSON."""
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError as err:
+        return 400, f"The request body is not UTF-8: byte {err.start} is invalid.", []
+    try:
+        tree = json.loads(
+            text,
+            parse_float=_parse_float,
+            parse_int=_parse_int,
+            parse_constant=_NotJsonNumber,
+        )
+    except json.JSONDecodeError as err:
+        return (
+            400,
+            f"The request body is not valid JSON: {err.msg} at line {err.lineno} column "
+            f"{err.colno}.",
+            [],
+        )
+    except RecursionError:
+        return 400, "The request body is nested too deeply.", []
+    errors: list[dict[str, Any]] = []
+    _walk(tree, "body", errors)
+    if not errors:
+        return None
+    first = errors[0]
+    detail = f"{first['loc']}: {first['msg']} (got {first['value']})."
+    return 422, detail, errors
+
+
+def _walk(node: Any, loc: str, errors: list[dict[str, Any]], depth: int = 0) -> None:
+    if len(errors) >= 20:
+        return
+    if isinstance(node, _NotJsonNumber):
+        errors.append(
+            {
+                "loc": loc,
+                "msg": "must be a finite number that fits a double (NaN, Infinity and "
+                "overflowing literals are not JSON numbers)",
+                "value": node.text,
+            }
+        )
+    elif isinstance(node, str):
+        if _SURROGATE.search(node):
+            errors.append(
+                {
+                    "loc": loc,
+                    "msg": "holds a lone UTF-16 surrogate, which is not a character",
+                    "value": render_value(node),
+                }
+            )
+    elif isinstance(node, dict):
+        for key, value in node.items():
+            if _SURROGATE.search(key):
+                errors.append(
+                    {
+                        "loc": f"{loc}.{render_value(key)}",
+                        "msg": "key holds a lone UTF-16 surrogate, which is not a character",
+                        "value": render_value(key),
+                    }
+                )
+                continue
+            _walk(value, f"{loc}.{key}", errors, depth + 1)
+    elif isinstance(node, list):
+        for j, value in enumerate(node):
+            _walk(value, f"{loc}.{j}", errors, depth + 1)
+
+
+def _is_json(content_type: str) -> bool:
+    media = content_type.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (
+        media.startswith("application/") and media.endswith("+json")
+    )
+
+
+class RequestGuard:
+    """Body size, media type and strict JSON at the edge; 500s that keep the connection."""
 
     def __init__(self, app, max_bytes: int) -> None:
         self.app = app
@@ -18,17 +137,16 @@ class BodySizeLimit:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        for name, value in scope.get("headers", ()):
-            if name == b"content-length":
-                try:
-                    too_big = int(value) > self.max_bytes
-                except ValueError:
-                    too_big = False
-                if too_big:
-                    await self._refuse(scope, send)
-                    return
-        # Read the whole body first (it is small by construction): an error raised from inside
-        # the app's receive() would be turned into a 400 by the framework.
+        headers = dict(scope.get("headers", ()))
+        length = headers.get(b"content-length")
+        if length is not None:
+            try:
+                too_big = int(length) > self.max_bytes
+            except ValueError:
+                too_big = False
+            if too_big:
+                await self._too_large(scope, send)
+                return
         chunks: list[bytes] = []
         seen = 0
         while True:
@@ -38,13 +156,33 @@ class BodySizeLimit:
             chunk = message.get("body", b"")
             seen += len(chunk)
             if seen > self.max_bytes:
-                await self._refuse(scope, send)
+                await self._too_large(scope, send)
                 return
             chunks.append(chunk)
             if not message.get("more_body", False):
                 break
         body = b"".join(chunks)
+        if body.strip() and scope.get("method") in _BODY_METHODS:
+            content_type = headers.get(b"content-type", b"").decode("latin-1")
+            if not _is_json(content_type):
+                shown = content_type or "none"
+                await _problem(
+                    scope,
+                    send,
+                    415,
+                    "Unsupported media type",
+                    f"The request body must be application/json; its Content-Type is {shown}.",
+                )
+                return
+            refused = strict_json_errors(body)
+            if refused is not None:
+                status, detail, errors = refused
+                title = "Invalid request" if status == 422 else "Bad request"
+                await _problem(scope, send, status, title, detail, errors=errors or None)
+                return
+
         sent = False
+        started = False
 
         async def replay():
             nonlocal sent
@@ -53,26 +191,53 @@ class BodySizeLimit:
                 return {"type": "http.request", "body": body, "more_body": False}
             return await receive()
 
-        await self.app(scope, replay, send)
+        async def tracking_send(message):
+            nonlocal started
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
 
-    async def _refuse(self, scope, send) -> None:
-        body = json.dumps(
-            {
-                "type": "about:blank",
-                "title": "Request too large",
-                "status": 413,
-                "detail": f"The request body is larger than the limit of {self.max_bytes} bytes.",
-                "instance": scope.get("path", ""),
-            }
-        ).encode()
-        await send(
-            {
-                "type": "http.response.start",
-                "status": 413,
-                "headers": [
-                    (b"content-type", PROBLEM_MEDIA_TYPE.encode()),
-                    (b"content-length", str(len(body)).encode()),
-                ],
-            }
+        try:
+            await self.app(scope, replay, tracking_send)
+        except Exception as exc:  # the last line: log it, answer 500, keep the connection
+            logger.exception("unhandled error on %s %s", scope.get("method"), scope.get("path"))
+            if not started:
+                await _problem(
+                    scope,
+                    send,
+                    500,
+                    "Internal error",
+                    f"The server failed: {type(exc).__name__}.",
+                )
+
+    async def _too_large(self, scope, send) -> None:
+        await _problem(
+            scope,
+            send,
+            413,
+            "Request too large",
+            f"The request body is larger than the limit of {self.max_bytes} bytes.",
         )
-        await send({"type": "http.response.body", "body": body})
+
+
+async def _problem(scope, send, status: int, title: str, detail: str, **extra: Any) -> None:
+    doc: dict[str, Any] = {
+        "type": "about:blank",
+        "title": title,
+        "status": status,
+        "detail": detail,
+        "instance": render_value(scope.get("path", "")),
+    }
+    doc.update({k: v for k, v in extra.items() if v is not None})
+    body = json.dumps(doc).encode()
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [
+                (b"content-type", PROBLEM_MEDIA_TYPE.encode()),
+                (b"content-length", str(len(body)).encode()),
+            ],
+        }
+    )
+    await send({"type": "http.response.body", "body": body})

@@ -9,7 +9,7 @@ from fastapi import FastAPI
 
 from .config import Settings, get_settings
 from .errors import install_handlers
-from .limits import BodySizeLimit
+from .limits import RequestGuard
 from .queue import JobQueue, Reaper
 from .routes import health, jobs, sweeps
 from .store import get_store
@@ -55,7 +55,7 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
     app.state.settings = settings
     app.state.store = store
     app.state.queue = queue
-    app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_bytes)
+    app.add_middleware(RequestGuard, max_bytes=settings.max_request_bytes)
     install_handlers(app)
     app.include_router(jobs.router)
     app.include_router(sweeps.router)

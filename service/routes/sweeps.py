@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 from datetime import UTC, datetime
 from typing import Any
 
@@ -38,7 +39,9 @@ def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
 
 def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
     names = list(body.grid)
-    n_points = int(np.prod([len(v) for v in body.grid.values()]))
+    # Python ints: a product of 16 lengths of 16 overflows int64 (np.prod gave 0 and let
+    # itertools.product walk 2^64 points). Counted and refused before anything is expanded.
+    n_points = math.prod(len(v) for v in body.grid.values())
     if n_points > max_points:
         raise SpecRejectedError(
             [

@@ -75,9 +75,7 @@ materials = st.fixed_dictionaries(
 )
 wear_laws = st.one_of(
     st.just({}),
-    st.builds(
-        lambda k: {"kind": "archard", "archard_factor_mm3_per_nm": k}, st.floats(1e-9, 1e-4)
-    ),
+    st.builds(lambda k: {"kind": "archard", "archard_factor_mm3_per_nm": k}, st.floats(1e-9, 1e-4)),
 )
 contacts = st.one_of(
     st.just({}),
