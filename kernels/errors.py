@@ -26,3 +26,9 @@ class SimulationDivergedError(SimulationError, ArithmeticError):
 
 class CreepNotConvergedError(SimulationError, ArithmeticError):
     """The implicit creep fixed point did not reach its tolerance."""
+
+
+class StopRequested(Exception):
+    """Raised inside an update when ``should_stop`` turned True; ``run_simulation`` catches it,
+    puts back the state of the last completed update and returns early (``completed=False``).
+    It escapes ``run_simulation`` only when no update had completed (then there is no result)."""

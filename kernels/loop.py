@@ -16,6 +16,7 @@ displacement; data crosses between NumPy and Taichi once per update.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import time
@@ -29,7 +30,7 @@ from schemas.results import SERIES_UNITS
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
 from .creep import solve_creep_fixed_point, update_creep
 from .cross_shear import INTERVAL_RULES
-from .errors import SimulationDivergedError, SimulationError
+from .errors import SimulationDivergedError, SimulationError, StopRequested
 from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
@@ -48,9 +49,15 @@ MILLION = 1.0e6
 class _Loop:
     """State and kernel launches of one run; ``run_simulation`` is its public face."""
 
-    def __init__(self, inputs: KernelInputs, model: ContactModel):
+    def __init__(
+        self,
+        inputs: KernelInputs,
+        model: ContactModel,
+        should_stop: Callable[[], bool] | None = None,
+    ):
         self.inputs = inputs
         self.model = model
+        self.should_stop = should_stop
         self.cycle = sample_cycle(inputs.gait, inputs.time_points_per_cycle, inputs.inclination_rad)
         self.state = CupState(model.mesh, self.cycle.n_t)
         self.state.load_n.from_numpy(self.cycle.load_cup_n)
@@ -65,10 +72,16 @@ class _Loop:
         self.contact_current = False
         self.contact_solves = 0
 
+    def check_stop(self) -> None:
+        """Between the stages of an update: a stop asked for lands within one stage."""
+        if self.should_stop is not None and self.should_stop():
+            raise StopRequested
+
     # -- one step of the paper's loop each -------------------------------------------------
     def solve_contact(self) -> None:
         self.model.solve(self.state)
         self.contact_solves += 1
+        self.check_stop()
 
     def wear(self, cycles_added: int) -> None:
         """Steps 2-3: CSR, C(CSR) and the wear of ``cycles_added`` cycles of this contact."""
@@ -203,7 +216,9 @@ class _Loop:
         s.head_disp_mm.from_numpy(cp.head_displacement_mm)
         self.update_geometry()
 
-    def checkpoint(self, updates_done: int, cycles_done: int, series: dict) -> Checkpoint:
+    def checkpoint(
+        self, updates_done: int, cycles_done: int, series: dict, with_series: bool = True
+    ) -> Checkpoint:
         s = self.state
         return Checkpoint(
             updates_done=updates_done,
@@ -212,7 +227,7 @@ class _Loop:
             creep_mm=s.creep_mm.to_numpy(),
             history_pressure_mpa=s.history_pressure_mpa.to_numpy(),
             head_displacement_mm=s.head_disp_mm.to_numpy(),
-            series={k: list(v) for k, v in series.items()},
+            series={k: list(v) for k, v in series.items()} if with_series else {},
         )
 
     def compile_kernels(self, cycles_done: int) -> None:
@@ -260,7 +275,9 @@ def run_simulation(
         on_update: called after every geometry update with progress and a checkpoint; an
             exception it raises aborts the run.
         resume: a checkpoint of an earlier run of the same inputs to continue from.
-        should_stop: polled after every update; True stops the run early (``completed=False``).
+        should_stop: polled after every update and between the stages of one (each contact
+            solve, each implicit-creep iteration); True stops the run early
+            (``completed=False``) with the state of the last completed update.
         contact_model: a prepared contact model (default: the one ``inputs`` asks for).
 
     Returns:
@@ -269,12 +286,13 @@ def run_simulation(
     Raises:
         SimulationError: contact not balanced, or a non-finite state; carries the cycle.
         RuntimeError: ``init_runtime`` was not called.
+        StopRequested: ``should_stop`` was True before the first update completed.
     """
     arch = active_arch()
     if arch is None:
         raise RuntimeError("call kernels.init_runtime() before run_simulation()")
     model = contact_model or make_contact_model(inputs)
-    loop = _Loop(inputs, model)
+    loop = _Loop(inputs, model, should_stop)
     schedule = schedule_for(inputs)
     series: dict[str, list[float]] = {name: [] for name in SERIES_UNITS}
     start_index, cycles_done = 0, 0
@@ -292,11 +310,20 @@ def run_simulation(
     t0 = time.perf_counter()
     for index in range(start_index, len(schedule)):
         upd = schedule[index]
+        before = loop.checkpoint(index, cycles_done, {}, False) if should_stop else None
         try:
             row = _advance(loop, upd, cycles_done, series)
         except SimulationError as err:
             err.cycle = cycles_done if err.cycle is None else err.cycle
             raise
+        except StopRequested:
+            if index == start_index and resume is None:
+                raise
+            assert before is not None  # only a should_stop raises it
+            loop.restore(before)  # the interrupted update leaves no trace
+            loop.contact_current = False
+            completed = False
+            break
         cycles_done = upd.cycles_end
         if on_update is not None:
             on_update(
@@ -307,14 +334,17 @@ def run_simulation(
                     cycles_total=inputs.cycles,
                     phase=upd.phase,
                     elapsed_s=time.perf_counter() - t0,
-                    checkpoint=loop.checkpoint(index + 1, cycles_done, series),
                     latest=row,
+                    make_checkpoint=functools.partial(
+                        loop.checkpoint, index + 1, cycles_done, series
+                    ),
                 )
             )
         if should_stop is not None and index + 1 < len(schedule) and should_stop():
             completed = False
             break
     loop_wall_s = time.perf_counter() - t0
+    loop.should_stop = None  # the final fields are computed whatever was asked
     fields = loop.final_fields()
     final_cp = loop.checkpoint(
         start_index if not series["cycles"] else len(series["cycles"]), cycles_done, series

@@ -8,6 +8,7 @@ the same result as an uninterrupted run, to floating-point round-off.
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -72,7 +73,12 @@ class Checkpoint:
 
 @dataclass
 class UpdateReport:
-    """Passed to the ``on_update`` callback after every geometry update."""
+    """Passed to the ``on_update`` callback after every geometry update.
+
+    ``checkpoint`` (the full loop state, series included) is built on first access only: its
+    series copy grows with the updates done, so a callback that stores the nodal state with
+    ``state_checkpoint()`` and appends ``latest`` keeps the cost of an update constant.
+    """
 
     updates_done: int
     updates_total: int
@@ -80,8 +86,21 @@ class UpdateReport:
     cycles_total: int
     phase: str  # "initial" (log-time creep phase) or "steady"
     elapsed_s: float  # wall time of the loop so far [s]
-    checkpoint: Checkpoint
     latest: dict[str, float]  # the last row of the series
+    make_checkpoint: Callable[[bool], Checkpoint] = field(repr=False)
+    _full: Checkpoint | None = field(default=None, init=False, repr=False)
+
+    @property
+    def checkpoint(self) -> Checkpoint:
+        """The complete state after this update, with the series so far (a copy)."""
+        if self._full is None:
+            self._full = self.make_checkpoint(True)
+        return self._full
+
+    def state_checkpoint(self) -> Checkpoint:
+        """The nodal state after this update, with an empty series (the rows are ``latest`` of
+        this and the earlier reports)."""
+        return self.make_checkpoint(False)
 
 
 @dataclass
