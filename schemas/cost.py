@@ -1,0 +1,526 @@
+"""Job cost estimate: peak memory and solver work of a ``JobSpec``, before the job starts.
+
+Pure Python (``math`` only): no Taichi, no ``kernels``, no NumPy, so the API can call it on
+every submission and refuse a job that would not fit the machine (``check_cost``) before a
+worker ever starts it. The estimates are for admission control, not promises:
+
+* ``memory_bytes``: peak resident memory the job adds to a solver process that has already
+  imported ``kernels`` and started the Taichi runtime (``BASE_PROCESS_BYTES`` more for the
+  whole process). Meant to err on the high side, within about a factor 2.
+* ``work_s``: solver CPU-seconds (user + system, both cores counted) on the reference 2-core
+  machine below; a rough figure (within about a factor 2), never a wall-time promise.
+
+Sizes are counted exactly as the solver builds them (the formulas are copied from ``kernels``;
+``tests/schemas/test_cost.py`` checks every count against the real ``kernels`` objects):
+
+* elastic foundation (EF): ``nodes`` from the ring layout of ``kernels.mesh``;
+* finite element (FE): the cube-sphere of ``kernels.fe.hexmesh``, N = smallest even number
+  with (pi/2) R_c / N <= h: ``nodes`` = 3N^2 + 2N + 1 bearing nodes, ``elements`` = 3N^2
+  layers, ``dofs`` = 3 nodes layers (outer layer bonded); ``candidates`` = bearing nodes within
+  the elastic-foundation contact angle at the peak load + 12 deg of the load line (the load
+  is fixed in the cup frame, at ``bearing.inclination_deg`` from the pole), as
+  ``kernels.fe.contact.FiniteElementContact._initial_candidates`` selects them;
+* ``updates``: ``kernels.schedule.build_schedule``'s count.
+
+Memory model (bytes; counted from the code, constants below):
+
+* EF: ``EF_BYTES_PER_NODE_TIME_POINT`` n n_t (CupState's pressure, contact level, sliding
+  distance and direction, 40 B, plus the final fields' copy) + ``EF_BYTES_PER_NODE`` n (the
+  per-node arrays, triangles, mesh construction temporaries, results) + ``JOB_FIXED_BYTES``.
+* FE: the larger of two phases, plus the EF-like state of the n bearing nodes:
+  set-up = the element stiffness values with their COO row/column indices (alive while K is
+  factorised: ``FE_ASSEMBLY_BYTES_PER_ELEMENT`` per element) + the sparse factor
+  (``FE_FACTOR_BYTES_PER_NNZ`` nnz(L), nnz(L) = ``FE_FACTOR_NNZ_REF`` (n / 457)^p (layers/6)^q,
+  fitted) + K; compliance = factor + K + the orbit columns (8 n r) + the candidate compliance
+  G_sc (n x n_c) twice (hstack copy) + G_cc (n_c x n_c) twice and its float32 copy
+  (16 n n_c + 20 n_c^2), r = n/8 + N + 1 symmetry orbits.
+
+Work model (CPU-seconds): EF = contact solves x (``EF_CPU_S_PER_NODE_POINT`` n n_t +
+``EF_CPU_S_PER_SOLVE``), with updates + 2 solves (explicit creep) or 2 + updates (1 + 3)
+(implicit creep, the Anderson fixed point). FE = assembly (per element) + factorisation
+(nnz(L)^2 / dofs) + compliance (r columns x nnz(L)) + contact solves x (CG steps x n_t n_c^2
++ n n_c n_t), CG steps per solve 3 + ``FE_CG_STEPS_REF`` (n / 6441)^``FE_CG_STEPS_EXPONENT``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from .job import DEFAULT_CREEP_UPDATE, DEG_TO_RAD, JobSpec
+
+# --------------------------------------------------------------------------------------------
+# Fitted constants. Source: benchmarks/calibrate_cost.py (table in docs/benchmarks.md, "Job
+# cost estimate"), run 2026-12-15 on the reference machine: x86_64 2-core Intel Xeon VM, 24 GB,
+# Python 3.11.7, Taichi 1.7.4 cpu, PARDISO back end. The machine was shared with other runs, so
+# the CPU constants are rounded up.
+# --------------------------------------------------------------------------------------------
+
+#: Whole solver process before any job: interpreter, pydantic, NumPy/SciPy, Taichi runtime
+#: with its kernels compiled (measured 133 MB for EF workers; 190-210 MB once SciPy and
+#: PARDISO are loaded for the FE). Not included in ``memory_bytes``.
+BASE_PROCESS_BYTES = 210_000_000
+#: Allowance per job on top of the counted arrays (allocator slack, small NumPy temporaries).
+JOB_FIXED_BYTES = 16_000_000
+
+#: Per (node, time point): 40 B counted in CupState + 8 B final-field copy (measured 46.8 B).
+EF_BYTES_PER_NODE_TIME_POINT = 48
+#: Per node: ~190 B counted in CupState, the rest mesh temporaries and results (fit: 660 B).
+EF_BYTES_PER_NODE = 800
+#: CPU-seconds per (node x time point) of one contact solve with its wear, creep and measure
+#: kernels (measured 4.1-4.8e-8 over 5k-80k nodes, 16-64 time points, 30-109 updates).
+EF_CPU_S_PER_NODE_POINT = 5.0e-8
+#: CPU-seconds per contact solve independent of size (launches, small NumPy solves).
+EF_CPU_S_PER_SOLVE = 3.0e-3
+#: Contact solves per geometry update beyond the first with the EF's implicit creep update
+#: (measured 4.0 per update in all, i.e. 3 extra, at 5k nodes; capped by
+#: ``creep_max_iterations``).
+EF_IMPLICIT_EXTRA_SOLVES = 3
+
+#: FE set-up arrays per hexahedron alive during the factorisation: the 576 stiffness values
+#: (Taichi field, NumPy copy, kept copy: 24 B), int64 row and column indices and their kept
+#: copies (32 B), mask, and SciPy's COO->CSC conversion (counted ~64 B x 576; fit 36 kB).
+FE_ASSEMBLY_BYTES_PER_ELEMENT = 40_000
+#: nnz of the factor at the 2.0 mm / 6-layer reference (457 bearing nodes, 8226 dofs).
+FE_FACTOR_NNZ_REF = 2.7e6
+#: nnz(L) ~ (bearing nodes)^p (layers)^q: fitted p from 2.0/1.0/0.5 mm, q from 6 -> 12 layers.
+FE_FACTOR_NNZ_NODES_EXPONENT = 1.22
+FE_FACTOR_NNZ_LAYERS_EXPONENT = 1.75
+#: Resident bytes per factor nonzero (values, indices, PARDISO's work arrays).
+FE_FACTOR_BYTES_PER_NNZ = 12
+#: Bytes per nonzero of K (CSC values + indices, and PARDISO's upper-triangle copy).
+FE_MATRIX_BYTES_PER_NNZ = 20
+#: nnz(K) per free dof (measured 69-75).
+FE_MATRIX_NNZ_PER_DOF = 80
+#: Right-hand sides per block of the compliance solves (``ShellStiffness.normal_compliance``).
+FE_COMPLIANCE_BLOCK = 128
+#: Candidate set: angular margin around the foundation contact zone (FiniteElementContact's
+#: default ``candidate_margin_deg``) and the share added by the a-posteriori enlargements.
+FE_CANDIDATE_MARGIN_DEG = 12.0
+FE_CANDIDATE_GROWTH = 1.05
+#: CG steps per contact solve at the 0.5 mm default (6441 nodes: 1090 steps / 32 solves) and
+#: their growth with the bearing nodes (481, 684, 1090, 2190 steps at 2.0/1.0/0.5/0.25 mm).
+FE_CG_STEPS_REF = 36.0
+FE_CG_STEPS_EXPONENT = 0.4
+FE_CG_STEPS_MIN = 3.0
+#: FE CPU-seconds, fitted per phase (the child's CPU time split by the phases' wall shares):
+#: assembly per element (1.3-1.8e-4) and fixed; factorisation per nnz(L)^2/dofs (0.8-1.4e-10;
+#: 3.2e-10 at 2 mm); compliance per (solved column x nnz(L)) (5.7-9.2e-10, 1.6e-9 at 2 mm);
+#: contact per CG entry (n_t n_c^2 of one step: 2.8e-10) and per CG step (NumPy overhead,
+#: ~10 ms with the machine loaded).
+FE_CPU_S_FIXED = 1.0
+FE_CPU_S_PER_ELEMENT = 1.3e-4
+FE_CPU_S_PER_FACTOR_FLOP = 1.0e-10
+FE_CPU_S_PER_COLUMN_NNZ = 8.0e-10
+FE_CPU_S_PER_CG_ENTRY = 3.0e-10
+FE_CPU_S_PER_CG_STEP = 0.01
+FE_CPU_S_PER_SOLVE = 0.05
+
+#: Peak load of each gait preset [N] (``kernels.gait``: both knot tables peak at 3.0 kN and
+#: the shape-preserving cubic does not overshoot its knots).
+PRESET_PEAK_LOAD_N = {"prosim_walking": 3000.0, "iso14242_1": 3000.0}
+
+#: JobSpec paths of the inputs the estimate depends on, by the name used below.
+FIELD_PATHS = {
+    "bearing_nodes": "mesh.bearing_nodes",
+    "time_points": "schedule.time_points_per_cycle",
+    "update_interval_cycles": "schedule.update_interval_cycles",
+    "cycles": "schedule.cycles",
+    "element_size_mm": "contact.fe.element_size_mm",
+    "layers": "contact.fe.layers",
+    "creep_max_iterations": "schedule.creep_max_iterations",
+    "initial_phase_steps": "schedule.initial_phase_steps",
+}
+
+
+@dataclass(frozen=True)
+class Driver:
+    """The spec field that dominates an estimate: its dotted JobSpec path and its value."""
+
+    field: str
+    value: Any
+
+
+@dataclass(frozen=True)
+class JobCost:
+    """Estimated cost of one job (see the module docstring for the models).
+
+    Attributes:
+        model: "elastic_foundation" or "finite_element".
+        memory_bytes: peak resident memory the job adds to a started solver process [B].
+        work_s: solver CPU-seconds on the reference 2-core machine [s]; an estimate for
+            admission control, not a promise of wall time.
+        nodes: bearing-surface nodes of the wear loop [-].
+        time_points: time points per cycle [-].
+        updates: geometry updates of the schedule [-].
+        contact_solves: contact solves of the run [-].
+        elements, dofs, candidates: FE hexahedra, free dofs and contact-candidate nodes
+            (0 for the elastic foundation) [-].
+        drivers: {"memory": Driver, "work": Driver}, the field dominating each estimate.
+    """
+
+    model: str
+    memory_bytes: int
+    work_s: float
+    nodes: int
+    time_points: int
+    updates: int
+    contact_solves: int
+    elements: int = 0
+    dofs: int = 0
+    candidates: int = 0
+    drivers: dict[str, Driver] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Params:
+    """The inputs of the estimate, in kernel units (so fields can be swapped for defaults)."""
+
+    model: str
+    bearing_nodes: int
+    time_points: int
+    cycles: int
+    initial_phase_minutes: float
+    initial_phase_steps: int
+    cycles_per_minute: float
+    update_interval_cycles: int
+    implicit_creep: bool
+    creep_max_iterations: int
+    element_size_mm: float
+    layers: int
+    cup_radius_mm: float
+    thickness_mm: float
+    clearance_mm: float
+    inclination_rad: float
+    foundation_mpa_per_mm: float
+    peak_load_n: float
+
+
+# -------------------------------------------------------------------------- exact counts
+def update_count(
+    cycles: int,
+    initial_phase_minutes: float,
+    initial_phase_steps: int,
+    cycles_per_minute: float,
+    update_interval_cycles: int,
+) -> int:
+    """Geometry updates of a run: ``len(kernels.schedule.build_schedule(...))``, same formula."""
+    count, last = 0, 0
+    for j in range(1, initial_phase_steps + 1):
+        n = int(round(cycles_per_minute * initial_phase_minutes ** (j / initial_phase_steps)))
+        n = min(n, cycles)
+        if n >= 1 and n > last:
+            count, last = count + 1, n
+        if n >= cycles:
+            break
+    nxt = (last // update_interval_cycles + 1) * update_interval_cycles
+    while last < cycles:
+        count += 1
+        last, nxt = min(nxt, cycles), nxt + update_interval_cycles
+    return count
+
+
+def _ring_total(n_rings: int) -> int:
+    spacing = 0.5 * math.pi / n_rings
+    step = 0.5 * math.pi / n_rings
+    total = 1  # the pole
+    for j in range(1, n_rings + 1):
+        total += max(6, int(round(2.0 * math.pi * math.sin(j * step) / spacing)))
+    return total
+
+
+def ef_node_count(bearing_nodes: int) -> int:
+    """Nodes of ``kernels.mesh.build_hemisphere_mesh`` for ``bearing_nodes`` (its ``_layout``)."""
+    spacing = math.sqrt(2.0 * math.pi / bearing_nodes * 2.0 / math.sqrt(3.0))
+    best: int | None = None
+    for _ in range(30):
+        n_rings = max(2, int(round(0.5 * math.pi / spacing)))
+        total = _ring_total(n_rings)
+        if best is None or abs(total - bearing_nodes) < abs(best - bearing_nodes):
+            best = total
+        if total == bearing_nodes:
+            break
+        spacing *= math.sqrt(total / bearing_nodes)
+    assert best is not None
+    return best
+
+
+def fe_divisions(cup_radius_mm: float, element_size_mm: float) -> int:
+    """Quads along a cube-face edge (``kernels.fe.hexmesh.cube_sphere_divisions``)."""
+    n = int(math.ceil(0.5 * math.pi * cup_radius_mm / element_size_mm))
+    return max(2, n + (n % 2))
+
+
+def fe_counts(cup_radius_mm: float, element_size_mm: float, layers: int) -> tuple[int, int, int]:
+    """(bearing nodes, hexahedra, free dofs) of ``kernels.fe.hexmesh.build_hex_shell``."""
+    n = fe_divisions(cup_radius_mm, element_size_mm)
+    surface = 3 * n * n + 2 * n + 1  # top face (N+1)^2 + four half side faces 4N x N/2
+    return surface, 3 * n * n * layers, 3 * surface * layers
+
+
+# -------------------------------------------------------------------------- candidates
+def _cap_integrals(x0: float, beta: float, rings: int = 256) -> tuple[float, float, float]:
+    """Over the unit hemisphere z >= 0 and the part where cos(gamma) > x0, gamma the angle to a
+    direction at polar angle beta: (area, int cos(gamma) dA, int cos(gamma)^2 dA)."""
+    cb, sb = math.cos(beta), math.sin(beta)
+    d_theta = 0.5 * math.pi / rings
+    area = i1 = i2 = 0.0
+    for k in range(rings):
+        theta = (k + 0.5) * d_theta
+        st = math.sin(theta)
+        a, b = math.cos(theta) * cb, st * sb
+        if b <= 1e-15:
+            phi = math.pi if a > x0 else 0.0
+        else:
+            phi = math.acos(min(1.0, max(-1.0, (x0 - a) / b)))
+        if phi == 0.0:
+            continue
+        s1, s2 = math.sin(phi), math.sin(2.0 * phi)
+        w = 2.0 * st * d_theta
+        area += w * phi
+        i1 += w * (a * phi + b * s1)
+        i2 += w * (a * a * phi + 2.0 * a * b * s1 + b * b * (0.5 * phi + 0.25 * s2))
+    return area, i1, i2
+
+
+def candidate_fraction(p: _Params) -> float:
+    """Share of the bearing hemisphere holding contact candidates (see ``_candidate_fraction``)."""
+    return _candidate_fraction(
+        p.inclination_rad,
+        p.clearance_mm,
+        p.foundation_mpa_per_mm * p.cup_radius_mm**2,
+        p.peak_load_n,
+    )
+
+
+@functools.lru_cache(maxsize=256)
+def _candidate_fraction(beta: float, c: float, scale: float, peak_load_n: float) -> float:
+    """Share of the bearing hemisphere within the foundation contact angle at the peak load
+    plus the candidate margin of the load line (``FiniteElementContact._initial_candidates``).
+
+    The foundation pressure is K (delta cos(gamma) - c) where cos(gamma) > c / delta; delta
+    balances the peak load, sum_i p_i A_i cos(gamma_i) = F, over the hemisphere (the rim cuts
+    the zone of an inclined cup, which widens it).
+    """
+
+    def force(delta: float) -> float:
+        _, i1, i2 = _cap_integrals(c / delta, beta)
+        return scale * (delta * i2 - c * i1)
+
+    lo, hi = c, 2.0 * c
+    while force(hi) < peak_load_n and hi < 1e6 * c:
+        lo, hi = hi, 2.0 * hi
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if force(mid) < peak_load_n else (lo, mid)
+    reach = math.acos(min(1.0, c / hi)) + FE_CANDIDATE_MARGIN_DEG * DEG_TO_RAD
+    if reach >= math.pi:
+        return 1.0
+    area, _, _ = _cap_integrals(math.cos(reach), beta)
+    return min(1.0, area / (2.0 * math.pi))
+
+
+# -------------------------------------------------------------------------- the models
+def _params(spec: JobSpec) -> _Params:
+    b, m, s, fe = spec.bearing, spec.material, spec.schedule, spec.contact.fe
+    creep_update = s.creep_update or DEFAULT_CREEP_UPDATE[spec.contact.model]
+    nu, e = m.poisson_ratio, m.elastic_modulus_mpa
+    if spec.gait.table is None:
+        peak = PRESET_PEAK_LOAD_N[spec.gait.preset]
+    else:
+        peak = max(spec.gait.table.load_n)
+    return _Params(
+        model=spec.contact.model,
+        bearing_nodes=spec.mesh.bearing_nodes,
+        time_points=s.time_points_per_cycle,
+        cycles=s.cycles,
+        initial_phase_minutes=s.initial_phase_minutes,
+        initial_phase_steps=s.initial_phase_steps,
+        cycles_per_minute=s.cycles_per_minute,
+        update_interval_cycles=s.update_interval_cycles,
+        implicit_creep=s.creep and creep_update == "implicit",
+        creep_max_iterations=s.creep_max_iterations,
+        element_size_mm=fe.element_size_mm,
+        layers=fe.layers,
+        cup_radius_mm=b.cup_radius_mm,
+        thickness_mm=b.thickness_mm,
+        clearance_mm=b.radial_clearance_mm,
+        inclination_rad=b.inclination_deg * DEG_TO_RAD,
+        foundation_mpa_per_mm=(1.0 - nu) * e / ((1.0 + nu) * (1.0 - 2.0 * nu) * b.thickness_mm),
+        peak_load_n=max(peak, 1.0),
+    )
+
+
+def _estimate(p: _Params) -> JobCost:
+    n_t = p.time_points
+    updates = update_count(
+        p.cycles,
+        p.initial_phase_minutes,
+        p.initial_phase_steps,
+        p.cycles_per_minute,
+        p.update_interval_cycles,
+    )
+    if p.model == "elastic_foundation":
+        n = ef_node_count(p.bearing_nodes)
+        per_update = 1 + (
+            min(p.creep_max_iterations, EF_IMPLICIT_EXTRA_SOLVES) if p.implicit_creep else 0
+        )
+        solves = 2 + updates * per_update
+        memory = EF_BYTES_PER_NODE_TIME_POINT * n * n_t + EF_BYTES_PER_NODE * n + JOB_FIXED_BYTES
+        work = solves * (EF_CPU_S_PER_NODE_POINT * n * n_t + EF_CPU_S_PER_SOLVE)
+        return JobCost(p.model, int(memory), work, n, n_t, updates, solves)
+
+    n, elements, dofs = fe_counts(p.cup_radius_mm, p.element_size_mm, p.layers)
+    n_div = fe_divisions(p.cup_radius_mm, p.element_size_mm)
+    n_c = min(n, math.ceil(FE_CANDIDATE_GROWTH * candidate_fraction(p) * n))
+    orbits = min(n_c, math.ceil(n / 8.0) + n_div)
+    nnz_l = (
+        FE_FACTOR_NNZ_REF
+        * (n / 457.0) ** FE_FACTOR_NNZ_NODES_EXPONENT
+        * (p.layers / 6.0) ** FE_FACTOR_NNZ_LAYERS_EXPONENT
+    )
+    nnz_k = FE_MATRIX_NNZ_PER_DOF * dofs
+    factor = FE_FACTOR_BYTES_PER_NNZ * nnz_l + FE_MATRIX_BYTES_PER_NNZ * nnz_k
+    setup = FE_ASSEMBLY_BYTES_PER_ELEMENT * elements
+    compliance = 8.0 * n * orbits + 16.0 * n * n_c + 20.0 * n_c * n_c
+    compliance += 3 * 8.0 * dofs * FE_COMPLIANCE_BLOCK  # one block of right-hand sides
+    state = EF_BYTES_PER_NODE_TIME_POINT * 3 * n * n_t + EF_BYTES_PER_NODE * n
+    memory = factor + max(setup, compliance) + state + JOB_FIXED_BYTES
+    solves = updates + 2
+    cg_steps = solves * (FE_CG_STEPS_MIN + FE_CG_STEPS_REF * (n / 6441.0) ** FE_CG_STEPS_EXPONENT)
+    work = (
+        FE_CPU_S_FIXED
+        + FE_CPU_S_PER_ELEMENT * elements
+        + FE_CPU_S_PER_FACTOR_FLOP * nnz_l * nnz_l / dofs
+        + FE_CPU_S_PER_COLUMN_NNZ * orbits * nnz_l
+        + cg_steps * (FE_CPU_S_PER_CG_ENTRY * n_t * n_c * n_c + FE_CPU_S_PER_CG_STEP)
+        + solves * (FE_CPU_S_PER_CG_ENTRY * n * n_c * n_t + FE_CPU_S_PER_SOLVE)
+        + solves * (EF_CPU_S_PER_NODE_POINT * n * n_t + EF_CPU_S_PER_SOLVE)
+    )
+    return JobCost(p.model, int(memory), work, n, n_t, updates, solves, elements, dofs, n_c)
+
+
+def _driver(p: _Params, cost: JobCost, what: str) -> Driver:
+    """The field that, set back to its default, lowers the estimate ``what`` the most; when
+    none does (a default-sized job), the main size field of the model."""
+    base = _default_params()
+    names = ["time_points", "update_interval_cycles", "cycles", "initial_phase_steps"]
+    names = (
+        ["element_size_mm", "layers", *names]
+        if p.model == "finite_element"
+        else ["bearing_nodes", *names]
+    )
+    if what == "memory":
+        names = [
+            k for k in names if k in ("element_size_mm", "layers", "bearing_nodes", "time_points")
+        ]
+    best, best_value = None, getattr(cost, f"{what}_bytes" if what == "memory" else "work_s")
+    for name in names:
+        if getattr(p, name) == getattr(base, name):
+            continue
+        other = _estimate(dataclasses.replace(p, **{name: getattr(base, name)}))
+        value = other.memory_bytes if what == "memory" else other.work_s
+        if value < best_value:
+            best, best_value = name, value
+    if best is None:
+        best = "element_size_mm" if p.model == "finite_element" else "bearing_nodes"
+    return Driver(FIELD_PATHS[best], _spec_value(p, best))
+
+
+def _spec_value(p: _Params, name: str) -> Any:
+    return getattr(p, name)
+
+
+_DEFAULTS: list[_Params] = []
+
+
+def _default_params() -> _Params:
+    if not _DEFAULTS:
+        _DEFAULTS.append(_params(JobSpec()))
+    return _DEFAULTS[0]
+
+
+def estimate_cost(spec: JobSpec) -> JobCost:
+    """Estimated peak memory and solver work of ``spec``, without running anything."""
+    p = _params(spec)
+    cost = _estimate(p)
+    drivers = {"memory": _driver(p, cost, "memory"), "work": _driver(p, cost, "work")}
+    return dataclasses.replace(cost, drivers=drivers)
+
+
+# -------------------------------------------------------------------------- admission
+def format_bytes(n: float) -> str:
+    """Bytes in decimal units: '14.2 GB', '512.0 MB'."""
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= size:
+            return f"{n / size:.1f} {unit}"
+    return f"{int(n)} B"
+
+
+def format_cpu_time(s: float) -> str:
+    """CPU-seconds in the largest fitting unit: '2.1 CPU-hours', '35.0 CPU-minutes'."""
+    if s >= 3600.0:
+        return f"{s / 3600.0:.1f} CPU-hours"
+    if s >= 60.0:
+        return f"{s / 60.0:.1f} CPU-minutes"
+    return f"{s:.1f} CPU-seconds"
+
+
+def _count(n: float) -> str:
+    return f"{n / 1e6:.1f} M" if n >= 1e6 else f"{int(n):,}"
+
+
+def describe_size(cost: JobCost) -> str:
+    """The size drivers in words, e.g. 'FE: 38,088 elements, 115,938 dofs, 4,900 candidate
+    nodes, 6,441 bearing nodes x 16 time points x 30 updates'."""
+    loop = f"{cost.nodes:,} nodes x {cost.time_points} time points x {cost.updates:,} updates"
+    if cost.model == "finite_element":
+        return (
+            f"FE: {_count(cost.elements)} elements, {_count(cost.dofs)} dofs, "
+            f"{cost.candidates:,} candidate nodes, {loop}"
+        )
+    return f"EF: {loop}"
+
+
+def check_cost(
+    spec: JobSpec, *, max_memory_bytes: int, max_work_s: float, prefix: str = "body"
+) -> list[dict[str, Any]]:
+    """Errors for a job whose estimate exceeds the limits, in the service's error shape.
+
+    Returns:
+        [] when both estimates are within the limits, else one entry per exceeded limit:
+        ``{"loc": f"{prefix}.{field}", "msg": ..., "value": ...}`` with ``field`` the dotted
+        JobSpec path that dominates that estimate and ``value`` its value in the spec; ``msg``
+        gives the estimate, the sizes behind it and the limit, in human units.
+    """
+    cost = estimate_cost(spec)
+    errors: list[dict[str, Any]] = []
+    if cost.memory_bytes > max_memory_bytes:
+        d = cost.drivers["memory"]
+        errors.append(
+            {
+                "loc": f"{prefix}.{d.field}",
+                "msg": (
+                    f"needs an estimated {format_bytes(cost.memory_bytes)} of memory "
+                    f"({describe_size(cost)}); this service allows "
+                    f"{format_bytes(max_memory_bytes)}"
+                ),
+                "value": d.value,
+            }
+        )
+    if cost.work_s > max_work_s:
+        d = cost.drivers["work"]
+        errors.append(
+            {
+                "loc": f"{prefix}.{d.field}",
+                "msg": (
+                    f"needs an estimated {format_cpu_time(cost.work_s)} of solver work "
+                    f"({describe_size(cost)}); this service allows {format_cpu_time(max_work_s)}"
+                ),
+                "value": d.value,
+            }
+        )
+    return errors
