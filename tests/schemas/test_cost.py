@@ -341,7 +341,13 @@ def test_check_cost_names_time_points_when_they_dominate_memory():
 @pytest.mark.parametrize(
     ("name", "overrides"),
     [
-        ("ef 20k", {"mesh": {"bearing_nodes": 20_000}, "schedule": {"cycles": 1_000_000}}),
+        (
+            "ef 20k x 64 tp",  # the per-(node, time point) arrays dominate
+            {
+                "mesh": {"bearing_nodes": 20_000},
+                "schedule": {"time_points_per_cycle": 64, "cycles": 1_000_000},
+            },
+        ),
         (
             "fe 2.0 mm",
             {
