@@ -153,16 +153,36 @@ class SweepPublic(BaseModel):
 
 
 class WorkerPublic(BaseModel):
-    name: str = Field(description="host:pid of a worker process.")
+    name: str | None = Field(
+        None, description="host:pid of a worker process (hidden from callers without admin)."
+    )
     arch: str | None = Field(None, description="Taichi arch it runs.")
     last_seen: datetime
 
 
+class QueueDriftPublic(BaseModel):
+    """What the reaper's last reconciliation of queued jobs against queue messages found."""
+
+    checked_at: datetime | None = Field(None, description="When it last ran (UTC).")
+    missing_last: int = Field(
+        description="Queued jobs that had no queue message at that check (enqueued again) [-]."
+    )
+    requeued_total: int = Field(
+        description="Jobs enqueued again because their message was lost, since start [-]."
+    )
+
+
 class Health(BaseModel):
-    status: str = Field(description="'ok' when store and queue answer, else 'degraded'.")
-    store: bool
-    queue: bool
+    status: str = Field(
+        description="'ok' when the store reads and writes and the queue answers, else 'degraded'."
+    )
+    store: bool = Field(description="The job store answers a read.")
+    store_writable: bool = Field(description="The job store takes a write (within ~1 s).")
+    queue: bool = Field(description="The queue answers.")
     queue_backend: str
+    queue_drift: QueueDriftPublic | None = Field(
+        None, description="Reconciliation of queued jobs against queue messages."
+    )
     workers: list[WorkerPublic] = Field(description="Workers seen in the last 30 s.")
 
 

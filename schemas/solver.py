@@ -127,11 +127,12 @@ class Schedule(SpecModel):
     )
     creep_tolerance: float = Field(
         1.0e-3,
-        gt=0.0,
+        ge=1.0e-13,
         le=0.1,
         description=(
             "Implicit creep: accept when max |creep law(h) - h| <= this times the largest creep "
-            "depth [-]."
+            "depth [-]. At least 1e-13: the f64 fixed point stalls near 1e-15 relative, so a "
+            "tighter value can only burn contact solves and fail."
         ),
     )
     creep_max_iterations: int = Field(

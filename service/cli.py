@@ -95,6 +95,31 @@ def _summary_table(summary: dict, wall_s: float, arch: str) -> str:
     return "\n".join(f"  {a:<{width}}  {b:>12}  {c}" for a, b, c in rows) + "\n"
 
 
+def _check_cost(spec: JobSpec, no_limits: bool) -> None:
+    """Refuse, before allocating anything, a job whose estimated memory or work exceeds the
+    limits (the service's settings: HIPWEAR_MAX_JOB_MEMORY_MB, HIPWEAR_MAX_JOB_CPU_S)."""
+    if no_limits:
+        return
+    from schemas.cost import check_cost
+
+    from .config import Settings
+
+    settings = Settings()
+    errors = check_cost(
+        spec,
+        max_memory_bytes=int(settings.max_job_memory_mb * 1e6),
+        max_work_s=settings.max_job_cpu_s,
+        prefix="spec",
+    )
+    if errors:
+        lines = [f"{e['loc'].removeprefix('spec.')}: {e['msg']} (got {e['value']})" for e in errors]
+        raise BadInput(
+            "job refused before it started:\n  "
+            + "\n  ".join(lines)
+            + "\n  (raise HIPWEAR_MAX_JOB_MEMORY_MB / HIPWEAR_MAX_JOB_CPU_S, or pass --no-limits)"
+        )
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     spec = load_spec(
         args.spec,
@@ -107,6 +132,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             "mesh.bearing_nodes": args.nodes,
         },
     )
+    _check_cost(spec, args.no_limits)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -123,11 +149,19 @@ def cmd_run(args: argparse.Namespace) -> int:
         return EXIT_FAILED
     from tqdm import tqdm
 
-    bar = tqdm(total=spec.schedule.cycles, unit="cycle", unit_scale=True, disable=args.quiet)
+    # The bar counts geometry updates, not cycles: every update costs about the same, while the
+    # early creep phase covers few cycles in many updates, so a cycle-based ETA read hours on a
+    # one-second run.
+    bar = tqdm(unit="update", disable=args.quiet, dynamic_ncols=True)
 
     def progress(report) -> None:
-        bar.update(report.cycles_done - bar.n)
-        bar.set_postfix_str(f"{report.phase}, wear {report.latest['wear_volume_mm3']:.3g} mm^3")
+        if bar.total != report.updates_total:
+            bar.total = report.updates_total
+        bar.update(report.updates_done - bar.n)
+        bar.set_postfix_str(
+            f"{report.cycles_done:,} of {report.cycles_total:,} cycles, {report.phase}, "
+            f"wear {report.latest['wear_volume_mm3']:.3g} mm^3"
+        )
 
     t0 = time.perf_counter()
     try:
@@ -193,6 +227,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend")
     run.add_argument("--out", required=True, metavar="DIR", help="output directory")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--no-limits",
+        action="store_true",
+        help="run even if the job's estimated memory or work exceeds the limits",
+    )
     run.set_defaults(func=cmd_run)
     schema = sub.add_parser("schema", help="print the JSON Schema of a job spec")
     schema.add_argument("--out", metavar="FILE", help="write it to FILE instead")

@@ -18,6 +18,9 @@ import time
 
 logger = logging.getLogger(__name__)
 
+#: Exit status when the service cannot start (port in use, unsafe exposure).
+EXIT_CANNOT_START = 1
+
 
 def _apply(args: argparse.Namespace, names: dict[str, str]) -> None:
     for attr, env in names.items():
@@ -47,11 +50,20 @@ _COMMON = {
 
 
 def cmd_worker(args: argparse.Namespace) -> int:
-    """Run a huey consumer: ``workers`` forked processes, each with its own Taichi runtime."""
+    """Run a huey consumer: ``workers`` forked processes, each with its own Taichi runtime.
+
+    SIGTERM and SIGINT hand every running job back to the queue (it resumes from its
+    checkpoint) and exit; each forked worker dies with this process. With
+    ``--exit-with-parent`` (what ``serve`` passes) this process stops the same way when its own
+    parent dies."""
     _apply(args, _COMMON)
     from .config import get_settings
+    from .lifecycle import exit_forked_children_with_parent, terminate_self, watch_parent
     from .queue import JobQueue
 
+    exit_forked_children_with_parent()
+    if args.exit_with_parent:
+        watch_parent(terminate_self)
     settings = get_settings()
     queue = JobQueue(settings)
     logger.info(
@@ -64,38 +76,119 @@ def cmd_worker(args: argparse.Namespace) -> int:
     return 0
 
 
-def _uvicorn(settings) -> None:
-    import uvicorn
+class BindError(Exception):
+    """The address to serve on cannot be used; its message is the one line to show."""
 
-    uvicorn.run(
-        "service.main:app_from_env",
-        factory=True,
-        host=settings.host,
-        port=settings.port,
-        log_level="warning",
-        access_log=False,
+
+def _is_loopback(host: str) -> bool:
+    import ipaddress
+
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def _check_exposure(settings) -> None:
+    """Refuse to serve a non-loopback address with auth off unless the operator said so."""
+    if _is_loopback(settings.host) or settings.auth_tokens or settings.admin_tokens:
+        return
+    if settings.allow_insecure:
+        logger.warning(
+            "serving %s with auth off (HIPWEAR_ALLOW_INSECURE): anyone who reaches it can "
+            "submit and read jobs",
+            settings.host,
+        )
+        return
+    raise BindError(
+        f"refusing to serve {settings.host} with auth off: set HIPWEAR_AUTH_TOKENS (bearer "
+        "tokens), bind 127.0.0.1, or set HIPWEAR_ALLOW_INSECURE=true to accept the risk"
     )
 
 
-def cmd_api(args: argparse.Namespace) -> int:
-    """Run the HTTP API alone (it never imports Taichi)."""
+def _bind(settings):
+    """The listening socket, bound before anything else starts (so a port in use fails here,
+    with nothing submitted to whatever already answers there)."""
+    import socket
+
+    try:
+        infos = socket.getaddrinfo(settings.host, settings.port, type=socket.SOCK_STREAM)
+    except socket.gaierror as err:
+        raise BindError(f"cannot resolve host {settings.host!r}: {err.strerror}") from None
+    family, kind, proto, _, addr = infos[0]
+    sock = socket.socket(family, kind, proto)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind(addr)
+        sock.listen(2048)
+    except OSError as err:
+        sock.close()
+        raise BindError(
+            f"cannot listen on {settings.host}:{settings.port}: {err.strerror} "
+            "(is another server running there? choose one with --port)"
+        ) from None
+    sock.set_inheritable(True)
+    return sock
+
+
+def _serve_http(sock) -> None:
+    """uvicorn on an already bound socket; SIGTERM stops it as Ctrl-C does (uvicorn re-raises
+    the signal it caught once it has shut down, and our handler turns it into KeyboardInterrupt
+    so that the caller's clean-up runs instead of the process dying on the spot)."""
+    import uvicorn
+
+    config = uvicorn.Config(
+        "service.main:app_from_env",
+        factory=True,
+        log_level="warning",
+        access_log=False,
+    )
+    uvicorn.Server(config).run(sockets=[sock])
+
+
+def _start(args: argparse.Namespace):
+    """Settings, the exposure check and the bound socket: everything that can refuse to start.
+
+    SIGTERM is made to act as Ctrl-C first, so a stop that comes as soon as the port listens
+    still runs the clean-up."""
+    from .lifecycle import sigterm_as_keyboard_interrupt
+
+    sigterm_as_keyboard_interrupt()
     _apply(args, _COMMON)
     from .config import get_settings
 
     settings = get_settings()
+    _check_exposure(settings)
+    return settings, _bind(settings)
+
+
+def cmd_api(args: argparse.Namespace) -> int:
+    """Run the HTTP API alone (it never imports Taichi)."""
+    try:
+        settings, sock = _start(args)
+    except BindError as err:
+        sys.stderr.write(f"hipwear: {err}\n")
+        return EXIT_CANNOT_START
     sys.stdout.write(f"hipwear API on http://{settings.host}:{settings.port} (docs at /docs)\n")
     sys.stdout.flush()
-    _uvicorn(settings)
+    try:
+        _serve_http(sock)
+    except KeyboardInterrupt:
+        pass
     return 0
 
 
 def _smoke(base_url: str) -> None:
-    """Submit the default (paper) case once the API answers, and say where to watch it."""
+    """Submit the default (paper) case once the API answers, and say where to watch it.
+
+    The socket was bound by this process before it started, so what answers is this server."""
     import httpx
 
     for _ in range(300):
         try:
-            if httpx.get(f"{base_url}/health", timeout=2.0).status_code == 200:
+            if httpx.get(f"{base_url}/health", timeout=2.0).status_code in (200, 503):
                 break
         except httpx.HTTPError:
             pass
@@ -103,7 +196,13 @@ def _smoke(base_url: str) -> None:
     else:
         logger.error("smoke job not submitted: the API did not come up at %s", base_url)
         return
-    resp = httpx.post(f"{base_url}/jobs", json={}, timeout=10.0)
+    headers = {}
+    from .config import get_settings
+
+    tokens = get_settings().auth_tokens
+    if tokens:
+        headers["Authorization"] = f"Bearer {tokens[0]}"
+    resp = httpx.post(f"{base_url}/jobs", json={}, headers=headers, timeout=10.0)
     if resp.status_code != 202:
         logger.error("smoke job refused: %s %s", resp.status_code, resp.text)
         return
@@ -114,37 +213,85 @@ def _smoke(base_url: str) -> None:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    """API + worker pool on this machine; SQLite store and queue under the data directory."""
-    _apply(args, _COMMON)
-    from .config import get_settings
+    """API + worker pool on this machine; SQLite store and queue under the data directory.
 
-    settings = get_settings()
-    settings.data_dir.mkdir(parents=True, exist_ok=True)
-    cmd = [sys.executable, "-m", "service.cli"]
-    if args.verbose:
-        cmd.append("-v")
-    worker = subprocess.Popen([*cmd, "worker"], env=os.environ.copy())
-    base_url = f"http://{settings.host}:{settings.port}"
-    sys.stdout.write(
-        f"hipwear serving on {base_url} (docs at {base_url}/docs); {settings.workers} worker(s) "
-        f"on {settings.arch}; data in {settings.data_dir.resolve()}\n"
-    )
-    sys.stdout.flush()
-    if args.smoke:
-        threading.Thread(target=_smoke, args=(base_url,), daemon=True).start()
+    The port is bound first; the worker pool is a child that dies with this process (kill -9
+    included); SIGTERM and Ctrl-C stop the API, hand running jobs back to the queue and exit."""
     try:
-        _uvicorn(settings)
+        settings, sock = _start(args)
+    except BindError as err:
+        sys.stderr.write(f"hipwear: {err}\n")
+        return EXIT_CANNOT_START
+    pool = None
+    try:
+        settings.data_dir.mkdir(parents=True, exist_ok=True)
+        cmd = [sys.executable, "-m", "service.cli"]
+        if args.verbose:
+            cmd.append("-v")
+        pool = _WorkerPool([*cmd, "worker", "--exit-with-parent"])
+        base_url = f"http://{settings.host}:{settings.port}"
+        sys.stdout.write(
+            f"hipwear serving on {base_url} (docs at {base_url}/docs); {settings.workers} "
+            f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}\n"
+        )
+        sys.stdout.flush()
+        if args.smoke:
+            threading.Thread(target=_smoke, args=(base_url,), daemon=True).start()
+        _serve_http(sock)
+    except KeyboardInterrupt:
+        pass
     finally:
-        # SIGINT is huey's graceful stop: running jobs are released to the queue at once and
-        # resume from their checkpoints when a worker comes back.
-        if worker.poll() is None:
-            worker.send_signal(signal.SIGINT)
-            try:
-                worker.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                worker.kill()
-                worker.wait()
+        if pool is not None:
+            pool.stop()
     return 0
+
+
+class _WorkerPool:
+    """The ``hipwear worker`` child of ``serve``: started with the kernel's parent-death signal
+    (it dies if serve is killed), restarted with a backoff if it exits on its own, and stopped
+    with SIGTERM (it hands its running jobs back to the queue)."""
+
+    def __init__(self, cmd: list[str]) -> None:
+        self.cmd = cmd
+        self._stopping = threading.Event()
+        self._lock = threading.Lock()
+        self.proc = self._spawn()
+        self._watch = threading.Thread(target=self._keep_alive, daemon=True, name="hipwear-pool")
+        self._watch.start()
+
+    def _spawn(self) -> subprocess.Popen:
+        from .lifecycle import parent_death_signal
+
+        return subprocess.Popen(self.cmd, env=os.environ.copy(), preexec_fn=parent_death_signal)
+
+    def _keep_alive(self) -> None:
+        delay = 1.0
+        while not self._stopping.wait(1.0):
+            with self._lock:
+                code = self.proc.poll()
+                if code is None or self._stopping.is_set():
+                    delay = 1.0
+                    continue
+                logger.error("worker pool exited with status %s; restarting in %.0f s", code, delay)
+            if self._stopping.wait(delay):
+                return
+            with self._lock:
+                if not self._stopping.is_set():
+                    self.proc = self._spawn()
+            delay = min(60.0, delay * 2)
+
+    def stop(self) -> None:
+        self._stopping.set()
+        with self._lock:
+            proc = self.proc
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                logger.error("worker pool did not stop within 30 s; killing it")
+                proc.kill()
+                proc.wait()
 
 
 def register(sub) -> None:
@@ -168,4 +315,5 @@ def register(sub) -> None:
     _common(worker)
     worker.add_argument("--workers", type=int, help="worker processes (default 1)")
     worker.add_argument("--arch", choices=["cpu", "cuda"], help="Taichi arch")
+    worker.add_argument("--exit-with-parent", action="store_true", help=argparse.SUPPRESS)
     worker.set_defaults(func=cmd_worker)

@@ -63,6 +63,40 @@ class Settings(BaseSettings):
     reaper_interval_s: float = Field(
         5.0, gt=0.0, description="How often the API's reaper looks for stale jobs [s]."
     )
+    cancel_poll_s: float = Field(
+        0.5,
+        gt=0.0,
+        le=10.0,
+        description="How often a running worker reads its job's cancel flag [s].",
+    )
+    store_retry_s: float = Field(
+        300.0,
+        gt=0.0,
+        description=(
+            "How long a worker retries a failing store write (locked, read-only, unreachable) "
+            "before it abandons the attempt to its lease; the job is never failed for it [s]."
+        ),
+    )
+    sqlite_busy_timeout_s: float = Field(
+        30.0, gt=0.0, le=600.0, description="SQLite store: how long a write waits for a lock [s]."
+    )
+    queue_reconcile_s: float = Field(
+        30.0,
+        gt=0.0,
+        description=(
+            "How often the reaper compares queued jobs with the queue's messages, and how old an "
+            "enqueue must be before a job missing from the queue is enqueued again [s]."
+        ),
+    )
+    shutdown_grace_s: float = Field(
+        0.0,
+        ge=0.0,
+        le=3600.0,
+        description=(
+            "On SIGTERM/SIGINT, how long a worker lets a running job continue before handing it "
+            "back to the queue (it resumes from its last checkpoint) [s]."
+        ),
+    )
     max_attempts: int = Field(
         5, ge=1, description="Attempts after which a job whose worker keeps dying is failed [-]."
     )
@@ -73,6 +107,30 @@ class Settings(BaseSettings):
         100_000_000, ge=1, description="Largest schedule.cycles a job may ask for [cycles]."
     )
     max_sweep_points: int = Field(100, ge=1, description="Most jobs one sweep may create [-].")
+    max_job_memory_mb: float = Field(
+        4096.0,
+        gt=0.0,
+        description=(
+            "Largest estimated solver memory of one job (schemas.cost); larger jobs are refused "
+            "with 422 before they start [MB]."
+        ),
+    )
+    max_job_cpu_s: float = Field(
+        3600.0,
+        gt=0.0,
+        description=(
+            "Largest estimated solver work of one job, in CPU-seconds of a reference 2-core "
+            "machine (schemas.cost); larger jobs are refused with 422 [s]."
+        ),
+    )
+    max_active_jobs_per_owner: int = Field(
+        100,
+        ge=1,
+        description=(
+            "Most queued + running jobs one token (or, with auth off, everyone) may have; more "
+            "answers 429 with Retry-After [-]."
+        ),
+    )
     max_request_bytes: int = Field(
         1_000_000, ge=1024, description="Largest request body accepted [bytes]."
     )
@@ -80,6 +138,27 @@ class Settings(BaseSettings):
     auth_tokens: Annotated[list[str], NoDecode] = Field(
         default_factory=list,
         description="Bearer tokens (comma separated); empty turns auth off.",
+    )
+    admin_tokens: Annotated[list[str], NoDecode] = Field(
+        default_factory=list,
+        description=(
+            "Bearer tokens (comma separated, also accepted as auth tokens) that see the whole "
+            "service in /metrics and /health; other tokens see their own jobs only."
+        ),
+    )
+    public_docs: bool = Field(
+        False,
+        description=(
+            "With auth on, serve /docs, /redoc and /openapi.json without a token (they describe "
+            "the API, not its data). With auth off they are always open."
+        ),
+    )
+    allow_insecure: bool = Field(
+        False,
+        description=(
+            "Serve on a non-loopback address with auth off. Without it, `serve`/`api` refuse "
+            "to bind e.g. 0.0.0.0 unless AUTH_TOKENS is set."
+        ),
     )
     host: str = Field("127.0.0.1", description="Address uvicorn binds.")
     port: int = Field(8000, ge=0, le=65535, description="Port uvicorn binds.")
@@ -92,7 +171,7 @@ class Settings(BaseSettings):
         ),
     )
 
-    @field_validator("auth_tokens", mode="before")
+    @field_validator("auth_tokens", "admin_tokens", mode="before")
     @classmethod
     def _split_tokens(cls, value: object) -> object:
         if isinstance(value, str):

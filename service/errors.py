@@ -17,9 +17,14 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from schemas.api import Problem
+
 logger = logging.getLogger(__name__)
 
 PROBLEM_MEDIA_TYPE = "application/problem+json"
+
+#: OpenAPI ``responses`` entry of a problem document (every route's error answers).
+PROBLEM_RESPONSE: dict[str, Any] = {"model": Problem, "content": {PROBLEM_MEDIA_TYPE: {}}}
 
 
 class WearServiceError(Exception):
@@ -80,6 +85,20 @@ class SpecRejectedError(ValueError, WearServiceError):
 
     def __reduce__(self):
         return (type(self), (self.errors,))
+
+
+class IdempotencyKeyError(ValueError, WearServiceError):
+    """An ``Idempotency-Key`` that is malformed, or reused with a different request (422)."""
+
+    status = 422
+    title = "Idempotency key rejected"
+
+    def __init__(self, key: str, reason: str) -> None:
+        super().__init__(f"Idempotency-Key {key!r}: {reason}.")
+        self.key, self.reason = key, reason
+
+    def __reduce__(self):
+        return (type(self), (self.key, self.reason))
 
 
 class LeaseLostError(RuntimeError, WearServiceError):
@@ -211,6 +230,9 @@ async def _on_service_error(request: Request, exc: WearServiceError) -> JSONResp
 async def _on_storage_error(request: Request, exc: SQLAlchemyError) -> JSONResponse:
     """A store fault the route did not expect: 503, without SQL, parameters or tokens."""
     logger.error("store error on %s %s: %s", request.method, request.url.path, type(exc).__name__)
+    store = getattr(request.app.state, "store", None)
+    if store is not None:
+        store.reconnect()  # a session opened during the fault may stay broken (read-only)
     err = StoreUnavailableError()
     resp = problem(err.status, err.title, str(err), request.url.path)
     resp.headers["Retry-After"] = "5"

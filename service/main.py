@@ -6,8 +6,10 @@ import logging
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.responses import JSONResponse
 
 from .config import Settings, get_settings
+from .deps import CallerDep
 from .errors import install_handlers
 from .limits import RequestGuard
 from .queue import JobQueue, Reaper
@@ -28,14 +30,19 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
     """Build the API; ``settings`` default to the environment, ``reaper`` runs the reaper."""
     settings = settings or get_settings()
     settings.data_dir.mkdir(parents=True, exist_ok=True)
-    store = get_store(settings.store_url)
+    store = get_store(settings.store_url, busy_timeout_s=settings.sqlite_busy_timeout_s)
     queue = JobQueue(settings)
+    thread = Reaper(
+        store,
+        queue,
+        settings.reaper_interval_s,
+        settings.max_attempts,
+        settings.queue_reconcile_s,
+    )
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-        thread = None
         if reaper:
-            thread = Reaper(store, queue, settings.reaper_interval_s, settings.max_attempts)
             thread.start()
         logger.info(
             "hipwear API: store %s, queue %s", store.engine.url.render_as_string(), queue.backend
@@ -43,24 +50,39 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
         try:
             yield
         finally:
-            if thread is not None:
+            if reaper:
                 thread.stop()
 
+    open_docs = settings.public_docs or not (settings.auth_tokens or settings.admin_tokens)
     app = FastAPI(
         title="hipwear",
         version="0.1.0",
         description=DESCRIPTION,
         lifespan=lifespan,
+        **({} if open_docs else {"openapi_url": None, "docs_url": None, "redoc_url": None}),
     )
     app.state.settings = settings
     app.state.store = store
     app.state.queue = queue
+    app.state.reaper = thread
+    if not open_docs:
+        _token_only_openapi(app)
     app.add_middleware(RequestGuard, max_bytes=settings.max_request_bytes)
     install_handlers(app)
     app.include_router(jobs.router)
     app.include_router(sweeps.router)
     app.include_router(health.router)
     return app
+
+
+def _token_only_openapi(app: FastAPI) -> None:
+    """With auth on (and PUBLIC_DOCS off) the OpenAPI document goes to token holders only; the
+    HTML pages, which a browser loads without a token, are not served."""
+
+    @app.get("/openapi.json", include_in_schema=False)
+    async def openapi(caller: CallerDep) -> JSONResponse:
+        del caller  # a valid token is all it takes
+        return JSONResponse(app.openapi())
 
 
 def app_from_env() -> FastAPI:

@@ -18,10 +18,10 @@ import logging
 import os
 import secrets
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from sqlalchemy import (
@@ -46,9 +46,21 @@ from sqlalchemy import (
     update,
 )
 from sqlalchemy.engine import Connection, Engine
-from sqlalchemy.exc import DBAPIError
+from sqlalchemy.exc import (
+    DBAPIError,
+    IntegrityError,
+    InterfaceError,
+    InternalError,
+    OperationalError,
+    SQLAlchemyError,
+)
 
-from .errors import JobConflictError, JobNotFoundError, LeaseLostError
+from .errors import (
+    JobConflictError,
+    JobNotFoundError,
+    LeaseLostError,
+    StoreUnavailableError,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -91,7 +103,8 @@ jobs = Table(
     Column("has_result", Boolean, nullable=False, default=False),
 )
 
-#: The latest checkpoint and the series so far; rewritten on every geometry update.
+#: The latest checkpoint (nodal state only), rewritten on every geometry update. ``series`` is
+#: read from stores written by earlier versions and no longer written (rows go to job_series).
 job_progress = Table(
     "job_progress",
     metadata,
@@ -99,6 +112,36 @@ job_progress = Table(
     Column("checkpoint", LargeBinary),
     Column("series", Text),
     Column("updated_at", Float),
+)
+
+#: One row of the time series per geometry update, appended as it lands: the cost of recording
+#: an update does not grow with the updates before it.
+job_series = Table(
+    "job_series",
+    metadata,
+    Column("job_id", String(32), primary_key=True),
+    Column("idx", Integer, primary_key=True),
+    Column("row", Text, nullable=False),
+)
+
+#: ``Idempotency-Key`` of a POST and what it created, per owner (``""`` when auth is off).
+idempotency = Table(
+    "idempotency",
+    metadata,
+    Column("owner", String(64), primary_key=True),
+    Column("key", String(200), primary_key=True),
+    Column("request_hash", String(64), nullable=False),
+    Column("kind", String(8), nullable=False),
+    Column("target_id", String(32), nullable=False),
+    Column("created_at", Float, nullable=False),
+)
+
+#: What /health writes to prove the store takes writes (one row per API process).
+store_probe = Table(
+    "store_probe",
+    metadata,
+    Column("name", String(200), primary_key=True),
+    Column("at", Float, nullable=False),
 )
 
 results = Table(
@@ -184,15 +227,29 @@ def new_id() -> str:
     return secrets.token_hex(16)
 
 
+def is_transient(exc: BaseException) -> bool:
+    """A store error that a later try can succeed at: the database unreachable, locked, read
+    only, out of disk, or the connection dropped. Programming and integrity errors are not."""
+    if isinstance(exc, StoreUnavailableError):
+        return True
+    if isinstance(exc, DBAPIError) and exc.connection_invalidated:
+        return True
+    return isinstance(exc, OperationalError | InterfaceError | InternalError)
+
+
+T = TypeVar("T")
+
+
 class Store:
     """Job records, progress, checkpoints, results, sweeps and the worker roll."""
 
-    def __init__(self, url: str) -> None:
+    def __init__(self, url: str, *, busy_timeout_s: float = 30.0) -> None:
         self.url = url
         self.is_sqlite = url.startswith("sqlite")
+        self.busy_timeout_s = busy_timeout_s
         if self.is_sqlite:
-            self.engine = create_engine(url, connect_args={"timeout": 30.0})
-            _tune_sqlite(self.engine)
+            self.engine = create_engine(url, connect_args={"timeout": busy_timeout_s})
+            _tune_sqlite(self.engine, busy_timeout_s)
         else:
             self.engine = create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20)
         self._pid = os.getpid()
@@ -233,6 +290,79 @@ class Store:
             conn.execute(select(1))
         return True
 
+    def probe_write(self, name: str, timeout_s: float = 1.0) -> bool:
+        """Write one row, waiting at most about ``timeout_s`` for a lock; False if it fails.
+
+        /health calls this, so a store that answers reads but refuses writes (read-only
+        file or database, full disk, a lock held too long) shows as degraded."""
+        ms = int(timeout_s * 1000)
+        try:
+            with self.engine.connect() as conn:
+                if self.is_sqlite:
+                    _sqlite_busy_timeout(conn, ms)
+                    conn.execution_options(sqlite_immediate=True)
+                try:
+                    with conn.begin():
+                        if not self.is_sqlite:
+                            conn.exec_driver_sql(f"SET LOCAL lock_timeout = {ms}")
+                            conn.exec_driver_sql(f"SET LOCAL statement_timeout = {2 * ms}")
+                        now = time.time()
+                        probe = update(store_probe).where(store_probe.c.name == name)
+                        if not conn.execute(probe.values(at=now)).rowcount:
+                            conn.execute(insert(store_probe).values(name=name, at=now))
+                finally:
+                    if self.is_sqlite:
+                        conn.execution_options(sqlite_immediate=False)
+                        _sqlite_busy_timeout(conn, int(self.busy_timeout_s * 1000))
+            return True
+        except SQLAlchemyError as exc:
+            logger.warning("store write probe failed: %s", type(exc).__name__)
+            self.reconnect()
+            return False
+
+    def reconnect(self) -> None:
+        """Drop every pooled connection: one opened while the store was read-only (SQLite opens
+        such a file read-only for good) or whose server went away must not be reused."""
+        try:
+            self.engine.dispose()
+        except Exception:  # disposing a broken pool must not hide the error that led here
+            logger.debug("engine dispose failed", exc_info=True)
+
+    def retrying(
+        self,
+        op: Callable[[], T],
+        *,
+        what: str,
+        deadline_s: float,
+        should_give_up: Callable[[], bool] | None = None,
+    ) -> T:
+        """``op()``, retried with backoff (0.05 s doubling to 2 s) and a fresh connection pool
+        while it fails with a transient store error, for up to ``deadline_s``.
+
+        Raises:
+            StoreUnavailableError: still failing at the deadline (or ``should_give_up``).
+            Any non-transient error of ``op`` at once.
+        """
+        deadline = time.monotonic() + deadline_s
+        delay = 0.05
+        tries = 0
+        while True:
+            try:
+                return op()
+            except Exception as exc:
+                if not is_transient(exc):
+                    raise
+                tries += 1
+                if tries == 1 or tries % 10 == 0:
+                    logger.warning(
+                        "store: %s failed (%s, try %d); retrying", what, type(exc).__name__, tries
+                    )
+                self.reconnect()
+                if time.monotonic() + delay > deadline or (should_give_up and should_give_up()):
+                    raise StoreUnavailableError(f"The job store ({what})") from exc
+                time.sleep(delay)
+                delay = min(2.0, delay * 2)
+
     # -- jobs: create and read -----------------------------------------------------------------
 
     def create_job(
@@ -244,17 +374,46 @@ class Store:
         name: str | None = None,
         sweep_id: str | None = None,
         sweep_point: dict[str, Any] | None = None,
-    ) -> str:
+        idempotency: tuple[str, str] | None = None,
+    ) -> tuple[str, bool]:
+        """Insert a queued job; return (its id, False).
+
+        With ``idempotency = (key, request_hash)`` the key is recorded in the same transaction;
+        if the key is already recorded (a retry, or a concurrent twin), nothing is inserted and
+        the earlier job's id is returned with True."""
         job_id = new_id()
-        with self._write() as conn:
-            conn.execute(
-                insert(jobs).values(
-                    **self._job_row(
-                        job_id, spec_json, cycles_total, owner, name, sweep_id, sweep_point
-                    )
-                )
+        row = self._job_row(job_id, spec_json, cycles_total, owner, name, sweep_id, sweep_point)
+        try:
+            with self._write() as conn:
+                conn.execute(insert(jobs).values(**row))
+                if idempotency is not None:
+                    self._insert_key(conn, owner, *idempotency, "job", job_id)
+        except IntegrityError:
+            if idempotency is None:
+                raise
+            return self._replay(owner, idempotency[0]), True
+        return job_id, False
+
+    @staticmethod
+    def _insert_key(
+        conn: Connection, owner: str | None, key: str, digest: str, kind: str, target_id: str
+    ) -> None:
+        conn.execute(
+            insert(idempotency).values(
+                owner=owner or "",
+                key=key,
+                request_hash=digest,
+                kind=kind,
+                target_id=target_id,
+                created_at=time.time(),
             )
-        return job_id
+        )
+
+    def _replay(self, owner: str | None, key: str) -> str:
+        first = self.find_idempotent(owner, key)
+        if first is None:  # the integrity error was not the key's
+            raise JobConflictError(key, f"Could not record Idempotency-Key {key!r}.")
+        return str(first["target_id"])
 
     @staticmethod
     def _job_row(job_id, spec_json, cycles_total, owner, name, sweep_id, sweep_point) -> dict:
@@ -324,11 +483,27 @@ class Store:
         with self._read() as conn:
             final = conn.execute(select(results.c.series).where(results.c.job_id == job_id))
             text = final.scalar_one_or_none()
-            if text is None:
-                text = conn.execute(
-                    select(job_progress.c.series).where(job_progress.c.job_id == job_id)
-                ).scalar_one_or_none()
-        return json.loads(text) if text else {}
+            if text is not None:
+                return json.loads(text)
+            return self._series_so_far(conn, job_id)
+
+    def _series_so_far(
+        self, conn: Connection, job_id: str, n_rows: int | None = None
+    ) -> dict[str, list[float]]:
+        q = select(job_series.c.row).where(job_series.c.job_id == job_id)
+        if n_rows is not None:
+            q = q.where(job_series.c.idx < n_rows)
+        rows = [json.loads(r) for r in conn.execute(q.order_by(job_series.c.idx)).scalars()]
+        if rows:
+            return {name: [row[name] for row in rows] for name in rows[0]}
+        # a store written by an earlier version kept the whole series in job_progress
+        text = conn.execute(
+            select(job_progress.c.series).where(job_progress.c.job_id == job_id)
+        ).scalar_one_or_none()
+        series = json.loads(text) if text else {}
+        if n_rows is not None:
+            series = {k: v[:n_rows] for k, v in series.items()}
+        return series
 
     def get_result(self, job_id: str) -> tuple[dict[str, Any], dict[str, list[float]], Mesh, bool]:
         """(summary, series, mesh, completed) of a job that has a stored result."""
@@ -357,11 +532,17 @@ class Store:
                 for r in rows
             }
 
-    def load_checkpoint(self, job_id: str) -> bytes | None:
+    def load_checkpoint(self, job_id: str) -> tuple[bytes, dict[str, list[float]]] | None:
+        """(checkpoint bytes, the series rows it has done) of the job's last update, or None."""
         with self._read() as conn:
-            return conn.execute(
+            data = conn.execute(
                 select(job_progress.c.checkpoint).where(job_progress.c.job_id == job_id)
             ).scalar_one_or_none()
+            if data is None:
+                return None
+            with np.load(io.BytesIO(data), allow_pickle=False) as z:
+                n_rows = int(z["updates_done"]) if "updates_done" in z.files else None
+            return data, self._series_so_far(conn, job_id, n_rows)
 
     def is_cancel_requested(self, job_id: str) -> bool:
         with self._read() as conn:
@@ -470,9 +651,13 @@ class Store:
         *,
         progress: dict[str, Any],
         checkpoint: bytes,
-        series: dict[str, list[float]],
+        index: int,
+        row: dict[str, float],
     ) -> None:
-        """Store progress, the checkpoint and the series so far in one transaction.
+        """Store progress, the checkpoint and series row ``index`` (0-based) in one transaction.
+
+        The cost does not depend on how many updates came before: the row is appended, the
+        checkpoint holds the nodal state only.
 
         Raises:
             LeaseLostError: the lease was taken over; nothing was written.
@@ -486,12 +671,22 @@ class Store:
             ).rowcount
             if not n:
                 raise LeaseLostError(claim.job_id)
-            values = {"checkpoint": checkpoint, "series": json.dumps(series), "updated_at": now}
+            values = {"checkpoint": checkpoint, "series": None, "updated_at": now}
             changed = conn.execute(
                 update(job_progress).where(job_progress.c.job_id == claim.job_id).values(**values)
             ).rowcount
             if not changed:
                 conn.execute(insert(job_progress).values(job_id=claim.job_id, **values))
+            # rows past the checkpoint a lost attempt may have left (never, with this
+            # transaction, but a resumed run must own its rows from here on)
+            conn.execute(
+                job_series.delete().where(
+                    and_(job_series.c.job_id == claim.job_id, job_series.c.idx >= index)
+                )
+            )
+            conn.execute(
+                insert(job_series).values(job_id=claim.job_id, idx=index, row=json.dumps(row))
+            )
 
     def set_job_fields(self, claim: Claim, **values: Any) -> None:
         with self._write() as conn:
@@ -531,6 +726,7 @@ class Store:
             if not n:
                 raise LeaseLostError(claim.job_id)
             if mesh is not None:
+                conn.execute(job_series.delete().where(job_series.c.job_id == claim.job_id))
                 conn.execute(results.delete().where(results.c.job_id == claim.job_id))
                 conn.execute(
                     insert(results).values(
@@ -608,6 +804,46 @@ class Store:
             ]
         return requeue
 
+    def queued_enqueued_before(self, before: float, limit: int = 10_000) -> list[str]:
+        """Queued jobs whose last enqueue is older than ``before`` (reconciliation candidates)."""
+        with self._read() as conn:
+            return [
+                r.id
+                for r in conn.execute(
+                    select(jobs.c.id)
+                    .where(and_(jobs.c.status == "queued", jobs.c.enqueued_at < before))
+                    .order_by(jobs.c.created_at)
+                    .limit(limit)
+                )
+            ]
+
+    def count_active(self, owner: str | None) -> int:
+        """Queued and running jobs of ``owner`` (None: the jobs without an owner)."""
+        cond = jobs.c.owner.is_(None) if owner is None else jobs.c.owner == owner
+        with self._read() as conn:
+            return int(
+                conn.execute(
+                    select(func.count())
+                    .select_from(jobs)
+                    .where(and_(cond, jobs.c.status.in_(ACTIVE)))
+                ).scalar_one()
+            )
+
+    # -- idempotency keys ----------------------------------------------------------------------
+
+    def find_idempotent(self, owner: str | None, key: str) -> dict[str, Any] | None:
+        with self._read() as conn:
+            row = (
+                conn.execute(
+                    select(idempotency).where(
+                        and_(idempotency.c.owner == (owner or ""), idempotency.c.key == key)
+                    )
+                )
+                .mappings()
+                .first()
+            )
+        return dict(row) if row else None
+
     # -- sweeps --------------------------------------------------------------------------------
 
     def create_sweep(
@@ -618,11 +854,27 @@ class Store:
         base_json: str,
         grid: dict[str, list[Any]],
         points: list[tuple[dict[str, Any], str, int]],
-    ) -> tuple[str, list[str]]:
-        """One sweep row and one job per (point, spec_json, cycles_total), in one transaction."""
+        idempotency: tuple[str, str] | None = None,
+    ) -> tuple[str, list[str], bool]:
+        """One sweep row and one job per (point, spec_json, cycles_total), in one transaction;
+        (sweep id, job ids, False), or (the earlier sweep's id, [], True) for a replayed
+        ``idempotency`` key (see ``create_job``)."""
         sweep_id = new_id()
         job_ids = [new_id() for _ in points]
+        try:
+            self._insert_sweep(sweep_id, job_ids, owner, name, base_json, grid, points, idempotency)
+        except IntegrityError:
+            if idempotency is None:
+                raise
+            return self._replay(owner, idempotency[0]), [], True
+        return sweep_id, job_ids, False
+
+    def _insert_sweep(
+        self, sweep_id, job_ids, owner, name, base_json, grid, points, idempotency
+    ) -> None:
         with self._write() as conn:
+            if idempotency is not None:
+                self._insert_key(conn, owner, *idempotency, "sweep", sweep_id)
             conn.execute(
                 insert(sweeps).values(
                     id=sweep_id,
@@ -641,7 +893,6 @@ class Store:
                     for jid, (point, spec, cycles) in zip(job_ids, points, strict=True)
                 ],
             )
-        return sweep_id, job_ids
 
     def get_sweep(self, sweep_id: str, owner: str | None = None) -> dict[str, Any]:
         cond = sweeps.c.id == sweep_id
@@ -690,21 +941,28 @@ class Store:
         with self._read() as conn:
             return {r[0]: int(r[1]) for r in conn.execute(q)}
 
-    def throughput(self) -> tuple[float, int]:
-        """(simulated cycles per second of the running jobs, cycles simulated in total)."""
+    def throughput(self, owner: str | None = None) -> tuple[float, int]:
+        """(simulated cycles per second of the running jobs, cycles simulated in total), of
+        ``owner``'s jobs when given."""
+        mine = jobs.c.owner == owner if owner is not None else None
+        rate_q = select(func.coalesce(func.sum(jobs.c.cycles_per_s), 0.0)).where(
+            jobs.c.status == "running"
+        )
+        total_q = select(func.coalesce(func.sum(jobs.c.cycles_done), 0))
+        if mine is not None:
+            rate_q, total_q = rate_q.where(mine), total_q.where(mine)
         with self._read() as conn:
-            rate = conn.execute(
-                select(func.coalesce(func.sum(jobs.c.cycles_per_s), 0.0)).where(
-                    jobs.c.status == "running"
-                )
-            ).scalar_one()
-            total = conn.execute(
-                select(func.coalesce(func.sum(jobs.c.cycles_done), 0))
-            ).scalar_one()
+            rate = conn.execute(rate_q).scalar_one()
+            total = conn.execute(total_q).scalar_one()
         return float(rate), int(total)
 
 
-def _tune_sqlite(engine: Engine) -> None:
+def _sqlite_busy_timeout(conn: Connection, ms: int) -> None:
+    conn.exec_driver_sql(f"PRAGMA busy_timeout={ms}")
+    conn.commit()  # end the transaction the statement began; the setting stays
+
+
+def _tune_sqlite(engine: Engine, busy_timeout_s: float) -> None:
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_conn, _record):  # noqa: ANN001 - DB-API objects
         # Let SQLAlchemy's "begin" event issue BEGIN itself (pysqlite's own is deferred-only).
@@ -712,7 +970,7 @@ def _tune_sqlite(engine: Engine) -> None:
         cur = dbapi_conn.cursor()
         cur.execute("PRAGMA journal_mode=WAL")
         cur.execute("PRAGMA synchronous=NORMAL")
-        cur.execute("PRAGMA busy_timeout=30000")
+        cur.execute(f"PRAGMA busy_timeout={int(busy_timeout_s * 1000)}")
         cur.close()
 
     @event.listens_for(engine, "begin")
@@ -726,12 +984,12 @@ def _tune_sqlite(engine: Engine) -> None:
 _stores: dict[tuple[int, str], Store] = {}
 
 
-def get_store(url: str) -> Store:
+def get_store(url: str, *, busy_timeout_s: float = 30.0) -> Store:
     """One ``Store`` per process and URL (a forked worker never reuses its parent's pool)."""
     key = (os.getpid(), url)
     store = _stores.get(key)
     if store is None:
-        store = Store(url)
+        store = Store(url, busy_timeout_s=busy_timeout_s)
         store.create_schema()
         _stores[key] = store
     return store

@@ -2,10 +2,22 @@
 
 ``startup()`` runs in huey's ``on_startup`` hook, once in every forked worker process, and starts
 the Taichi runtime there (never in the consumer parent: a process that forks after ``ti.init``
-hangs). ``execute_job`` then claims the job record with a lease, resumes from the stored checkpoint
-if there is one, renews the lease from a heartbeat thread, stores progress + checkpoint + series
-after every geometry update, polls the record's ``cancel_requested`` flag in ``should_stop`` and
-writes the result. Exceptions are caught only at the job level and recorded as ``failed``.
+hangs); it also ties the process to its parent, so a worker never outlives its consumer.
+``execute_job`` then claims the job record with a lease, resumes from the stored checkpoint if
+there is one, renews the lease and watches for a cancel from a thread, stores progress,
+checkpoint and one series row after every geometry update, and writes the result.
+
+Faults, and what each does to the job:
+
+- a solver error or an unreadable spec: the job is ``failed`` with a plain message (never SQL,
+  parameters or the lease token);
+- a store error (locked, read only, unreachable): retried with backoff on a fresh connection
+  pool for up to ``store_retry_s``; the run waits meanwhile. If the store is still down, the
+  attempt is abandoned, not failed: the lease runs out and the job resumes from its last
+  checkpoint on the next claim;
+- SIGTERM/SIGINT, or the parent consumer dying: the job is handed back (``queued``) at once and
+  the next worker resumes it from its checkpoint;
+- a lease taken over by another worker: this attempt stops writing and walks away.
 """
 
 from __future__ import annotations
@@ -16,25 +28,42 @@ import socket
 import threading
 import time
 
+from sqlalchemy.exc import SQLAlchemyError
+
 from kernels import init_runtime, run_simulation
+from kernels.errors import SimulationError, StopRequested
 from kernels.results import Checkpoint, SimulationResult, UpdateReport
 from schemas import JobSpec
 
-from .config import get_settings
-from .errors import LeaseLostError
+from .config import Settings, get_settings
+from .errors import LeaseLostError, StoreUnavailableError
+from .lifecycle import on_orphan, terminate_self
 from .store import Claim, Mesh, Store, get_store
 
 logger = logging.getLogger(__name__)
 
 _state: dict[str, object] = {}
+#: Set when this worker's consumer process is gone: take no further job.
+_orphaned = threading.Event()
+#: Set while ``execute_job`` runs a job in this process.
+_busy = threading.Event()
+
+#: Longest error message stored on a job [characters].
+MAX_ERROR_CHARS = 1000
 
 
 def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def store_of(settings: Settings) -> Store:
+    return get_store(settings.store_url, busy_timeout_s=settings.sqlite_busy_timeout_s)
+
+
 def startup() -> None:
-    """huey on_startup hook: start Taichi in this worker process and announce the worker."""
+    """huey on_startup hook: start Taichi, announce the worker, and say what to do if the
+    consumer dies (the consumer made every forked child exit with it)."""
+    on_orphan(_hand_back)
     settings = get_settings()
     if settings.worker_nice:
         # Before ti.init: the solver's CPU threads inherit it. The solver uses every core it
@@ -49,8 +78,11 @@ def startup() -> None:
         logging.shutdown()
         os._exit(3)  # the consumer restarts it; a worker without a runtime must not take jobs
     _state["arch"] = arch
-    store = get_store(settings.store_url)
-    store.worker_seen(worker_name(), arch)
+    store = store_of(settings)
+    try:
+        store.worker_seen(worker_name(), arch)
+    except SQLAlchemyError as exc:  # the roll is for /health only; the next beat retries
+        logger.warning("worker roll not written at start-up: %s", type(exc).__name__)
     stop = threading.Event()
     _state["stop"] = stop
     thread = threading.Thread(target=_announce, args=(store, arch, stop), daemon=True)
@@ -64,6 +96,17 @@ def shutdown() -> None:
         stop.set()
 
 
+def _hand_back() -> None:
+    """The consumer is gone: take no new job, and hand back the running one (SIGTERM raises
+    KeyboardInterrupt in it, as huey's own stop does); the process then exits."""
+    _orphaned.set()
+    if _busy.is_set():
+        terminate_self()
+        deadline = time.monotonic() + 30.0
+        while _busy.is_set() and time.monotonic() < deadline:
+            time.sleep(0.05)
+
+
 def _announce(store: Store, arch: str, stop: threading.Event) -> None:
     """Refresh this worker's row in the roll /health reads."""
     interval = max(1.0, get_settings().heartbeat_s)
@@ -71,19 +114,25 @@ def _announce(store: Store, arch: str, stop: threading.Event) -> None:
         try:
             store.worker_seen(worker_name(), arch)
         except Exception:  # a store outage must not kill the worker; the next beat retries
-            logger.exception("worker roll update failed")
+            logger.warning("worker roll update failed; retrying in %.0f s", interval)
 
 
-class _LeaseKeeper:
-    """Renews the lease every ``heartbeat_s`` while a job runs, independent of update length."""
+class _JobWatch:
+    """While a job runs: renews the lease every ``heartbeat_s`` and reads the job's cancel
+    flag every ``cancel_poll_s``, so ``should_stop`` costs the solver nothing and a cancel
+    reaches it within about ``cancel_poll_s`` plus one stage of an update."""
 
-    def __init__(self, store: Store, claim: Claim, lease_s: float, every_s: float) -> None:
-        self.store, self.claim, self.lease_s, self.every_s = store, claim, lease_s, every_s
+    def __init__(self, store: Store, claim: Claim, settings: Settings) -> None:
+        self.store, self.claim = store, claim
+        self.lease_s = settings.lease_s
+        self.heartbeat_s = settings.heartbeat_s
+        self.cancel_poll_s = min(settings.cancel_poll_s, settings.heartbeat_s)
         self.lost = threading.Event()
+        self.cancelled = threading.Event()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True, name="hipwear-lease")
 
-    def __enter__(self) -> _LeaseKeeper:
+    def __enter__(self) -> _JobWatch:
         self._thread.start()
         return self
 
@@ -91,14 +140,27 @@ class _LeaseKeeper:
         self._stop.set()
         self._thread.join(timeout=5.0)
 
+    def should_stop(self) -> bool:
+        return self.lost.is_set() or self.cancelled.is_set()
+
     def _loop(self) -> None:
-        while not self._stop.wait(self.every_s):
+        next_beat = time.monotonic() + self.heartbeat_s
+        while not self._stop.wait(self.cancel_poll_s):
             try:
-                if not self.store.heartbeat(self.claim, self.lease_s):
-                    self.lost.set()
-                    return
-            except Exception:  # transient store error: the lease still has time left
-                logger.exception("heartbeat for job %s failed", self.claim.job_id)
+                if self.store.is_cancel_requested(self.claim.job_id):
+                    self.cancelled.set()
+                if time.monotonic() >= next_beat:
+                    next_beat = time.monotonic() + self.heartbeat_s
+                    if not self.store.heartbeat(self.claim, self.lease_s):
+                        self.lost.set()
+                        return
+            except Exception as exc:  # a store fault: the lease still has time left
+                logger.warning(
+                    "job %s: lease/cancel check failed (%s); retrying",
+                    self.claim.job_id,
+                    type(exc).__name__,
+                )
+                self.store.reconnect()
 
 
 def _mesh_of(result: SimulationResult) -> Mesh:
@@ -120,121 +182,217 @@ def _summary_json(summary: dict) -> dict:
 
 def execute_job(job_id: str) -> None:
     """Run one job to the end, to a cancel, or to a recorded failure."""
+    if _orphaned.is_set():
+        logger.warning("job %s: this worker's consumer is gone; not taking it", job_id)
+        return
+    _busy.set()
+    try:
+        _execute(job_id)
+    finally:
+        _busy.clear()
+
+
+def _execute(job_id: str) -> None:
     settings = get_settings()
-    store = get_store(settings.store_url)
+    store = store_of(settings)
+    retry_s = settings.store_retry_s
     name = worker_name()
     arch = str(_state.get("arch", settings.arch))
-    claim = store.claim(job_id, name, settings.lease_s, arch)
+    try:
+        claim = store.retrying(
+            lambda: store.claim(job_id, name, settings.lease_s, arch),
+            what="claim",
+            deadline_s=retry_s,
+        )
+    except StoreUnavailableError:
+        # the message is spent; the reaper's reconciliation enqueues the job again
+        logger.error("job %s: store unavailable; not claimed (it will be re-enqueued)", job_id)
+        return
     if claim is None:
         logger.info("job %s: not claimable (taken, finished or cancelled); skipping", job_id)
         return
     try:
+        stored = store.retrying(
+            lambda: store.load_checkpoint(job_id), what="checkpoint read", deadline_s=retry_s
+        )
+    except StoreUnavailableError:
+        logger.error("job %s: store unavailable; attempt abandoned to its lease", job_id)
+        return
+    try:
         spec = JobSpec.model_validate_json(claim.spec_json)
         inputs = spec.to_kernel_inputs()
-        data = store.load_checkpoint(job_id)
-        resume = Checkpoint.from_bytes(data) if data else None
+        resume = None
+        if stored is not None:
+            data, series = stored
+            resume = Checkpoint.from_bytes(data)
+            if series:  # a checkpoint of this version holds no series; an older one does
+                resume.series = series
     except Exception as exc:  # job level: a stored spec or checkpoint that cannot be read
         logger.exception("job %s: cannot prepare the run", job_id)
-        _record_failure(store, claim, exc)
+        _record_failure(store, claim, exc, retry_s)
         return
     if resume is not None:
-        store.set_job_fields(claim, resumed_from_cycle=resume.cycles_done)
+        _write_or_abandon(
+            store, claim, retry_s, "resume mark", resumed_from_cycle=resume.cycles_done
+        )
         logger.info(
             "job %s: resuming from cycle %d (attempt %d)", job_id, resume.cycles_done, claim.attempt
         )
-    start_cycle = resume.cycles_done if resume is not None else 0
+    start_updates = resume.updates_done if resume is not None else 0
+    start_cycles = resume.cycles_done if resume is not None else 0
     delay = settings.test_update_delay_s
 
-    with _LeaseKeeper(store, claim, settings.lease_s, settings.heartbeat_s) as keeper:
+    with _JobWatch(store, claim, settings) as watch:
 
         def on_update(report: UpdateReport) -> None:
-            done_here = report.cycles_done - start_cycle
-            rate = done_here / report.elapsed_s if report.elapsed_s > 0 else None
-            eta = (report.cycles_total - report.cycles_done) / rate if rate else None
-            store.record_update(
-                claim,
-                settings.lease_s,
-                progress=_progress(report, rate, eta),
-                checkpoint=report.checkpoint.to_bytes(),
-                series=report.checkpoint.series,
+            progress = _progress(report, start_updates, start_cycles)
+            checkpoint = report.state_checkpoint().to_bytes()
+            store.retrying(
+                lambda: store.record_update(
+                    claim,
+                    settings.lease_s,
+                    progress=progress,
+                    checkpoint=checkpoint,
+                    index=report.updates_done - 1,
+                    row=report.latest,
+                ),
+                what="progress write",
+                deadline_s=retry_s,
+                should_give_up=watch.lost.is_set,
             )
             if delay:
                 time.sleep(delay)
 
-        def should_stop() -> bool:
-            return keeper.lost.is_set() or store.is_cancel_requested(job_id)
-
         t_run = time.perf_counter()
         try:
             result = run_simulation(
-                inputs, on_update=on_update, resume=resume, should_stop=should_stop
+                inputs, on_update=on_update, resume=resume, should_stop=watch.should_stop
             )
         except LeaseLostError:
             logger.warning("job %s: lease lost to another worker; abandoning this attempt", job_id)
             return
+        except StoreUnavailableError:
+            logger.error(
+                "job %s: store unavailable for %.0f s; attempt abandoned, it resumes from its "
+                "checkpoint when the lease runs out",
+                job_id,
+                retry_s,
+            )
+            return
+        except StopRequested:
+            # cancelled before the first update completed: nothing to keep
+            if watch.lost.is_set():
+                return
+            _finish_or_abandon(store, claim, retry_s, "cancelled")
+            logger.info("job %s cancelled before its first update", job_id)
+            return
         except KeyboardInterrupt:
-            # huey's shutdown interrupts the worker: hand the job back at once (the reaper
-            # enqueues it again) instead of waiting for the lease to go stale.
+            # huey's stop (SIGTERM/SIGINT) or the consumer's death interrupts the worker: hand
+            # the job back at once instead of waiting for the lease to go stale.
             logger.warning("job %s: worker stopping; job released to the queue", job_id)
-            store.release(claim)
+            try:
+                store.retrying(lambda: store.release(claim), what="release", deadline_s=5.0)
+            except StoreUnavailableError:
+                logger.error("job %s: could not release it; its lease will run out", job_id)
             raise
         except Exception as exc:  # job level: record it, keep the worker alive
             logger.exception("job %s failed", job_id)
-            _record_failure(store, claim, exc)
+            _record_failure(store, claim, exc, retry_s)
             return
 
     run_wall_s = time.perf_counter() - t_run
-    if keeper.lost.is_set():
+    if watch.lost.is_set():
         logger.warning("job %s: lease lost to another worker; result discarded", job_id)
         return
     status = "succeeded" if result.completed else "cancelled"
-    try:
-        store.finish(
-            claim,
-            status,
-            summary=_summary_json(result.summary),
-            series=result.series_json(),
-            mesh=_mesh_of(result),
-            completed=result.completed,
-            extra={
-                "loop_wall_s": result.loop_wall_s,
-                "run_wall_s": run_wall_s,
-                "arch": result.arch,
-                "cycles_per_s": None,
-                **(
-                    {"cycles_done": int(result.series["cycles"][-1])}
-                    if len(result.series.get("cycles", ())) and result.completed
-                    else {}
-                ),
-            },
-        )
-    except LeaseLostError:
-        logger.warning("job %s: lease lost before the result was stored; discarded", job_id)
-        return
+    extra = {
+        "loop_wall_s": result.loop_wall_s,
+        "run_wall_s": run_wall_s,
+        "arch": result.arch,
+        "cycles_per_s": None,
+        "eta_s": None,
+    }
+    if len(result.series.get("cycles", ())) and result.completed:
+        extra["cycles_done"] = int(result.series["cycles"][-1])
+    _finish_or_abandon(
+        store,
+        claim,
+        retry_s,
+        status,
+        summary=_summary_json(result.summary),
+        series=result.series_json(),
+        mesh=_mesh_of(result),
+        completed=result.completed,
+        extra=extra,
+    )
     logger.info("job %s %s in %.3f s of loop time", job_id, status, result.loop_wall_s)
 
 
-def _progress(report: UpdateReport, rate: float | None, eta: float | None) -> dict:
+def _progress(report: UpdateReport, start_updates: int, start_cycles: int) -> dict:
+    """Progress of the job; the ETA scales the time per update of this attempt.
+
+    Updates cost about the same whatever cycles they cover (the early creep phase takes many
+    short ones), so an ETA from cycles per second reads hours on a one-second run."""
+    done_here = report.updates_done - start_updates
+    elapsed = report.elapsed_s
+    per_update = elapsed / done_here if done_here > 0 and elapsed > 0 else None
+    left = report.updates_total - report.updates_done
     return {
         "cycles_done": int(report.cycles_done),
         "cycles_total": int(report.cycles_total),
         "updates_done": int(report.updates_done),
         "updates_total": int(report.updates_total),
         "phase": str(report.phase),
-        "elapsed_s": float(report.elapsed_s),
-        "cycles_per_s": rate,
-        "eta_s": eta,
+        "elapsed_s": float(elapsed),
+        "cycles_per_s": (report.cycles_done - start_cycles) / elapsed if elapsed > 0 else None,
+        "eta_s": per_update * left if per_update is not None else None,
     }
 
 
-def _record_failure(store: Store, claim: Claim, exc: Exception) -> None:
-    cycle = getattr(exc, "cycle", None)
+def _write_or_abandon(store: Store, claim: Claim, retry_s: float, what: str, **values) -> None:
     try:
-        store.finish(
-            claim,
-            "failed",
-            error=f"{type(exc).__name__}: {exc}",
-            error_cycle=int(cycle) if cycle is not None else None,
+        store.retrying(lambda: store.set_job_fields(claim, **values), what=what, deadline_s=retry_s)
+    except StoreUnavailableError:
+        logger.error("job %s: %s not stored (store unavailable)", claim.job_id, what)
+
+
+def _finish_or_abandon(store: Store, claim: Claim, retry_s: float, status: str, **kw) -> None:
+    try:
+        store.retrying(
+            lambda: store.finish(claim, status, **kw), what="final write", deadline_s=retry_s
         )
     except LeaseLostError:
-        logger.warning("job %s: lease lost before the failure was stored", claim.job_id)
+        logger.warning("job %s: lease lost before the %s state was stored", claim.job_id, status)
+    except StoreUnavailableError:
+        logger.error(
+            "job %s: store unavailable; %s state not stored, the job resumes from its "
+            "checkpoint when the lease runs out",
+            claim.job_id,
+            status,
+        )
+
+
+def public_error(exc: BaseException, claim: Claim | None = None) -> str:
+    """The message a job's ``error`` shows: the solver's own sentence, or the exception's type
+    and message; never a store error's SQL or parameters, never the lease token."""
+    if isinstance(exc, SimulationError):
+        text = str(exc)
+    elif isinstance(exc, SQLAlchemyError):
+        text = f"{type(exc).__name__}: the job store refused an operation"
+    else:
+        text = f"{type(exc).__name__}: {exc}"
+    if claim is not None:
+        text = text.replace(claim.token, "<lease>")
+    return text if len(text) <= MAX_ERROR_CHARS else text[: MAX_ERROR_CHARS - 3] + "..."
+
+
+def _record_failure(store: Store, claim: Claim, exc: Exception, retry_s: float) -> None:
+    cycle = getattr(exc, "cycle", None)
+    _finish_or_abandon(
+        store,
+        claim,
+        retry_s,
+        "failed",
+        error=public_error(exc, claim),
+        error_cycle=int(cycle) if cycle is not None else None,
+    )

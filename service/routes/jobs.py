@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Header, Query, Response
 from fastapi.responses import PlainTextResponse
 
 from schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
@@ -14,15 +14,14 @@ from schemas.api import (
     JobPage,
     JobPublic,
     MeshPublic,
-    Problem,
     Progress,
     ResultPublic,
     SeriesPublic,
 )
 
-from ..config import Settings
+from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
-from ..errors import ResultNotReadyError, SpecRejectedError
+from ..errors import PROBLEM_RESPONSE, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
 from ..store import Store
 
@@ -30,10 +29,18 @@ router = APIRouter(prefix="/jobs", tags=["jobs"])
 
 Responses = dict[int | str, dict[str, Any]]
 
-PROBLEM: dict[str, Any] = {"model": Problem, "content": {"application/problem+json": {}}}
+PROBLEM = PROBLEM_RESPONSE
 ERRORS_READ: Responses = {401: PROBLEM, 404: PROBLEM}
 ERRORS_RESULT: Responses = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
-ERRORS_WRITE: Responses = {400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM}
+ERRORS_WRITE: Responses = {
+    400: PROBLEM,
+    401: PROBLEM,
+    413: PROBLEM,
+    415: PROBLEM,
+    422: PROBLEM,
+    429: PROBLEM,
+    503: PROBLEM,
+}
 
 
 def _ts(value: float | None) -> datetime | None:
@@ -83,29 +90,6 @@ def job_public(row: dict[str, Any]) -> JobPublic:
     )
 
 
-def check_limits(spec: JobSpec, settings: Settings, prefix: str = "body") -> None:
-    """Service limits on top of the schema's own ranges (settings, so operators can tune them)."""
-    errors = []
-    if spec.mesh.bearing_nodes > settings.max_bearing_nodes:
-        errors.append(
-            {
-                "loc": f"{prefix}.mesh.bearing_nodes",
-                "msg": f"must be at most {settings.max_bearing_nodes} on this service",
-                "value": spec.mesh.bearing_nodes,
-            }
-        )
-    if spec.schedule.cycles > settings.max_cycles:
-        errors.append(
-            {
-                "loc": f"{prefix}.schedule.cycles",
-                "msg": f"must be at most {settings.max_cycles} on this service",
-                "value": spec.schedule.cycles,
-            }
-        )
-    if errors:
-        raise SpecRejectedError(errors)
-
-
 @router.post(
     "",
     status_code=202,
@@ -120,15 +104,42 @@ def submit_job(
     store: StoreDep,
     queue: QueueDep,
     owner: OwnerDep,
+    idempotency_key: Annotated[
+        str | None,
+        Header(
+            description=(
+                "Makes a retry safe: a second POST with the same key and the same spec answers "
+                "with the first job instead of creating a twin (a different spec: 422)."
+            ),
+        ),
+    ] = None,
 ) -> JobPublic:
-    """Queue one simulation; answers 202 with the job record and ``Location: /jobs/{id}``."""
-    check_limits(spec, settings)
-    job_id = store.create_job(
-        spec.model_dump_json(), cycles_total=spec.schedule.cycles, owner=owner, name=spec.name
-    )
-    queue.submit([job_id], store)
+    """Queue one simulation; answers 202 with the job record and ``Location: /jobs/{id}``.
+
+    Refused before anything is stored: a spec over the service's limits or whose estimated
+    memory or work is too large (422, naming the field and the estimate), an owner with too
+    many active jobs (429 with Retry-After)."""
+    key = admission.idempotency_key(idempotency_key)
+    spec_json = spec.model_dump_json()
+    digest = admission.request_hash("job", spec_json)
+    job_id = admission.replayed_target(store, owner, key, "job", digest)
+    replayed = job_id is not None
+    if job_id is None:
+        admission.check_spec(spec, settings)
+        admission.check_quota(store, owner, 1, settings)
+        job_id, replayed = store.create_job(
+            spec_json,
+            cycles_total=spec.schedule.cycles,
+            owner=owner,
+            name=spec.name,
+            idempotency=(key, digest) if key else None,
+        )
+        if not replayed:
+            queue.submit([job_id], store)
     response.headers["Location"] = f"/jobs/{job_id}"
-    return job_public(store.get_job(job_id))
+    if replayed:
+        response.headers["Idempotent-Replayed"] = "true"
+    return job_public(store.get_job(job_id, owner))
 
 
 @router.get("", response_model=JobPage, responses={401: PROBLEM, 422: PROBLEM}, summary="List jobs")

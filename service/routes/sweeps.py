@@ -6,18 +6,19 @@ import itertools
 import json
 import math
 from datetime import UTC, datetime
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Header, Response
 from pydantic import ValidationError
 
 from schemas import JobSpec
 from schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPublic
 
+from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
+from ..errors import PROBLEM_RESPONSE as PROBLEM
 from ..errors import SpecRejectedError
-from .jobs import PROBLEM, check_limits
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
 
@@ -105,7 +106,15 @@ def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], Jo
     "",
     status_code=202,
     response_model=SweepPublic,
-    responses={400: PROBLEM, 401: PROBLEM, 413: PROBLEM, 422: PROBLEM},
+    responses={
+        400: PROBLEM,
+        401: PROBLEM,
+        413: PROBLEM,
+        415: PROBLEM,
+        422: PROBLEM,
+        429: PROBLEM,
+        503: PROBLEM,
+    },
     summary="Submit a sweep",
 )
 def create_sweep(
@@ -115,20 +124,40 @@ def create_sweep(
     store: StoreDep,
     queue: QueueDep,
     owner: OwnerDep,
+    idempotency_key: Annotated[
+        str | None,
+        Header(description="Makes a retry safe (see POST /jobs)."),
+    ] = None,
 ) -> SweepPublic:
-    """Expand the grid (Cartesian product), validate every point, then queue one job each."""
-    points = _points(body, settings.max_sweep_points)
-    for point, spec in points:
-        check_limits(spec, settings, prefix=f"body.grid {point}")
-    sweep_id, job_ids = store.create_sweep(
-        owner=owner,
-        name=body.name,
-        base_json=body.base.model_dump_json(),
-        grid=body.grid,
-        points=[(p, s.model_dump_json(), s.schedule.cycles) for p, s in points],
-    )
-    queue.submit(job_ids, store)
+    """Expand the grid (Cartesian product), validate every point, then queue one job each.
+
+    The number of points is counted and refused before anything is expanded; every point must
+    pass the same limits and cost estimate as a single job; the owner's quota counts them all."""
+    key = admission.idempotency_key(idempotency_key)
+    digest = admission.request_hash("sweep", body.model_dump_json())
+    sweep_id = admission.replayed_target(store, owner, key, "sweep", digest)
+    replayed = sweep_id is not None
+    if sweep_id is None:
+        points = _points(body, settings.max_sweep_points)
+        errors = []
+        for point, spec in points:
+            errors += admission.spec_errors(spec, settings, prefix=f"body.grid {point}")
+        if errors:
+            raise SpecRejectedError(errors)
+        admission.check_quota(store, owner, len(points), settings)
+        sweep_id, job_ids, replayed = store.create_sweep(
+            owner=owner,
+            name=body.name,
+            base_json=body.base.model_dump_json(),
+            grid=body.grid,
+            points=[(p, s.model_dump_json(), s.schedule.cycles) for p, s in points],
+            idempotency=(key, digest) if key else None,
+        )
+        if not replayed:
+            queue.submit(job_ids, store)
     response.headers["Location"] = f"/sweeps/{sweep_id}"
+    if replayed:
+        response.headers["Idempotent-Replayed"] = "true"
     return sweep_public(store, sweep_id, owner)
 
 

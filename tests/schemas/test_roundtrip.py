@@ -174,3 +174,40 @@ def test_a_sweep_body_with_any_base_round_trips(data):
     base = _valid(data)
     body = SweepCreate(base=base, grid={"bearing.radial_clearance_mm": [0.02, 0.04]})
     assert SweepCreate.model_validate_json(body.model_dump_json()) == body
+
+
+def test_a_creep_tolerance_below_what_f64_can_reach_is_refused_naming_the_field():
+    """1e-300 burned 150 s of contact solves and then failed; the fixed point stalls near
+    1e-15 relative (measured on the paper's case), so the schema's floor is 1e-13."""
+    try:
+        JobSpec.model_validate({"schedule": {"creep_tolerance": 1e-300}})
+    except ValidationError as err:
+        (e,) = err.errors()
+        assert e["loc"] == ("schedule", "creep_tolerance") and e["input"] == 1e-300
+    else:
+        raise AssertionError("an unreachable tolerance must be refused")
+    assert JobSpec.model_validate({"schedule": {"creep_tolerance": 1e-13}})
+
+
+def test_a_subnormal_number_is_refused_naming_the_field():
+    """A Taichi process (the worker) runs with flush-to-zero: 5e-324 reads as 0 there, so a
+    spec holding one would not be the spec the API accepted. Found by the round-trip property
+    test when the session had started Taichi."""
+    table = {
+        "time_s": [0, 0.25, 0.5, 0.75],
+        "load_n": [5e-324, 0, 0, 0],
+        "flexion_deg": [0, 0, 0, 0],
+        "rotation_deg": [0, 0, 0, 0],
+    }
+    try:
+        JobSpec.model_validate({"gait": {"table": table}})
+    except ValidationError as err:
+        assert "load_n[0] = 5e-324 is a subnormal number" in str(err)
+    else:
+        raise AssertionError("a subnormal load must be refused")
+    try:
+        JobSpec.model_validate({"bearing": {"inclination_deg": -1e-310}})
+    except ValidationError as err:
+        assert "inclination_deg = -1e-310" in str(err)
+    else:
+        raise AssertionError("a subnormal angle must be refused")

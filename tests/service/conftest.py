@@ -119,7 +119,8 @@ def redis_pg_backend(tmp_path: Path) -> Iterator[Backend]:
     with psycopg.connect(PG_ADMIN, autocommit=True) as conn:
         conn.execute(f'DROP DATABASE IF EXISTS "{dbname}" WITH (FORCE)')
     client = redis.Redis.from_url(REDIS_URL)
-    for key in client.scan_iter(f"*{queue_name}*"):
+    # huey keeps only the letters and digits of the queue name in its keys
+    for key in client.scan_iter(f"*{''.join(c for c in queue_name if c.isalnum())}*"):
         client.delete(key)
 
 

@@ -148,15 +148,17 @@ def test_sweep_errors_name_the_grid_entry(sqlite_backend, make_client):
 
 
 def test_health_is_open_and_metrics_are_prometheus_text(sqlite_backend, make_client):
-    client = make_client(sqlite_backend.settings(auth_tokens=["alpha"]))
+    client = make_client(sqlite_backend.settings(auth_tokens=["alpha"], admin_tokens=["ops"]))
     health = client.get("/health").json()
     assert health["status"] == "ok" and health["store"] and health["queue"]
+    assert health["store_writable"] is True
     assert health["queue_backend"] == "sqlite"
     assert_problem(client.get("/metrics"), 401)
     client.post("/jobs", json=SMALL_JOB, headers={"Authorization": "Bearer alpha"})
-    text = client.get("/metrics", headers={"Authorization": "Bearer alpha"}).text
+    text = client.get("/metrics", headers={"Authorization": "Bearer ops"}).text
     assert 'hipwear_jobs{status="queued"} 1' in text
     assert "hipwear_queue_depth 1" in text
+    assert "hipwear_queue_missing 0" in text and "hipwear_queue_requeued_total 0" in text
     assert "hipwear_simulated_cycles_per_second" in text
 
 

@@ -1,0 +1,104 @@
+"""What a submission must pass before anything is stored: the service's limits, the job's
+estimated cost, the owner's quota, and the ``Idempotency-Key`` that makes a retry safe.
+
+Every check here runs in the API process on the spec alone (``schemas.cost`` estimates memory
+and work without the solver), so a job that would exhaust a worker is refused with a 422 that
+names the field and the estimate, before a byte of it is queued.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+
+from schemas import JobSpec
+from schemas.cost import check_cost
+
+from .config import Settings
+from .errors import IdempotencyKeyError, SpecRejectedError, TooManyJobsError, render_value
+from .store import Store
+
+#: What an ``Idempotency-Key`` may be: 1 to 200 visible ASCII characters.
+_KEY = re.compile(r"[\x21-\x7e]{1,200}")
+
+
+def spec_errors(spec: JobSpec, settings: Settings, prefix: str = "body") -> list[dict]:
+    """Service limits on top of the schema's own ranges, and the job's estimated cost."""
+    errors = []
+    if spec.mesh.bearing_nodes > settings.max_bearing_nodes:
+        errors.append(
+            {
+                "loc": f"{prefix}.mesh.bearing_nodes",
+                "msg": f"must be at most {settings.max_bearing_nodes} on this service",
+                "value": spec.mesh.bearing_nodes,
+            }
+        )
+    if spec.schedule.cycles > settings.max_cycles:
+        errors.append(
+            {
+                "loc": f"{prefix}.schedule.cycles",
+                "msg": f"must be at most {settings.max_cycles} on this service",
+                "value": spec.schedule.cycles,
+            }
+        )
+    errors += check_cost(
+        spec,
+        max_memory_bytes=int(settings.max_job_memory_mb * 1e6),
+        max_work_s=settings.max_job_cpu_s,
+        prefix=prefix,
+    )
+    return errors
+
+
+def check_spec(spec: JobSpec, settings: Settings, prefix: str = "body") -> None:
+    """Raise ``SpecRejectedError`` (422) listing every limit the spec breaks."""
+    errors = spec_errors(spec, settings, prefix)
+    if errors:
+        raise SpecRejectedError(errors)
+
+
+def check_quota(store: Store, owner: str | None, adding: int, settings: Settings) -> None:
+    """Raise ``TooManyJobsError`` (429) if ``owner`` would hold more active jobs than allowed.
+
+    Checked before the insert: concurrent submits of one owner can overshoot by the requests in
+    flight, never by more."""
+    limit = settings.max_active_jobs_per_owner
+    active = store.count_active(owner)
+    if active + adding > limit:
+        retry = max(1, int(settings.reaper_interval_s * 2))
+        raise TooManyJobsError(active, adding, limit, retry_after_s=retry)
+
+
+def idempotency_key(header: str | None) -> str | None:
+    """The request's ``Idempotency-Key``, checked; None when absent."""
+    if header is None:
+        return None
+    key = header.strip()
+    if not _KEY.fullmatch(key):
+        raise IdempotencyKeyError(
+            str(render_value(key, 60)), "must be 1 to 200 visible ASCII characters"
+        )
+    return key
+
+
+def request_hash(kind: str, canonical_json: str) -> str:
+    """What a replay must match: the kind of request and its canonical (validated) body."""
+    return hashlib.sha256(f"{kind}\n{canonical_json}".encode()).hexdigest()
+
+
+def replayed_target(
+    store: Store, owner: str | None, key: str | None, kind: str, digest: str
+) -> str | None:
+    """The id an earlier request with this key created, or None for a new key.
+
+    Raises:
+        IdempotencyKeyError: the key was used for a different request.
+    """
+    if key is None:
+        return None
+    first = store.find_idempotent(owner, key)
+    if first is None:
+        return None
+    if first["kind"] != kind or first["request_hash"] != digest:
+        raise IdempotencyKeyError(key, f"was already used for a different {first['kind']} request")
+    return str(first["target_id"])
