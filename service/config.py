@@ -108,7 +108,7 @@ class Settings(BaseSettings):
     )
     max_sweep_points: int = Field(100, ge=1, description="Most jobs one sweep may create [-].")
     max_job_memory_mb: float = Field(
-        4096.0,
+        4000.0,
         gt=0.0,
         description=(
             "Largest estimated solver memory of one job (schemas.cost); larger jobs are refused "

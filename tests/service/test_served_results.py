@@ -1,0 +1,194 @@
+"""What the service serves is what the solver computes (issue #14's service test, issue #8 item 1).
+
+Each spec goes through POST /jobs, a real worker process and the store, and the served series,
+summary and nodal fields are compared with ``run_simulation`` of the same spec in this process
+(the reference: the solver called directly, no service in between). Tolerance rtol 1e-9: the
+worker's kernels sum in parallel with atomics, so two processes agree to round-off, not bits.
+The gait table case is the one that failed on every worker before (the stored spec did not
+validate back). Failure paths too: a solver failure is ``failed`` with the solver's message and
+cycle; a job whose worker keeps dying is failed after ``max_attempts``; a worker whose lease was
+taken over cannot write to the job.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+from conftest import SMALL_JOB, wait_final, wait_until
+
+SCHEDULE = {"cycles": 300_000, "update_interval_cycles": 100_000, "time_points_per_cycle": 8}
+TABLE_WITH_ABDUCTION = {
+    "time_s": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875],
+    "load_n": [300, 2400, 1200, 2000, 400, 150, 150, 300],
+    "flexion_deg": [25, 15, 0, -10, -15, 5, 25, 30],
+    "abduction_deg": [-3, 2, 5, 3, 0, -5, -7, -5],
+    "rotation_deg": [2, 0, -2, -5, -8, -2, 4, 3],
+}
+SPECS = {
+    "preset": {**SMALL_JOB},
+    "table_with_abduction": {
+        "mesh": {"bearing_nodes": 300},
+        "gait": {"table": TABLE_WITH_ABDUCTION},
+        "schedule": SCHEDULE,
+    },
+    "iso_archard": {
+        "mesh": {"bearing_nodes": 300},
+        "gait": {"preset": "iso14242_1"},
+        "wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 1.066e-6},
+        "schedule": {**SCHEDULE, "creep": False},
+    },
+    "finite_element": {
+        "contact": {"model": "finite_element", "fe": {"element_size_mm": 2.0, "layers": 3}},
+        "schedule": SCHEDULE,
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory, request):
+    """Every spec of SPECS run by one worker through one API: name -> (job, result)."""
+    from conftest import FAST_TIMINGS, Backend, Processes
+    from fastapi.testclient import TestClient
+
+    from service.main import create_app
+
+    tmp = tmp_path_factory.mktemp("served")
+    backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
+    procs = Processes(tmp)
+    client = TestClient(create_app(backend.settings()))
+    client.__enter__()
+    try:
+        procs.worker(backend)
+        ids = {name: client.post("/jobs", json=spec).json()["id"] for name, spec in SPECS.items()}
+        out = {}
+        for name, job_id in ids.items():
+            job = wait_final(client, job_id, timeout_s=300)
+            result = (
+                client.get(f"/jobs/{job_id}/result").json() if job["result_available"] else None
+            )
+            out[name] = (job, result)
+        yield out
+    finally:
+        client.__exit__(None, None, None)
+        procs.close()
+
+
+@pytest.mark.parametrize("name", list(SPECS))
+def test_a_served_job_equals_the_solver_run_directly(served, taichi_arch, name):
+    from kernels import run_simulation
+    from schemas import JobSpec
+
+    job, result = served[name]
+    assert job["status"] == "succeeded", job
+    direct = run_simulation(JobSpec.model_validate(SPECS[name]).to_kernel_inputs())
+    assert result["series"].keys() == direct.series.keys()
+    for key, values in direct.series.items():
+        np.testing.assert_allclose(result["series"][key], values, rtol=1e-9, err_msg=key)
+    assert result["summary"].keys() == direct.summary.keys()
+    for key, value in direct.summary.items():
+        np.testing.assert_allclose(result["summary"][key], value, rtol=1e-9, err_msg=key)
+    assert result["fields"].keys() == direct.fields.keys()
+    for key, values in direct.fields.items():
+        np.testing.assert_allclose(
+            result["fields"][key], values, rtol=1e-9, atol=1e-12, err_msg=key
+        )
+    assert job["progress"]["cycles_done"] == SPECS[name].get("schedule", {}).get(
+        "cycles", SMALL_JOB["schedule"]["cycles"]
+    )
+
+
+def test_a_solver_failure_is_failed_with_the_solvers_message_and_cycle(
+    sqlite_backend, procs, make_client, taichi_arch
+):
+    """Implicit creep allowed one fixed-point iteration at the tightest tolerance cannot
+    converge: the direct run raises CreepNotConvergedError, the served job carries it."""
+    from kernels import SimulationError, run_simulation
+    from schemas import JobSpec
+
+    spec = {
+        **SMALL_JOB,
+        "schedule": {
+            **SMALL_JOB["schedule"],
+            "creep_update": "implicit",
+            "creep_tolerance": 1e-13,
+            "creep_max_iterations": 1,
+        },
+    }
+    with pytest.raises(SimulationError) as direct:
+        run_simulation(JobSpec.model_validate(spec).to_kernel_inputs())
+    client = make_client(sqlite_backend.settings())
+    procs.worker(sqlite_backend)
+    job = wait_final(client, client.post("/jobs", json=spec).json()["id"])
+    assert job["status"] == "failed"
+    assert job["error"] == str(direct.value)
+    assert job["error_cycle"] == direct.value.cycle
+    assert client.get(f"/jobs/{job['id']}/result").status_code == 409
+
+
+def test_a_job_whose_worker_keeps_dying_is_failed_after_max_attempts(
+    sqlite_backend, procs, make_client
+):
+    client = make_client(sqlite_backend.settings(max_attempts=2))
+    job_id = client.post("/jobs", json={**SMALL_JOB, "name": "doomed"}).json()["id"]
+    for attempt in (1, 2):
+        worker = procs.worker(sqlite_backend, test_update_delay_s=0.5)
+        job = wait_until(
+            lambda a=attempt: (
+                (j := client.get(f"/jobs/{job_id}").json())["attempts"] == a
+                and j["status"] == "running"
+                and j
+            ),
+            120,
+            f"attempt {attempt} to run",
+        )
+        os.killpg(worker.pid, signal.SIGKILL)  # the whole pool: nobody hands the job back
+        worker.wait(timeout=30)
+    job = wait_final(client, job_id, timeout_s=60)
+    assert job["status"] == "failed"
+    assert job["error"] == "The worker running this job was lost 2 times."
+    assert job["attempts"] == 2
+
+
+def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
+    sqlite_backend, procs, make_client
+):
+    """Fencing: the test takes the lease the way a second worker would (claim after expiry),
+    the first worker's next write is refused and it walks away; the thief hands the job back,
+    and the job then finishes from the checkpoint with the numbers of an uninterrupted run."""
+    client = make_client(sqlite_backend.settings(), reaper=True)
+    procs.worker(sqlite_backend, test_update_delay_s=0.3)
+    store = client.app.state.store
+    job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
+    first = wait_until(
+        lambda: (j := client.get(f"/jobs/{job_id}").json())["progress"]["updates_done"] >= 2 and j,
+        120,
+        "the job to be part-way through",
+    )
+    from sqlalchemy import update
+
+    from service.store import jobs
+
+    with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
+        conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))
+    thief = store.claim(job_id, "thief:1", 60.0, "cpu")
+    assert thief is not None and thief.attempt == 2
+    wait_until(
+        lambda: "lease lost" in procs.logs(), 60, "the first worker to notice its lost lease"
+    )
+    held = client.get(f"/jobs/{job_id}").json()
+    assert held["worker"] == "thief:1" and held["status"] == "running"
+    time.sleep(1.0)  # three of the first worker's update periods: it writes nothing more
+    assert client.get(f"/jobs/{job_id}").json()["progress"] == held["progress"]
+    assert held["progress"]["updates_done"] >= first["progress"]["updates_done"]
+    store.release(thief)
+    done = wait_final(client, job_id)
+    assert done["status"] == "succeeded" and done["attempts"] == 3, procs.logs()
+    reference = wait_final(client, client.post("/jobs", json=SMALL_JOB).json()["id"])
+    got = client.get(f"/jobs/{job_id}/result").json()
+    want = client.get(f"/jobs/{reference['id']}/result").json()
+    for key, values in want["series"].items():
+        np.testing.assert_allclose(got["series"][key], values, rtol=1e-9, err_msg=key)
