@@ -171,9 +171,11 @@ def cmd_api(args: argparse.Namespace) -> int:
     except BindError as err:
         sys.stderr.write(f"hipwear: {err}\n")
         return EXIT_CANNOT_START
-    sys.stdout.write(f"hipwear API on http://{settings.host}:{settings.port} (docs at /docs)\n")
-    sys.stdout.flush()
+    except KeyboardInterrupt:  # stopped while starting
+        return 0
     try:
+        sys.stdout.write(f"hipwear API on http://{settings.host}:{settings.port} (docs at /docs)\n")
+        sys.stdout.flush()
         _serve_http(sock)
     except KeyboardInterrupt:
         pass
@@ -222,6 +224,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
     except BindError as err:
         sys.stderr.write(f"hipwear: {err}\n")
         return EXIT_CANNOT_START
+    except KeyboardInterrupt:  # stopped while starting
+        return 0
     pool = None
     try:
         settings.data_dir.mkdir(parents=True, exist_ok=True)

@@ -87,10 +87,8 @@ def test_the_cli_refuses_a_job_over_the_limits_before_it_starts(tmp_path):
     assert not out.exists()  # refused before it made anything
 
 
-def test_an_owner_over_its_quota_gets_429_and_others_do_not(sqlite_backend, make_client):
-    client = make_client(
-        sqlite_backend.settings(max_active_jobs_per_owner=3, auth_tokens=["a", "b"])
-    )
+def test_an_owner_over_its_quota_gets_429_and_others_do_not(backend, make_client):
+    client = make_client(backend.settings(max_active_jobs_per_owner=3, auth_tokens=["a", "b"]))
     a = {"Authorization": "Bearer a"}
     b = {"Authorization": "Bearer b"}
     ids = [client.post("/jobs", json=SMALL_JOB, headers=a).json()["id"] for _ in range(3)]

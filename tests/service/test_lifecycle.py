@@ -133,10 +133,10 @@ def test_kill_9_of_serve_takes_its_worker_pool_with_it(sqlite_backend, procs):
 
 
 def test_kill_9_of_a_worker_consumer_releases_its_job_and_its_workers_exit(
-    sqlite_backend, procs, make_client
+    backend, procs, make_client
 ):
-    client = make_client(sqlite_backend.settings(), reaper=False)
-    consumer = procs.worker(sqlite_backend, test_update_delay_s=0.3)
+    client = make_client(backend.settings(), reaper=False)
+    consumer = procs.worker(backend, test_update_delay_s=0.3)
     job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
     job = wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
     forked = _children(consumer.pid)
@@ -150,11 +150,9 @@ def test_kill_9_of_a_worker_consumer_releases_its_job_and_its_workers_exit(
     assert released["progress"]["updates_done"] >= job["progress"]["updates_done"]
 
 
-def test_sigterm_to_a_worker_consumer_hands_its_job_back_at_once(
-    sqlite_backend, procs, make_client
-):
-    client = make_client(sqlite_backend.settings(), reaper=False)
-    consumer = procs.worker(sqlite_backend, test_update_delay_s=0.3)
+def test_sigterm_to_a_worker_consumer_hands_its_job_back_at_once(backend, procs, make_client):
+    client = make_client(backend.settings(), reaper=False)
+    consumer = procs.worker(backend, test_update_delay_s=0.3)
     job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
     wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
     forked = _children(consumer.pid)

@@ -37,13 +37,11 @@ def _checkpoint_sizes(store, job_id: str) -> tuple[int, list[str]]:
         return len(blob), list(z.files)
 
 
-def test_each_update_appends_one_row_and_a_checkpoint_of_constant_size(
-    sqlite_backend, procs, make_client
-):
+def test_each_update_appends_one_row_and_a_checkpoint_of_constant_size(backend, procs, make_client):
     from service.store import job_series
 
-    client = make_client(sqlite_backend.settings())
-    procs.worker(sqlite_backend, test_update_delay_s=0.02)
+    client = make_client(backend.settings())
+    procs.worker(backend, test_update_delay_s=0.02)
     job_id = client.post("/jobs", json=MANY_UPDATES).json()["id"]
     store = client.app.state.store
     sizes = {}

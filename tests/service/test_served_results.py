@@ -192,3 +192,12 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
     want = client.get(f"/jobs/{reference['id']}/result").json()
     for key, values in want["series"].items():
         np.testing.assert_allclose(got["series"][key], values, rtol=1e-9, err_msg=key)
+
+
+def test_a_gait_table_job_runs_to_the_end_on_every_backend(backend, procs, make_client):
+    """Item 1 on Redis + PostgreSQL too: the stored table spec validates back on the worker."""
+    client = make_client(backend.settings())
+    procs.worker(backend)
+    job = wait_final(client, client.post("/jobs", json=SPECS["table_with_abduction"]).json()["id"])
+    assert job["status"] == "succeeded", (job, procs.logs())
+    assert job["progress"]["cycles_done"] == SCHEDULE["cycles"]
