@@ -1,6 +1,9 @@
 # One image for the hipwear API and its workers.
 #   docker build -t hipwear .            (here: ../shared/tools/build-image TAG -- CMD...)
-#   docker run -p 8000:8000 hipwear      -> `hipwear serve` (API + one worker, SQLite in /data)
+#   docker run -p 8000:8000 -e HIPWEAR_AUTH_TOKENS=<token> hipwear
+#                                        -> `hipwear serve` (API + one worker, SQLite in /data);
+#      it binds 0.0.0.0, so it refuses to start with auth off (HIPWEAR_ALLOW_INSECURE=true
+#      overrides that, for a private network only)
 #   docker run hipwear hipwear worker    -> a worker for HIPWEAR_QUEUE_URL / HIPWEAR_DATABASE_URL
 # GPU workers: build with a CUDA runtime base, e.g.
 #   --build-arg BASE=nvidia/cuda:12.4.1-runtime-ubuntu24.04 (Python 3.12), run with --gpus all and
@@ -45,4 +48,5 @@ EXPOSE 8000
 HEALTHCHECK --interval=15s --timeout=5s --start-period=30s --retries=3 \
     CMD python3 -c "import urllib.request,sys; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:8000/health', timeout=4).status == 200 else 1)"
 
+# exec form: serve is PID 1 and gets docker's SIGTERM itself (running jobs go back to the queue)
 CMD ["hipwear", "serve"]

@@ -1,6 +1,7 @@
 # hipwear on several containers: the API, scalable CPU workers, Redis (queue), PostgreSQL (store).
-#   docker compose up --build --scale worker=4
-#   curl localhost:8000/health
+#   HIPWEAR_AUTH_TOKENS=<token> docker compose up --build --scale worker=4
+#   curl localhost:8000/health; curl -H "Authorization: Bearer <token>" localhost:8000/jobs
+# The API publishes port 8000, so compose refuses to start without HIPWEAR_AUTH_TOKENS.
 # GPU workers (NVIDIA Container Toolkit on the host):
 #   docker compose --profile gpu up --build gpu-worker
 # The gpu-worker builds the same Dockerfile on a CUDA runtime base and runs with HIPWEAR_ARCH=cuda;
@@ -10,7 +11,7 @@ x-hipwear-env: &hipwear-env
   HIPWEAR_DATABASE_URL: postgresql://hipwear:hipwear@postgres:5432/hipwear
   HIPWEAR_LEASE_S: "60"
   HIPWEAR_HEARTBEAT_S: "5"
-  # HIPWEAR_AUTH_TOKENS: "token-one,token-two"   # turns bearer-token auth on
+  HIPWEAR_AUTH_TOKENS: ${HIPWEAR_AUTH_TOKENS:?set HIPWEAR_AUTH_TOKENS (comma-separated bearer tokens)}
 
 services:
   api:

@@ -14,7 +14,7 @@ from conftest import ROOT, SMALL_JOB
 
 BUILD_IMAGE = Path(os.environ.get("HIPWEAR_BUILD_IMAGE", ROOT.parent / "shared/tools/build-image"))
 
-SMOKE = """hipwear serve >/tmp/serve.log 2>&1 &
+SMOKE = """HIPWEAR_AUTH_TOKENS=ci-token hipwear serve >/tmp/serve.log 2>&1 &
 python3 - <<'PY'
 import json, time, urllib.request as u
 B = "http://127.0.0.1:8000"
@@ -28,11 +28,12 @@ for _ in range(600):
         pass
     time.sleep(0.2)
 print("HEALTH", json.dumps(h))
+T = {"Authorization": "Bearer ci-token"}
 req = u.Request(B + "/jobs", data=json.dumps(SPEC).encode(),
-                headers={"content-type": "application/json"})
+                headers={"content-type": "application/json", **T})
 job = json.load(u.urlopen(req))
 for _ in range(1500):
-    job = json.load(u.urlopen(B + "/jobs/" + job["id"]))
+    job = json.load(u.urlopen(u.Request(B + "/jobs/" + job["id"], headers=T)))
     if job["status"] not in ("queued", "running"):
         break
     time.sleep(0.2)
@@ -68,5 +69,6 @@ def test_image_builds_serves_health_and_completes_a_short_job():
     assert proc.returncode == 0, out[-3000:]
     health = json.loads(out.split("HEALTH ", 1)[1].splitlines()[0])
     assert health["status"] == "ok" and health["workers"][0]["arch"] == "cpu"
+    assert health["workers"][0]["name"] is None  # auth on: /health names no host
     job = json.loads(out.split("JOB ", 1)[1].splitlines()[0])
     assert job == {"status": "succeeded", "cycles": SMALL_JOB["schedule"]["cycles"]}
