@@ -50,7 +50,7 @@ def _port() -> int:
 def _start(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
     with open(log, "wb") as fh:
         return subprocess.Popen(
-            [sys.executable, "-m", "service.cli", *args],
+            [sys.executable, "-m", "hipwear.service.cli", *args],
             cwd=ROOT,
             env=env,
             stdout=fh,

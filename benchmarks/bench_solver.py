@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from schemas import JobSpec
+from hipwear.schemas import JobSpec
 
 HERE = Path(__file__).parent
 _spec = importlib.util.spec_from_file_location("numpy_baseline", HERE / "numpy_baseline.py")
@@ -48,7 +48,7 @@ def main() -> None:
     parser.add_argument("--no-write", action="store_true", help="print, do not update docs")
     args = parser.parse_args()
 
-    from kernels import init_runtime, run_simulation
+    from hipwear.kernels import init_runtime, run_simulation
 
     arch = init_runtime(args.arch)
     rows = []

@@ -76,11 +76,11 @@ def _cpu_s() -> float:
 
 def child(spec_json: str) -> None:
     """Run one job in this process and print its measurements as one JSON line."""
-    from kernels.contact import make_contact_model
-    from kernels.loop import run_simulation
-    from kernels.runtime import init_runtime
-    from kernels.schedule import schedule_for
-    from schemas import JobSpec
+    from hipwear.kernels.contact import make_contact_model
+    from hipwear.kernels.loop import run_simulation
+    from hipwear.kernels.runtime import init_runtime
+    from hipwear.kernels.schedule import schedule_for
+    from hipwear.schemas import JobSpec
 
     spec = JobSpec.model_validate_json(spec_json)
     init_runtime("cpu")
@@ -120,7 +120,7 @@ def child(spec_json: str) -> None:
 
 
 def measure(name: str, overrides: dict) -> dict:
-    from schemas import JobSpec
+    from hipwear.schemas import JobSpec
 
     spec = JobSpec.model_validate(overrides)
     proc = subprocess.run(
@@ -143,8 +143,8 @@ def _gb(x: float) -> str:
 
 
 def table(rows: list[dict]) -> str:
-    from schemas import JobSpec
-    from schemas.cost import estimate_cost
+    from hipwear.schemas import JobSpec
+    from hipwear.schemas.cost import estimate_cost
 
     lines = [
         "| case | nodes | updates | FE elements / dofs / candidates | memory est. | memory meas. "

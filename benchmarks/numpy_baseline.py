@@ -13,11 +13,11 @@ import time
 
 import numpy as np
 
-from kernels.contact import constrained_modulus_mpa
-from kernels.gait import interval_rotations, sample_cycle
-from kernels.mesh import build_hemisphere_mesh
-from kernels.schedule import schedule_for
-from schemas.kernel_inputs import KernelInputs
+from hipwear.kernels.contact import constrained_modulus_mpa
+from hipwear.kernels.gait import interval_rotations, sample_cycle
+from hipwear.kernels.mesh import build_hemisphere_mesh
+from hipwear.kernels.schedule import schedule_for
+from hipwear.schemas.kernel_inputs import KernelInputs
 
 
 def solve_contact(normal, area, stiff, h, clearance, load, disp, tol, max_it=60):

@@ -14,11 +14,11 @@ import time
 
 import numpy as np
 
-from kernels.fe.contact import FiniteElementContact
-from kernels.gait import sample_cycle
-from kernels.loop import run_simulation
-from kernels.runtime import init_runtime
-from schemas import JobSpec
+from hipwear.kernels.fe.contact import FiniteElementContact
+from hipwear.kernels.gait import sample_cycle
+from hipwear.kernels.loop import run_simulation
+from hipwear.kernels.runtime import init_runtime
+from hipwear.schemas import JobSpec
 
 
 def main() -> None:

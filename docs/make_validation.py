@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from schemas import JobSpec
+from hipwear.schemas import JobSpec
 
 OUT = Path(__file__).with_name("validation.md")
 CLEARANCE_RANGE = (0.02, 0.35)
@@ -27,12 +27,21 @@ PAPER_CUPS = ((22.0, 11.0), (28.0, 8.0), (32.0, 6.0), (36.0, 4.0))  # head, PE t
 
 
 @functools.cache
-def run(contact: str, inclination: float, head: float = 28.0, clearance: float = 0.04,
-        creep: bool = True, outer: float | None = None) -> dict:
-    from kernels import run_simulation
+def run(
+    contact: str,
+    inclination: float,
+    head: float = 28.0,
+    clearance: float = 0.04,
+    creep: bool = True,
+    outer: float | None = None,
+) -> dict:
+    from hipwear.kernels import run_simulation
 
-    bearing = {"head_diameter_mm": head, "radial_clearance_mm": clearance,
-               "inclination_deg": inclination}
+    bearing = {
+        "head_diameter_mm": head,
+        "radial_clearance_mm": clearance,
+        "inclination_deg": inclination,
+    }
     if outer is not None:
         bearing["cup_outer_diameter_mm"] = outer
     contact_spec = {"model": contact}
@@ -73,21 +82,55 @@ def rows(contact: str, inc: float) -> list[tuple[str, str, list[float], str, obj
     c02, c32 = r(clearance=0.02), r(clearance=0.32)
     per_mc = lambda s: [s["wear_rate_per_million_mm3"][0], s["wear_rate_per_million_mm3"][-1]]  # noqa: E731
     out = [
-        ("28 mm, c = 0.04: wear volume at 5 Mc, with / without creep [mm^3]", "62 / 50",
-         [base["wear_volume_mm3"], nocreep["wear_volume_mm3"]], "{:.1f} / {:.1f}", (62, 50)),
-        ("28 mm, c = 0.04: wear increase from creep [%]", "+25",
-         [(base["wear_volume_mm3"] / nocreep["wear_volume_mm3"] - 1) * 100], "{:+.0f}", (25,)),
-        ("28 mm, c = 0.04: creep share of the total volume change at 1 Mc [%]", "~80",
-         [base["creep_share_at_1mc"] * 100], "{:.0f}", (80,)),
-        ("28 mm, c = 0.04: creep volume [mm^3], max creep penetration [mm]", "~40, ~0.1",
-         [base["creep_volume_mm3"], base["max_creep_mm"]], "{:.1f}, {:.3f}", (40, 0.1)),
-        ("28 mm, c = 0.04: max linear penetration, max wear depth at 5 Mc [mm]", "~0.2, ~0.1",
-         [base["max_linear_penetration_mm"], base["max_wear_depth_mm"]], "{:.3f}, {:.3f}",
-         (0.2, 0.1)),
-        ("28 mm, c = 0.02: wear rate 1st -> 5th Mc [mm^3/Mc]", "13.7 -> 12.8", per_mc(c02),
-         "{:.1f} -> {:.1f}", (13.7, 12.8)),
-        ("28 mm, c = 0.32: wear rate 1st -> 5th Mc [mm^3/Mc]", "6.0 -> 7.2", per_mc(c32),
-         "{:.1f} -> {:.1f}", (6.0, 7.2)),
+        (
+            "28 mm, c = 0.04: wear volume at 5 Mc, with / without creep [mm^3]",
+            "62 / 50",
+            [base["wear_volume_mm3"], nocreep["wear_volume_mm3"]],
+            "{:.1f} / {:.1f}",
+            (62, 50),
+        ),
+        (
+            "28 mm, c = 0.04: wear increase from creep [%]",
+            "+25",
+            [(base["wear_volume_mm3"] / nocreep["wear_volume_mm3"] - 1) * 100],
+            "{:+.0f}",
+            (25,),
+        ),
+        (
+            "28 mm, c = 0.04: creep share of the total volume change at 1 Mc [%]",
+            "~80",
+            [base["creep_share_at_1mc"] * 100],
+            "{:.0f}",
+            (80,),
+        ),
+        (
+            "28 mm, c = 0.04: creep volume [mm^3], max creep penetration [mm]",
+            "~40, ~0.1",
+            [base["creep_volume_mm3"], base["max_creep_mm"]],
+            "{:.1f}, {:.3f}",
+            (40, 0.1),
+        ),
+        (
+            "28 mm, c = 0.04: max linear penetration, max wear depth at 5 Mc [mm]",
+            "~0.2, ~0.1",
+            [base["max_linear_penetration_mm"], base["max_wear_depth_mm"]],
+            "{:.3f}, {:.3f}",
+            (0.2, 0.1),
+        ),
+        (
+            "28 mm, c = 0.02: wear rate 1st -> 5th Mc [mm^3/Mc]",
+            "13.7 -> 12.8",
+            per_mc(c02),
+            "{:.1f} -> {:.1f}",
+            (13.7, 12.8),
+        ),
+        (
+            "28 mm, c = 0.32: wear rate 1st -> 5th Mc [mm^3/Mc]",
+            "6.0 -> 7.2",
+            per_mc(c32),
+            "{:.1f} -> {:.1f}",
+            (6.0, 7.2),
+        ),
     ]
     for head, paper, ref in (
         (22, "4-6 (about flat)", ("range", 4, 6)),
@@ -95,11 +138,24 @@ def rows(contact: str, inc: float) -> list[tuple[str, str, list[float], str, obj
         (36, "10-24 (25 -> 10)", (25, 10)),
     ):
         ends = [r(head=head, clearance=c)["wear_rate_mm3_per_mc"] for c in CLEARANCE_RANGE]
-        out.append((f"{head} mm: mean wear rate at c = 0.02 -> 0.35 [mm^3/Mc]", paper, ends,
-                    "{:.1f} -> {:.1f}", ref))
-    out.append(("28 mm, c = 0.04: peak pressure [MPa], mean contact area [mm^2], unworn", "-",
-                [base["initial_peak_pressure_mpa"], base["initial_mean_contact_area_mm2"]],
-                "{:.1f}, {:.0f}", None))
+        out.append(
+            (
+                f"{head} mm: mean wear rate at c = 0.02 -> 0.35 [mm^3/Mc]",
+                paper,
+                ends,
+                "{:.1f} -> {:.1f}",
+                ref,
+            )
+        )
+    out.append(
+        (
+            "28 mm, c = 0.04: peak pressure [MPa], mean contact area [mm^2], unworn",
+            "-",
+            [base["initial_peak_pressure_mpa"], base["initial_mean_contact_area_mm2"]],
+            "{:.1f}, {:.0f}",
+            None,
+        )
+    )
     return out
 
 
@@ -125,9 +181,11 @@ def cup_table(contacts: list[str]) -> list[str]:
         outer = head + 2 * thick + 2 * c
         ef, fe = (run(m, 35.0, head=head, clearance=c, outer=outer) for m in models)
         cells = [f"{head:g}", f"{thick:g}"]
-        for key, fmt in (("initial_peak_pressure_mpa", "{:.1f}"),
-                         ("initial_mean_contact_area_mm2", "{:.0f}"),
-                         ("wear_volume_mm3", "{:.1f}")):
+        for key, fmt in (
+            ("initial_peak_pressure_mpa", "{:.1f}"),
+            ("initial_mean_contact_area_mm2", "{:.0f}"),
+            ("wear_volume_mm3", "{:.1f}"),
+        ):
             cells.append(f"{fmt.format(ef[key])} / {fmt.format(fe[key])}")
             cells.append(f"{(fe[key] / ef[key] - 1) * 100:+.0f}%")
         lines.append("| " + " | ".join(cells) + " |")
@@ -137,23 +195,34 @@ def cup_table(contacts: list[str]) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--contact", nargs="+", default=["elastic_foundation", "finite_element"])
-    parser.add_argument("--fe-size", type=float, default=FE_SIZE_MM[0],
-                        help="FE element size on the bearing surface [mm]")
+    parser.add_argument(
+        "--fe-size",
+        type=float,
+        default=FE_SIZE_MM[0],
+        help="FE element size on the bearing surface [mm]",
+    )
     parser.add_argument("--arch", default="cpu")
     args = parser.parse_args()
     FE_SIZE_MM[0] = args.fe_size
-    from kernels import init_runtime
+    from hipwear.kernels import init_runtime
 
     init_runtime(args.arch)
     t0 = time.perf_counter()
-    columns = [(c, inc) for c in args.contact
-               for inc in ((35.0, 0.0) if c == "elastic_foundation" else (35.0,))]
+    columns = [
+        (c, inc)
+        for c in args.contact
+        for inc in ((35.0, 0.0) if c == "elastic_foundation" else (35.0,))
+    ]
     tables = {col: rows(*col) for col in columns}
     cups = cup_table(args.contact)
-    header = "| quantity | paper | " + " | ".join(
-        f"{c.replace('_', ' ')}{fe_label(c)}, inclination {inc:g} deg | deviation"
-        for c, inc in columns
-    ) + " |"
+    header = (
+        "| quantity | paper | "
+        + " | ".join(
+            f"{c.replace('_', ' ')}{fe_label(c)}, inclination {inc:g} deg | deviation"
+            for c, inc in columns
+        )
+        + " |"
+    )
     lines = [
         "# Validation against the paper",
         "",

@@ -31,7 +31,7 @@ from typing import Protocol
 import numpy as np
 import taichi as ti
 
-from schemas.kernel_inputs import KernelInputs
+from hipwear.schemas.kernel_inputs import KernelInputs
 
 from .errors import ContactSolveError
 from .mesh import BearingMesh, build_hemisphere_mesh

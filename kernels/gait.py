@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from schemas.kernel_inputs import GaitInputs
+from hipwear.schemas.kernel_inputs import GaitInputs
 
 DEG = np.pi / 180.0
 

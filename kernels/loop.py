@@ -24,8 +24,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from schemas.kernel_inputs import KernelInputs
-from schemas.results import SERIES_UNITS
+from hipwear.schemas.kernel_inputs import KernelInputs
+from hipwear.schemas.results import SERIES_UNITS
 
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
 from .creep import solve_creep_fixed_point, update_creep

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from schemas.results import FIELD_UNITS, SERIES_UNITS
+from hipwear.schemas.results import FIELD_UNITS, SERIES_UNITS
 
 
 @dataclass

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from schemas.kernel_inputs import KernelInputs
+from hipwear.schemas.kernel_inputs import KernelInputs
 
 
 @dataclass(frozen=True)

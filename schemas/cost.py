@@ -328,10 +328,10 @@ def _params(spec: JobSpec) -> _Params:
     b, m, s, fe = spec.bearing, spec.material, spec.schedule, spec.contact.fe
     creep_update = s.creep_update or DEFAULT_CREEP_UPDATE[spec.contact.model]
     nu, e = m.poisson_ratio, m.elastic_modulus_mpa
-    if spec.gait.table is None:
-        peak = PRESET_PEAK_LOAD_N[spec.gait.preset]
-    else:
+    if spec.gait.table is not None:
         peak = max(spec.gait.table.load_n)
+    else:
+        peak = PRESET_PEAK_LOAD_N[spec.gait.preset or "prosim_walking"]
     return _Params(
         model=spec.contact.model,
         bearing_nodes=spec.mesh.bearing_nodes,

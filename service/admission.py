@@ -11,8 +11,8 @@ from __future__ import annotations
 import hashlib
 import re
 
-from schemas import JobSpec
-from schemas.cost import check_cost
+from hipwear.schemas import JobSpec
+from hipwear.schemas.cost import check_cost
 
 from .config import Settings
 from .errors import IdempotencyKeyError, SpecRejectedError, TooManyJobsError, render_value

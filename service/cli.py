@@ -1,7 +1,8 @@
 """``hipwear`` command line: ``run`` simulates one job locally and writes its result files.
 
-Bad input (an invalid spec, an unreadable file) exits with status 2 and the validation message,
-never a traceback. ``kernels`` (and so Taichi) is imported only by the subcommands that simulate.
+``run`` is ``hipwear.run`` (the Python API) plus the files; bad input (an invalid spec, an
+unreadable file, a job over the cost limits) exits with status 2 and the message, never a
+traceback. Taichi is imported only by the subcommands that simulate.
 """
 
 from __future__ import annotations
@@ -10,15 +11,9 @@ import argparse
 import json
 import logging
 import sys
-import time
 from pathlib import Path
 
-from pydantic import ValidationError
-
-from schemas import JobSpec
-from schemas.results import SERIES_UNITS
-
-from .export import obj_text, series_csv, vtu_bytes
+from hipwear.schemas import JobSpec
 
 logger = logging.getLogger(__name__)
 
@@ -30,45 +25,15 @@ class BadInput(Exception):
     """Input the user must fix; its message is shown as it is."""
 
 
-def format_validation_error(err: ValidationError) -> str:
-    """One line per problem: the field path, the message and the bad value."""
-    lines = []
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "(spec)"
-        value = e.get("input")
-        shown = json.dumps(value) if isinstance(value, int | float | str | bool) else None
-        msg = e["msg"].removeprefix("Value error, ")
-        lines.append(f"{loc}: {msg}" + (f" (got {shown})" if shown is not None else ""))
-    return "invalid job spec:\n  " + "\n  ".join(lines)
-
-
 def load_spec(path: str | None, overrides: dict) -> JobSpec:
     """The job spec from an optional JSON file, with command-line overrides applied."""
-    data: dict = {}
-    if path is not None:
-        try:
-            data = json.loads(Path(path).read_text())
-        except OSError as err:
-            raise BadInput(f"cannot read spec file {path}: {err.strerror}") from err
-        except json.JSONDecodeError as err:
-            raise BadInput(f"spec file {path} is not valid JSON: {err}") from err
-        if not isinstance(data, dict):
-            raise BadInput(f"spec file {path} must hold a JSON object, not {type(data).__name__}")
-    for dotted, value in overrides.items():
-        if value is None:
-            continue
-        node = data
-        *parents, leaf = dotted.split(".")
-        for p in parents:
-            child = node.setdefault(p, {})
-            if not isinstance(child, dict):
-                raise BadInput(f"spec key {p} must be an object to set {dotted}")
-            node = child
-        node[leaf] = value
+    from hipwear.api import SpecError
+    from hipwear.api import load_spec as load
+
     try:
-        return JobSpec.model_validate(data)
-    except ValidationError as err:
-        raise BadInput(format_validation_error(err)) from err
+        return load({} if path is None else path, overrides)
+    except SpecError as err:
+        raise BadInput(str(err)) from err
 
 
 def _summary_table(summary: dict, wall_s: float, arch: str) -> str:
@@ -95,31 +60,6 @@ def _summary_table(summary: dict, wall_s: float, arch: str) -> str:
     return "\n".join(f"  {a:<{width}}  {b:>12}  {c}" for a, b, c in rows) + "\n"
 
 
-def _check_cost(spec: JobSpec, no_limits: bool) -> None:
-    """Refuse, before allocating anything, a job whose estimated memory or work exceeds the
-    limits (the service's settings: HIPWEAR_MAX_JOB_MEMORY_MB, HIPWEAR_MAX_JOB_CPU_S)."""
-    if no_limits:
-        return
-    from schemas.cost import check_cost
-
-    from .config import Settings
-
-    settings = Settings()
-    errors = check_cost(
-        spec,
-        max_memory_bytes=int(settings.max_job_memory_mb * 1e6),
-        max_work_s=settings.max_job_cpu_s,
-        prefix="spec",
-    )
-    if errors:
-        lines = [f"{e['loc'].removeprefix('spec.')}: {e['msg']} (got {e['value']})" for e in errors]
-        raise BadInput(
-            "job refused before it started:\n  "
-            + "\n  ".join(lines)
-            + "\n  (raise HIPWEAR_MAX_JOB_MEMORY_MB / HIPWEAR_MAX_JOB_CPU_S, or pass --no-limits)"
-        )
-
-
 def cmd_run(args: argparse.Namespace) -> int:
     spec = load_spec(
         args.spec,
@@ -132,70 +72,46 @@ def cmd_run(args: argparse.Namespace) -> int:
             "mesh.bearing_nodes": args.nodes,
         },
     )
-    _check_cost(spec, args.no_limits)
+    from hipwear.api import SpecError, check_limits, run
+
+    from .config import Settings
+
+    if not args.no_limits:
+        settings = Settings()
+        try:
+            check_limits(
+                spec, max_memory_mb=settings.max_job_memory_mb, max_cpu_s=settings.max_job_cpu_s
+            )
+        except SpecError as err:
+            raise BadInput(
+                f"{err}\n  (raise HIPWEAR_MAX_JOB_MEMORY_MB / HIPWEAR_MAX_JOB_CPU_S, "
+                "or pass --no-limits)"
+            ) from err
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise BadInput(f"cannot create output directory {out}: {err.strerror}") from err
 
-    from kernels import SimulationError, init_runtime, run_simulation
-    from kernels.runtime import RuntimeConfigError
+    from hipwear.kernels import SimulationError
+    from hipwear.kernels.runtime import RuntimeConfigError
 
     try:
-        arch = init_runtime(args.arch)
+        result = run(spec, arch=args.arch, progress=not args.quiet, limits=False)
     except RuntimeConfigError as err:
         sys.stderr.write(f"hipwear: {err}\n")
         return EXIT_FAILED
-    from tqdm import tqdm
-
-    # The bar counts geometry updates, not cycles: every update costs about the same, while the
-    # early creep phase covers few cycles in many updates, so a cycle-based ETA read hours on a
-    # one-second run.
-    bar = tqdm(unit="update", disable=args.quiet, dynamic_ncols=True)
-
-    def progress(report) -> None:
-        if bar.total != report.updates_total:
-            bar.total = report.updates_total
-        bar.update(report.updates_done - bar.n)
-        bar.set_postfix_str(
-            f"{report.cycles_done:,} of {report.cycles_total:,} cycles, {report.phase}, "
-            f"wear {report.latest['wear_volume_mm3']:.3g} mm^3"
-        )
-
-    t0 = time.perf_counter()
-    try:
-        result = run_simulation(spec.to_kernel_inputs(), on_update=progress)
     except SimulationError as err:
-        bar.close()
         sys.stderr.write(f"hipwear: simulation failed: {err}\n")
         return EXIT_FAILED
-    bar.close()
-    total_s = time.perf_counter() - t0
-    doc = {
-        "spec": spec.model_dump(mode="json"),
-        "series": result.series_json(),
-        "summary": result.summary,
-        "fields": result.fields_json(),
-        "units": {"series": SERIES_UNITS},
-        "arch": result.arch,
-        "completed": result.completed,
-        "timing": {"wall_s": result.loop_wall_s, "run_simulation_s": total_s},
-    }
-    (out / "result.json").write_text(json.dumps(doc, indent=1))
-    (out / "series.csv").write_text(series_csv(result.series))
-    (out / "cup.obj").write_text(
-        obj_text(
-            result.points_mm,
-            result.triangles,
-            result.fields["total_penetration_mm"],
-            "total_penetration_mm",
-        )
-    )
-    (out / "cup.vtu").write_bytes(vtu_bytes(result.points_mm, result.triangles, result.fields))
+    result.to_json(out / "result.json")
+    result.to_csv(out / "series.csv")
+    result.to_obj(out / "cup.obj")
+    result.to_vtu(out / "cup.vtu")
+    arch = result.arch
     sys.stdout.write(f"hipwear run: {spec.bearing.head_diameter_mm} mm head, ")
     sys.stdout.write(f"{spec.bearing.radial_clearance_mm} mm clearance, {spec.contact.model}\n")
-    sys.stdout.write(_summary_table(result.summary, result.loop_wall_s, arch))
+    sys.stdout.write(_summary_table(result.summary, result.timing["loop_s"], arch))
     sys.stdout.write(f"  files in {out}/: result.json series.csv cup.obj cup.vtu\n")
     return 0
 

@@ -140,7 +140,7 @@ def _serve_http(sock) -> None:
     import uvicorn
 
     config = uvicorn.Config(
-        "service.main:app_from_env",
+        "hipwear.service.main:app_from_env",
         factory=True,
         log_level="warning",
         access_log=False,
@@ -229,7 +229,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     pool = None
     try:
         settings.data_dir.mkdir(parents=True, exist_ok=True)
-        cmd = [sys.executable, "-m", "service.cli"]
+        cmd = [sys.executable, "-m", "hipwear.service.cli"]
         if args.verbose:
             cmd.append("-v")
         pool = _WorkerPool([*cmd, "worker", "--exit-with-parent"])

@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from schemas.api import Problem
+from hipwear.schemas.api import Problem
 
 logger = logging.getLogger(__name__)
 

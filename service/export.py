@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from schemas.results import FIELD_UNITS, SERIES_UNITS
+from hipwear.schemas.results import FIELD_UNITS, SERIES_UNITS
 
 #: Stops of the colour scale (perceptually ordered, viridis-like), low to high.
 _COLOUR_STOPS = np.array(

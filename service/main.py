@@ -8,6 +8,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from fastapi.responses import JSONResponse
 
+from .. import __version__
 from .config import Settings, get_settings
 from .deps import CallerDep
 from .errors import install_handlers
@@ -56,10 +57,12 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
     open_docs = settings.public_docs or not (settings.auth_tokens or settings.admin_tokens)
     app = FastAPI(
         title="hipwear",
-        version="0.1.0",
+        version=__version__,
         description=DESCRIPTION,
         lifespan=lifespan,
-        **({} if open_docs else {"openapi_url": None, "docs_url": None, "redoc_url": None}),
+        openapi_url="/openapi.json" if open_docs else None,
+        docs_url="/docs" if open_docs else None,
+        redoc_url="/redoc" if open_docs else None,
     )
     app.state.settings = settings
     app.state.store = store
@@ -86,5 +89,5 @@ def _token_only_openapi(app: FastAPI) -> None:
 
 
 def app_from_env() -> FastAPI:
-    """uvicorn factory (``uvicorn --factory service.main:app_from_env``)."""
+    """uvicorn factory (``uvicorn --factory hipwear.service.main:app_from_env``)."""
     return create_app()

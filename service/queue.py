@@ -80,7 +80,8 @@ class HealingSqliteStorage(SqliteStorage):
             raise
 
     def _drop_connection(self) -> None:
-        conn, self._conn = self._conn, None
+        conn = getattr(self, "_conn", None)  # huey's attribute (untyped)
+        self._conn = None
         if conn is not None:
             with contextlib.suppress(sqlite3.Error):
                 conn.close()

@@ -387,7 +387,8 @@ class Store:
             with self._write() as conn:
                 conn.execute(insert(jobs).values(**row))
                 if idempotency is not None:
-                    self._insert_key(conn, owner, *idempotency, "job", job_id)
+                    key, digest = idempotency
+                    self._insert_key(conn, owner, key, digest, "job", job_id)
         except IntegrityError:
             if idempotency is None:
                 raise
@@ -870,11 +871,20 @@ class Store:
         return sweep_id, job_ids, False
 
     def _insert_sweep(
-        self, sweep_id, job_ids, owner, name, base_json, grid, points, idempotency
+        self,
+        sweep_id: str,
+        job_ids: list[str],
+        owner: str | None,
+        name: str | None,
+        base_json: str,
+        grid: dict[str, list[Any]],
+        points: list[tuple[dict[str, Any], str, int]],
+        idempotency: tuple[str, str] | None,
     ) -> None:
         with self._write() as conn:
             if idempotency is not None:
-                self._insert_key(conn, owner, *idempotency, "sweep", sweep_id)
+                key, digest = idempotency
+                self._insert_key(conn, owner, key, digest, "sweep", sweep_id)
             conn.execute(
                 insert(sweeps).values(
                     id=sweep_id,

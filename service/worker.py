@@ -30,10 +30,10 @@ import time
 
 from sqlalchemy.exc import SQLAlchemyError
 
-from kernels import init_runtime, run_simulation
-from kernels.errors import SimulationError, StopRequested
-from kernels.results import Checkpoint, SimulationResult, UpdateReport
-from schemas import JobSpec
+from hipwear.kernels import init_runtime, run_simulation
+from hipwear.kernels.errors import SimulationError, StopRequested
+from hipwear.kernels.results import Checkpoint, SimulationResult, UpdateReport
+from hipwear.schemas import JobSpec
 
 from .config import Settings, get_settings
 from .errors import LeaseLostError, StoreUnavailableError

@@ -22,7 +22,7 @@ def pytest_addoption(parser):
 @pytest.fixture(scope="session")
 def taichi_arch(request) -> str:
     """Initialise the Taichi runtime once for the session and return its arch."""
-    from kernels.runtime import RuntimeConfigError, init_runtime
+    from hipwear.kernels.runtime import RuntimeConfigError, init_runtime
 
     arch = request.config.getoption("--arch")
     try:

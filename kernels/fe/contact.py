@@ -42,9 +42,9 @@ import time
 import numpy as np
 import taichi as ti
 
-from kernels.errors import ContactSolveError
-from kernels.mesh import BearingMesh
-from kernels.runtime import REAL
+from hipwear.kernels.errors import ContactSolveError
+from hipwear.kernels.mesh import BearingMesh
+from hipwear.kernels.runtime import REAL
 
 from .hexmesh import (
     HexShellMesh,

@@ -11,11 +11,10 @@ face's area vector from the cross product of its tangents (2x2 Gauss), giving no
 Reference: Hughes, The Finite Element Method (2000), §3.6 (the B-matrix form written out).
 """
 
-
 import numpy as np
 import taichi as ti
 
-from kernels.runtime import REAL
+from hipwear.kernels.runtime import REAL
 
 _GAUSS = 1.0 / np.sqrt(3.0)
 

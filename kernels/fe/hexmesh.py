@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kernels.mesh import BearingMesh
+from hipwear.kernels.mesh import BearingMesh
 
 
 @dataclass(frozen=True)
@@ -104,9 +104,9 @@ def hemisphere_quads(n_div: int) -> tuple[np.ndarray, np.ndarray]:
     for f in faces:
         ni, nj = f.shape[0], f.shape[1]
         idx = offset + np.arange(ni * nj).reshape(ni, nj)
-        q = np.stack(
-            [idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], axis=-1
-        ).reshape(-1, 4)
+        q = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], axis=-1).reshape(
+            -1, 4
+        )
         pts.append(f.reshape(-1, 3))
         quads.append(q)
         offset += ni * nj
@@ -248,7 +248,7 @@ def bearing_mesh_from_shell(shell: HexShellMesh) -> BearingMesh:
     Each quad is split into two triangles along its shorter diagonal; the nodal areas are the
     consistent quad areas (``quad_node_areas``), which sum to the faceted surface area.
     """
-    from kernels.mesh import orient_outward
+    from hipwear.kernels.mesh import orient_outward
 
     pts = shell.points_mm[: shell.n_surf]
     q = shell.quads

@@ -118,9 +118,7 @@ class ShellStiffness:
         cols = np.tile(dofs, (1, 24)).ravel()
         keep = (rows >= 0) & (cols >= 0)
         n_free = int(free.sum())
-        self.matrix = sp.csc_matrix(
-            (vals[keep], (rows[keep], cols[keep])), shape=(n_free, n_free)
-        )
+        self.matrix = sp.csc_matrix((vals[keep], (rows[keep], cols[keep])), shape=(n_free, n_free))
         self.dof_index = index
         self.n_free = n_free
         t1 = time.perf_counter()

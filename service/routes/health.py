@@ -18,8 +18,8 @@ from datetime import UTC, datetime
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import PlainTextResponse
 
-from schemas import JobStatus
-from schemas.api import Health, QueueDriftPublic, WorkerPublic
+from hipwear.schemas import JobStatus
+from hipwear.schemas.api import Health, QueueDriftPublic, WorkerPublic
 
 from ..deps import CallerDep, QueueDep, StoreDep, authenticate
 from ..errors import PROBLEM_RESPONSE

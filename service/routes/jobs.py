@@ -8,8 +8,8 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Header, Query, Response
 from fastapi.responses import PlainTextResponse
 
-from schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
-from schemas.api import (
+from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
+from hipwear.schemas.api import (
     FieldPublic,
     JobPage,
     JobPublic,

@@ -12,8 +12,8 @@ import numpy as np
 from fastapi import APIRouter, Header, Response
 from pydantic import ValidationError
 
-from schemas import JobSpec
-from schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPublic
+from hipwear.schemas import JobSpec
+from hipwear.schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPublic
 
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from kernels.contact import ElasticFoundationContact, constrained_modulus_mpa
-from kernels.state import CupState
-from schemas import JobSpec
+from hipwear.kernels.contact import ElasticFoundationContact, constrained_modulus_mpa
+from hipwear.kernels.state import CupState
+from hipwear.schemas import JobSpec
 
 
 def closed_form(radius, clearance, stiffness, load):
@@ -48,7 +48,7 @@ def solve_axial(spec: JobSpec, loads_n: np.ndarray):
     load[:, 2] = loads_n
     state.load_n.from_numpy(load)
     model.solve(state)
-    from kernels.contact import BLOCK, compute_contact_area
+    from hipwear.kernels.contact import BLOCK, compute_contact_area
 
     area = np.zeros(len(loads_n))
     compute_contact_area(

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from kernels import run_simulation
-from schemas import JobSpec
+from hipwear.kernels import run_simulation
+from hipwear.schemas import JobSpec
 
 
 def wear_5mc(**overrides) -> float:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from kernels.creep import update_creep
+from hipwear.kernels.creep import update_creep
 
 from .conftest import make_state
 
@@ -59,7 +59,7 @@ def test_fixed_point_solver_converges_where_the_explicit_iteration_diverges():
     """Linear model of one update, T(h) = b - a S h with a S of gain up to 6 (the FE's early
     intervals): Anderson acceleration reaches the closed-form solution (I + a S)^-1 b, while the
     plain iteration h <- T(h), which is the explicit update, grows without bound."""
-    from kernels.creep import CreepNotConvergedError, solve_creep_fixed_point
+    from hipwear.kernels.creep import CreepNotConvergedError, solve_creep_fixed_point
 
     rng = np.random.default_rng(3)
     n = 200
@@ -105,9 +105,9 @@ def test_implicit_creep_under_constant_load_is_a_softer_foundation():
     p = K max(0, e.n - c - h) is the elastic foundation of stiffness K / (1 + beta K),
     beta = B log10(2000 min) d, whose axisymmetric solution is closed form (test_contact).
     The explicit update instead creeps by beta times the pressure of the stiff, uncrept cup."""
-    from kernels.contact import constrained_modulus_mpa
-    from kernels.loop import run_simulation
-    from schemas import JobSpec
+    from hipwear.kernels.contact import constrained_modulus_mpa
+    from hipwear.kernels.loop import run_simulation
+    from hipwear.schemas import JobSpec
 
     from .test_contact import closed_form
 

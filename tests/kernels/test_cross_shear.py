@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from kernels.cross_shear import INTERVAL_RULES, node_cross_shear
-from kernels.runtime import REAL, Scalars, ScalarsKN, ScalarsNK, TangentsNK
-from kernels.wear import wear_coefficient
+from hipwear.kernels.cross_shear import INTERVAL_RULES, node_cross_shear
+from hipwear.kernels.runtime import REAL, Scalars, ScalarsKN, ScalarsNK, TangentsNK
+from hipwear.kernels.wear import wear_coefficient
 
 from .conftest import make_state
 

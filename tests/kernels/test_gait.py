@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels.gait import interval_rotations, sample_cycle
-from schemas import JobSpec
+from hipwear.kernels.gait import interval_rotations, sample_cycle
+from hipwear.schemas import JobSpec
 
 
 def cycle_of(data, n_t=16, inclination=0.0):

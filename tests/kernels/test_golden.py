@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from kernels import run_simulation
-from schemas import JobSpec
+from hipwear.kernels import run_simulation
+from hipwear.schemas import JobSpec
 
 GOLDEN = Path(__file__).parents[1] / "reference" / "golden_short_job.json"
 SPEC = {

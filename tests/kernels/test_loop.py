@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels import Checkpoint, run_simulation
-from kernels.contact import ElasticFoundationContact
-from kernels.schedule import build_schedule
-from schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
+from hipwear.kernels import Checkpoint, run_simulation
+from hipwear.kernels.contact import ElasticFoundationContact
+from hipwear.kernels.schedule import build_schedule
+from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
 
 from .recording import recording
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels.measures import N_MEASURES, reduce_measures
+from hipwear.kernels.measures import N_MEASURES, reduce_measures
 
 from .conftest import make_state
 

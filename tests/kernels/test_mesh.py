@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels.mesh import build_hemisphere_mesh
+from hipwear.kernels.mesh import build_hemisphere_mesh
 
 R = 14.04
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kernels import run_simulation
-from schemas import JobSpec
+from hipwear.kernels import run_simulation
+from hipwear.schemas import JobSpec
 
 _spec = importlib.util.spec_from_file_location(
     "numpy_baseline", Path(__file__).parents[2] / "benchmarks" / "numpy_baseline.py"

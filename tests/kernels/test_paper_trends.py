@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels import run_simulation
-from schemas import JobSpec
+from hipwear.kernels import run_simulation
+from hipwear.schemas import JobSpec
 
 CLEARANCES = [0.02, 0.08, 0.32]
 

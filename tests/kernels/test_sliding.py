@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from kernels.sliding import compute_sliding
+from hipwear.kernels.sliding import compute_sliding
 
 from .conftest import make_state
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels import run_simulation
-from kernels.errors import StopRequested
-from schemas import JobSpec
+from hipwear.kernels import run_simulation
+from hipwear.kernels.errors import StopRequested
+from hipwear.schemas import JobSpec
 
 SPEC = {
     "mesh": {"bearing_nodes": 400},

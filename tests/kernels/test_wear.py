@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kernels.cross_shear import INTERVAL_RULES
-from kernels.wear import WEAR_LAWS, compute_wear
+from hipwear.kernels.cross_shear import INTERVAL_RULES
+from hipwear.kernels.wear import WEAR_LAWS, compute_wear
 
 from .conftest import make_state
 

@@ -14,15 +14,15 @@ import sys
 import numpy as np
 import pytest
 
-from schemas import JobSpec
-from schemas.cost import (
+from hipwear.schemas import JobSpec
+from hipwear.schemas.cost import (
     PRESET_PEAK_LOAD_N,
     ef_node_count,
     estimate_cost,
     fe_counts,
     update_count,
 )
-from schemas.cost import check_cost as _check_cost
+from hipwear.schemas.cost import check_cost as _check_cost
 
 GB = 1_000_000_000
 LIMITS = {"max_memory_bytes": 4 * GB, "max_work_s": 3600.0}  # 4 GB, 1 CPU-hour
@@ -43,7 +43,7 @@ def check_cost(spec: JobSpec, **kw) -> list[dict]:
 def test_schemas_cost_imports_no_solver_and_no_numpy():
     code = (
         "import sys, schemas.cost; "
-        "bad = [m for m in ('taichi', 'kernels', 'numpy', 'scipy') if m in sys.modules]; "
+        "bad = [m for m in ('taichi', 'hipwear.kernels', 'numpy', 'scipy') if m in sys.modules]; "
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -61,7 +61,7 @@ SCHEDULES = list(
 
 
 def test_update_count_equals_kernels_schedule_over_many_specs():
-    from kernels.schedule import schedule_for
+    from hipwear.kernels.schedule import schedule_for
 
     checked = 0
     for cycles, minutes, steps, cpm, interval in SCHEDULES:
@@ -95,7 +95,7 @@ def test_update_count_equals_kernels_schedule_over_many_specs():
     "bearing_nodes", [50, 51, 99, 300, 777, 1000, 2500, 5000, 12_345, 20_000, 50_000, 80_000]
 )
 def test_ef_node_count_equals_the_hemisphere_mesh(bearing_nodes):
-    from kernels.mesh import build_hemisphere_mesh
+    from hipwear.kernels.mesh import build_hemisphere_mesh
 
     spec = JobSpec.model_validate({"mesh": {"bearing_nodes": bearing_nodes}})
     k = spec.to_kernel_inputs()
@@ -116,7 +116,7 @@ def test_ef_node_count_equals_the_hemisphere_mesh(bearing_nodes):
     ],
 )
 def test_fe_counts_equal_the_hex_mesh(size, layers, head_mm):
-    from kernels.fe.hexmesh import build_hex_shell
+    from hipwear.kernels.fe.hexmesh import build_hex_shell
 
     spec = fe(size, layers, bearing={"head_diameter_mm": head_mm, "cup_outer_diameter_mm": 54.0})
     k = spec.to_kernel_inputs()
@@ -128,7 +128,7 @@ def test_fe_counts_equal_the_hex_mesh(size, layers, head_mm):
 
 
 def test_fe_free_dofs_equal_the_assembled_stiffness(taichi_arch):
-    from kernels.fe.contact import FiniteElementContact
+    from hipwear.kernels.fe.contact import FiniteElementContact
 
     spec = fe(2.0)
     model = FiniteElementContact(spec.to_kernel_inputs())
@@ -136,8 +136,8 @@ def test_fe_free_dofs_equal_the_assembled_stiffness(taichi_arch):
 
 
 def test_preset_peak_loads_equal_the_gait_knots():
-    from kernels.gait import ISO_LOAD_KNOTS, PROSIM_LOAD_KNOTS, sample_cycle
-    from schemas.kernel_inputs import GaitInputs
+    from hipwear.kernels.gait import ISO_LOAD_KNOTS, PROSIM_LOAD_KNOTS, sample_cycle
+    from hipwear.schemas.kernel_inputs import GaitInputs
 
     knots = {"prosim_walking": PROSIM_LOAD_KNOTS, "iso14242_1": ISO_LOAD_KNOTS}
     assert set(PRESET_PEAK_LOAD_N) == set(knots)
@@ -152,9 +152,9 @@ def _initial_candidates(spec: JobSpec) -> tuple[int, int]:
     ``FiniteElementContact._initial_candidates`` needs only the mesh, the foundation
     stiffness and the margin, so those are set on an unbuilt instance (the factorisation and
     compliance would cost ~40 s at 0.5 mm)."""
-    from kernels.fe.contact import FiniteElementContact, foundation_stiffness_mpa_per_mm
-    from kernels.fe.hexmesh import bearing_mesh_from_shell, build_hex_shell
-    from kernels.gait import sample_cycle
+    from hipwear.kernels.fe.contact import FiniteElementContact, foundation_stiffness_mpa_per_mm
+    from hipwear.kernels.fe.hexmesh import bearing_mesh_from_shell, build_hex_shell
+    from hipwear.kernels.gait import sample_cycle
 
     k = spec.to_kernel_inputs()
     model = object.__new__(FiniteElementContact)
@@ -195,8 +195,8 @@ def test_fe_candidates_bound_the_models_candidate_set_tightly(size, bearing):
 def test_fe_candidates_cover_the_enlarged_set_of_a_real_solve(taichi_arch):
     """The full FE model, one contact solve of the cycle: its candidate set after the
     a-posteriori enlargements is what the compliance matrices are sized by."""
-    from kernels.fe.contact import FiniteElementContact
-    from kernels.gait import sample_cycle
+    from hipwear.kernels.fe.contact import FiniteElementContact
+    from hipwear.kernels.gait import sample_cycle
 
     spec = fe(2.0)
     k = spec.to_kernel_inputs()

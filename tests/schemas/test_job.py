@@ -10,8 +10,8 @@ import pint
 import pytest
 from pydantic import ValidationError
 
-from schemas import JobSpec
-from schemas.job import DEG_TO_RAD, MM3_PER_NM_TO_MM3_PER_NMM
+from hipwear.schemas import JobSpec
+from hipwear.schemas.job import DEG_TO_RAD, MM3_PER_NM_TO_MM3_PER_NMM
 
 UREG = pint.UnitRegistry()
 

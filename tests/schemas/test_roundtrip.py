@@ -14,8 +14,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from schemas import JobSpec
-from schemas.api import SweepCreate
+from hipwear.schemas import JobSpec
+from hipwear.schemas.api import SweepCreate
 
 finite = st.floats(allow_nan=False, allow_infinity=False)
 

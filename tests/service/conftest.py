@@ -50,7 +50,7 @@ class Backend:
         self.values = values
 
     def settings(self, **extra):
-        from service.config import Settings
+        from hipwear.service.config import Settings
 
         return Settings(**{**self.values, **extra})
 
@@ -112,7 +112,7 @@ def redis_pg_backend(tmp_path: Path) -> Iterator[Backend]:
             **FAST_TIMINGS,
         },
     )
-    from service.store import _stores
+    from hipwear.service.store import _stores
 
     for key in [k for k in _stores if dbname in k[1]]:
         _stores.pop(key).dispose()
@@ -140,7 +140,7 @@ class Processes:
     def start(self, args: list[str], env: dict[str, str], log_name: str) -> subprocess.Popen:
         log = open(self.tmp_path / f"{log_name}-{len(self.procs)}.log", "wb")  # noqa: SIM115
         proc = subprocess.Popen(
-            [sys.executable, "-m", "service.cli", "-v", *args],
+            [sys.executable, "-m", "hipwear.service.cli", "-v", *args],
             cwd=ROOT,
             env=env,
             stdout=log,
@@ -225,7 +225,7 @@ def make_client():
     """``make_client(settings)``: a TestClient on a fresh app (lifespan and reaper running)."""
     from fastapi.testclient import TestClient
 
-    from service.main import create_app
+    from hipwear.service.main import create_app
 
     clients = []
 

@@ -75,7 +75,7 @@ def test_the_cli_refuses_a_job_over_the_limits_before_it_starts(tmp_path):
     spec.write_text(json.dumps(FE_TOO_FINE))
     out = tmp_path / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "service.cli", "run", str(spec), "--out", str(out)],
+        [sys.executable, "-m", "hipwear.service.cli", "run", str(spec), "--out", str(out)],
         cwd=ROOT,
         capture_output=True,
         text=True,

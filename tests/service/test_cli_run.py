@@ -11,7 +11,7 @@ import meshio
 import numpy as np
 import pytest
 
-from schemas import FIELD_UNITS, SERIES_UNITS
+from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
 
 SMALL = {
     "mesh": {"bearing_nodes": 600},
@@ -21,7 +21,7 @@ SMALL = {
 
 def hipwear(*args, cwd=None):
     return subprocess.run(
-        [sys.executable, "-m", "service.cli", *args],
+        [sys.executable, "-m", "hipwear.service.cli", *args],
         capture_output=True,
         text=True,
         cwd=cwd,

@@ -58,7 +58,7 @@ def test_api_restart_keeps_queued_jobs_and_they_run_afterwards(sqlite_backend, p
     first.delete(f"/jobs/{cancelled}")
     first.__exit__(None, None, None)  # the API goes away; nothing ran yet
 
-    from service.store import _stores
+    from hipwear.service.store import _stores
 
     for key in list(_stores):
         _stores.pop(key).dispose()  # a fresh process would have no pooled connections either
@@ -86,7 +86,7 @@ def test_reaper_cancels_a_stale_job_that_was_asked_to_cancel(sqlite_backend, pro
     os.killpg(procs.procs[0].pid, signal.SIGKILL)  # the whole pool dies: nobody can stop it
     client.delete(f"/jobs/{job_id}")
     assert client.get(f"/jobs/{job_id}").json()["status"] == "running"
-    from service.queue import reap_once
+    from hipwear.service.queue import reap_once
 
     wait_until(
         lambda: (

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from conftest import SMALL_JOB, wait_final, wait_until
 
-from schemas import FIELD_UNITS, SERIES_UNITS
+from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
 
 
 def parse_obj(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

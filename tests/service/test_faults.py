@@ -36,7 +36,7 @@ def _drop_queue_messages(backend) -> int:
         return n
     import redis
 
-    from service.queue import make_huey
+    from hipwear.service.queue import make_huey
 
     key = make_huey(settings).storage.queue_key  # huey's name for the queue's list
     client = redis.Redis.from_url(settings.queue_url)
@@ -74,7 +74,7 @@ def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, p
 
 def test_a_job_whose_message_is_waiting_is_not_enqueued_again(sqlite_backend, make_client):
     """Reconciliation compares with the queue; it does not blindly re-send old jobs."""
-    from service.queue import reconcile_once
+    from hipwear.service.queue import reconcile_once
 
     client = make_client(sqlite_backend.settings(), reaper=False)
     ids = [client.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(3)]
@@ -197,8 +197,8 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
 
 def test_a_store_error_shows_no_sql_parameters_or_lease_token(sqlite_backend):
     """``public_error`` on a real SQLAlchemy error whose statement carries the lease token."""
-    from service.store import Claim, Store
-    from service.worker import public_error
+    from hipwear.service.store import Claim, Store
+    from hipwear.service.worker import public_error
 
     settings = sqlite_backend.settings()
     settings.data_dir.mkdir(parents=True)

@@ -98,7 +98,7 @@ def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backen
     wait_until(lambda: not _alive(tree), 30, "every process of serve to exit")
 
     # the job was handed back with its checkpoint, not left running for a lease to expire
-    from service.store import Store
+    from hipwear.service.store import Store
 
     store = Store(sqlite_backend.settings().store_url)
     job = store.get_job(job_id)
@@ -164,7 +164,7 @@ def test_sigterm_to_a_worker_consumer_hands_its_job_back_at_once(backend, procs,
 
 def _run_cli(*args: str, env: dict[str, str], timeout: float = 120):
     return subprocess.run(
-        [sys.executable, "-m", "service.cli", *args],
+        [sys.executable, "-m", "hipwear.service.cli", *args],
         cwd=ROOT,
         env=env,
         capture_output=True,

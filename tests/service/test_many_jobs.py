@@ -30,7 +30,7 @@ TINY_JOB = {
 
 
 def test_tiny_job_is_a_valid_spec():
-    from schemas import JobSpec
+    from hipwear.schemas import JobSpec
 
     spec = JobSpec.model_validate(TINY_JOB)
     assert spec.schedule.cycles == 2000

@@ -40,8 +40,8 @@ _DATA = tempfile.mkdtemp(prefix="hipwear-fuzz-")
 
 
 def _app():
-    from service.config import Settings
-    from service.main import create_app
+    from hipwear.service.config import Settings
+    from hipwear.service.main import create_app
 
     return create_app(Settings(data_dir=Path(_DATA), max_bearing_nodes=2000), reaper=False)
 

@@ -27,7 +27,7 @@ MANY_UPDATES = {
 
 
 def _checkpoint_sizes(store, job_id: str) -> tuple[int, list[str]]:
-    from service.store import job_progress
+    from hipwear.service.store import job_progress
 
     with store.engine.connect() as conn:
         blob = conn.execute(
@@ -38,7 +38,7 @@ def _checkpoint_sizes(store, job_id: str) -> tuple[int, list[str]]:
 
 
 def test_each_update_appends_one_row_and_a_checkpoint_of_constant_size(backend, procs, make_client):
-    from service.store import job_series
+    from hipwear.service.store import job_series
 
     client = make_client(backend.settings())
     procs.worker(backend, test_update_delay_s=0.02)
@@ -77,8 +77,8 @@ def test_each_update_appends_one_row_and_a_checkpoint_of_constant_size(backend, 
 def test_the_eta_is_the_time_per_update_times_the_updates_left():
     """A 1 s run: its first report covers 64 cycles of 5 million in 0.03 s. By cycles that
     reads 39 minutes (and hours in the CLI before); by updates, 0.03 s x 31 left."""
-    from kernels.results import UpdateReport
-    from service.worker import _progress
+    from hipwear.kernels.results import UpdateReport
+    from hipwear.service.worker import _progress
 
     report = UpdateReport(
         updates_done=1,

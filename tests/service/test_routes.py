@@ -196,9 +196,11 @@ def test_api_never_imports_taichi():
     import subprocess
 
     code = (
-        "import sys, service.main, service.queue, service.store, service.routes.jobs\n"
-        "from service.main import create_app\n"
-        "assert 'taichi' not in sys.modules and 'kernels' not in sys.modules, "
-        "sorted(m for m in sys.modules if m.startswith(('taichi', 'kernels')))\n"
+        "import sys, hipwear, hipwear.service.main, hipwear.service.queue\n"
+        "import hipwear.service.store, hipwear.service.routes.jobs\n"
+        "from hipwear.service.main import create_app\n"
+        "create_app\n"
+        "bad = sorted(m for m in sys.modules if m.startswith(('taichi', 'hipwear.kernels')))\n"
+        "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=str(__import__("conftest").ROOT))

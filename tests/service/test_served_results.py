@@ -54,7 +54,7 @@ def served(tmp_path_factory, request):
     from conftest import FAST_TIMINGS, Backend, Processes
     from fastapi.testclient import TestClient
 
-    from service.main import create_app
+    from hipwear.service.main import create_app
 
     tmp = tmp_path_factory.mktemp("served")
     backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
@@ -79,8 +79,8 @@ def served(tmp_path_factory, request):
 
 @pytest.mark.parametrize("name", list(SPECS))
 def test_a_served_job_equals_the_solver_run_directly(served, taichi_arch, name):
-    from kernels import run_simulation
-    from schemas import JobSpec
+    from hipwear.kernels import run_simulation
+    from hipwear.schemas import JobSpec
 
     job, result = served[name]
     assert job["status"] == "succeeded", job
@@ -106,8 +106,8 @@ def test_a_solver_failure_is_failed_with_the_solvers_message_and_cycle(
 ):
     """Implicit creep allowed one fixed-point iteration at the tightest tolerance cannot
     converge: the direct run raises CreepNotConvergedError, the served job carries it."""
-    from kernels import SimulationError, run_simulation
-    from schemas import JobSpec
+    from hipwear.kernels import SimulationError, run_simulation
+    from hipwear.schemas import JobSpec
 
     spec = {
         **SMALL_JOB,
@@ -170,7 +170,7 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
     )
     from sqlalchemy import update
 
-    from service.store import jobs
+    from hipwear.service.store import jobs
 
     with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
         conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from schemas import JobSpec
+from hipwear.schemas import JobSpec
 
 
 def fe_inputs(element_size_mm=2.0, layers=4, head_mm=28.0, outer_mm=44.0, clearance_mm=0.04):

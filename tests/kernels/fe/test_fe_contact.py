@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from kernels.fe.contact import FiniteElementContact, solve_foundation
-from kernels.state import CupState
+from hipwear.kernels.fe.contact import FiniteElementContact, solve_foundation
+from hipwear.kernels.state import CupState
 
 from .helpers import fe_inputs, twin_peak_load_n
 

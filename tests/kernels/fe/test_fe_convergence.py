@@ -12,9 +12,9 @@ import functools
 import numpy as np
 import pytest
 
-from kernels.fe.contact import FiniteElementContact
-from kernels.gait import sample_cycle
-from kernels.loop import run_simulation
+from hipwear.kernels.fe.contact import FiniteElementContact
+from hipwear.kernels.gait import sample_cycle
+from hipwear.kernels.loop import run_simulation
 
 from .helpers import fe_inputs
 

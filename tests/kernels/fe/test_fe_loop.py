@@ -2,8 +2,8 @@
 
 import pytest
 
-from kernels.fe.contact import FiniteElementContact
-from kernels.loop import run_simulation
+from hipwear.kernels.fe.contact import FiniteElementContact
+from hipwear.kernels.loop import run_simulation
 
 from ..recording import recording
 from .helpers import fe_inputs

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kernels.fe.hexmesh import bearing_mesh_from_shell, build_hex_shell, layer_radii
+from hipwear.kernels.fe.hexmesh import bearing_mesh_from_shell, build_hex_shell, layer_radii
 
 pytestmark = pytest.mark.usefixtures("taichi_arch")
 

@@ -10,9 +10,9 @@ u_r(a) = A a (1 - b^3 / a^3) > 0.
 import numpy as np
 import pytest
 
-from kernels.fe.elasticity import lame_constants, pressure_load
-from kernels.fe.hexmesh import build_hex_shell
-from kernels.fe.solver import ShellStiffness
+from hipwear.kernels.fe.elasticity import lame_constants, pressure_load
+from hipwear.kernels.fe.hexmesh import build_hex_shell
+from hipwear.kernels.fe.solver import ShellStiffness
 
 pytestmark = pytest.mark.usefixtures("taichi_arch")
 

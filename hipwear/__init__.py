@@ -1,0 +1,60 @@
+"""hipwear: wear and creep of UHMWPE hip cups over millions of gait cycles (Liu, Fisher & Jin
+2012), as a Taichi solver, a Python API and a REST job service.
+
+    import hipwear
+    result = hipwear.run({"bearing": {"head_diameter_mm": 36, "radial_clearance_mm": 0.1}})
+    result.summary["wear_rate_mm3_per_mc"]
+
+    with hipwear.Client("http://127.0.0.1:8000") as client:
+        job = client.wait(client.submit({}).id)
+
+Subpackages: ``hipwear.schemas`` (the job spec, pydantic; no Taichi), ``hipwear.kernels`` (the
+solver, Taichi), ``hipwear.service`` (the FastAPI app, the queue and the workers). Importing
+``hipwear`` never imports Taichi: ``run`` starts it on its first call, and the solver's result
+types below load on first use.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from .api import Result, SpecError, WornMesh, run
+from .client import Client, Job, ProblemError
+from .schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
+
+if TYPE_CHECKING:
+    from .kernels import Checkpoint, SimulationError, SimulationResult, UpdateReport
+
+__version__ = "0.2.0"
+
+#: Names served from ``hipwear.kernels`` on first use (importing it starts no runtime, but it
+#: imports Taichi, which the API process must never load).
+_SOLVER_NAMES = ("Checkpoint", "SimulationError", "SimulationResult", "UpdateReport")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _SOLVER_NAMES:
+        from . import kernels
+
+        return getattr(kernels, name)
+    raise AttributeError(f"module 'hipwear' has no attribute {name!r}")
+
+
+__all__ = [
+    "FIELD_UNITS",
+    "SERIES_UNITS",
+    "Checkpoint",
+    "Client",
+    "Job",
+    "JobSpec",
+    "JobStatus",
+    "ProblemError",
+    "Result",
+    "SimulationError",
+    "SimulationResult",
+    "SpecError",
+    "UpdateReport",
+    "WornMesh",
+    "__version__",
+    "run",
+]
