@@ -1,0 +1,95 @@
+"""``hipwear.Client`` against a real ``hipwear serve`` (API + worker processes, SQLite files):
+every call round-trips, and every error answer arrives as a ``ProblemError`` with its status
+and problem document."""
+
+from __future__ import annotations
+
+import meshio
+import numpy as np
+import pytest
+from conftest import SMALL_JOB, free_port, wait_until
+
+import hipwear
+from hipwear import Client, ProblemError
+
+
+@pytest.fixture
+def served(sqlite_backend, procs):
+    port = free_port()
+    procs.start(["serve", "--port", str(port)], sqlite_backend.env(auth_tokens="t0k"), "serve")
+    url = f"http://127.0.0.1:{port}"
+    with Client(url, token="t0k") as client:
+        wait_until(lambda: _ready(client), 120, "serve and its worker to come up")
+        yield url, client
+
+
+def _ready(client: Client) -> bool:
+    try:
+        return bool(client.health()["workers"])
+    except Exception:  # not listening yet
+        return False
+
+
+def test_a_job_round_trips_through_the_client(served, tmp_path):
+    _, client = served
+    job = client.submit(hipwear.JobSpec.model_validate(SMALL_JOB))
+    assert job.status == "queued" and not job.done
+    seen = []
+    done = client.wait(job.id, timeout_s=120, on_progress=seen.append)
+    assert done.status == "succeeded" and done.done
+    assert len(seen) >= 2 and seen[-1].status == "succeeded"
+    series = client.series(job.id)
+    assert len(series["cycles"]) == done.progress["updates_done"]
+    csv = client.series(job.id, format="csv")
+    assert csv.splitlines()[0].startswith("cycles")
+    result = client.result(job.id)
+    np.testing.assert_array_equal(result["series"]["wear_volume_mm3"], series["wear_volume_mm3"])
+    mesh = client.mesh(job.id)
+    assert len(mesh["vertices_mm"]) == len(result["fields"]["wear_depth_mm"])
+    obj = client.mesh(job.id, format="obj", field="wear_depth_mm")
+    assert obj.count("\nf ") > 0
+    vtu = client.mesh(job.id, format="vtu")
+    path = tmp_path / "cup.vtu"
+    path.write_bytes(vtu)
+    grid = meshio.read(path)
+    np.testing.assert_allclose(grid.point_data["wear_depth_mm"], result["fields"]["wear_depth_mm"])
+    assert [j.id for j in client.list_jobs(status="succeeded")] == [job.id]
+
+
+def test_errors_arrive_as_problem_errors(served):
+    url, client = served
+    with pytest.raises(ProblemError) as bad:
+        client.submit({"mesh": {"bearing_nodes": -5}})
+    assert bad.value.status == 422
+    assert bad.value.errors[0]["loc"] == "body.mesh.bearing_nodes"
+    with pytest.raises(ProblemError) as missing:
+        client.get("0" * 32)
+    assert missing.value.status == 404
+    job = client.wait(client.submit(SMALL_JOB).id, timeout_s=120)
+    with pytest.raises(ProblemError) as finished:
+        client.cancel(job.id)
+    assert finished.value.status == 409
+    with Client(url) as anonymous, pytest.raises(ProblemError) as unauthorized:
+        anonymous.list_jobs()
+    assert unauthorized.value.status == 401
+
+
+def test_cancel_and_sweeps_through_the_client(served):
+    _, client = served
+    slow = client.submit({**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 3_000_000}})
+    client.cancel(slow.id)
+    assert client.wait(slow.id, timeout_s=120).status == "cancelled"
+    sweep = client.submit_sweep({"bearing.radial_clearance_mm": [0.02, 0.08]}, base=SMALL_JOB)
+    assert sweep["n_points"] == 2
+    for point in sweep["points"]:
+        assert client.wait(point["job_id"], timeout_s=120).status == "succeeded"
+    table = client.sweep(sweep["id"])
+    assert {p["point"]["bearing.radial_clearance_mm"] for p in table["points"]} == {0.02, 0.08}
+    assert all(p["metrics"]["wear_volume_mm3"] > 0 for p in table["points"])
+
+
+def test_a_submit_retried_with_its_key_makes_one_job(served):
+    _, client = served
+    first = client.submit(SMALL_JOB, idempotency_key="notebook-cell-3")
+    again = client.submit(SMALL_JOB, idempotency_key="notebook-cell-3")
+    assert first.id == again.id
