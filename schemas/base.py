@@ -1,4 +1,4 @@
-"""Base model and unit-annotated types shared by every job-spec model.
+"""The base of every job-spec model: strict, immutable, finite numbers only.
 
 Every dimensional field carries its unit in its name (``_mm``, ``_mpa``, ``_deg``...) and in its
 OpenAPI description, so a user never has to guess what a number means.
@@ -6,15 +6,9 @@ OpenAPI description, so a user never has to guess what a number means.
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Any
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
-
-
-def _finite(value: float) -> float:
-    if value != value or value in (float("inf"), float("-inf")):
-        raise ValueError(f"must be a finite number, got {value}")
-    return value
+from pydantic import BaseModel, ConfigDict, model_validator
 
 
 #: The smallest positive normal double; below it lie the subnormals.
@@ -44,9 +38,3 @@ class SpecModel(BaseModel):
                             "magnitude); give 0 or a normal number"
                         )
         return data
-
-
-FiniteFloat = Annotated[float, AfterValidator(_finite)]
-Millimetres = Annotated[float, Field(description="[mm]"), AfterValidator(_finite)]
-Megapascals = Annotated[float, Field(description="[MPa]"), AfterValidator(_finite)]
-Degrees = Annotated[float, Field(description="[deg]"), AfterValidator(_finite)]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 from pydantic import Field, model_validator
@@ -45,6 +46,18 @@ class JobSpec(SpecModel):
                 )
         return self
 
+    @classmethod
+    def from_stored_json(cls, text: str) -> JobSpec:
+        """A spec the job store holds, which an earlier version may have written.
+
+        Version 0.1 wrote ``material.yield_stress_mpa`` into every spec (a field no model
+        read); it is dropped here so that jobs queued before an upgrade still run."""
+        data = json.loads(text)
+        material = data.get("material") if isinstance(data, dict) else None
+        if isinstance(material, dict):
+            material.pop("yield_stress_mpa", None)
+        return cls.model_validate(data)
+
     def to_kernel_inputs(self) -> KernelInputs:
         b, m, w, g, c, s = (
             self.bearing,
@@ -77,7 +90,6 @@ class JobSpec(SpecModel):
             elastic_modulus_mpa=m.elastic_modulus_mpa,
             poisson_ratio=m.poisson_ratio,
             creep_coefficient_per_mpa=m.creep_coefficient_per_mpa,
-            yield_stress_mpa=m.yield_stress_mpa,
             wear_law=w.kind,
             archard_factor_mm3_per_nmm=w.archard_factor_mm3_per_nm * MM3_PER_NM_TO_MM3_PER_NMM,
             csr_offset=w.csr_offset,

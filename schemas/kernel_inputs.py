@@ -33,7 +33,6 @@ class KernelInputs:
     elastic_modulus_mpa: float
     poisson_ratio: float
     creep_coefficient_per_mpa: float
-    yield_stress_mpa: float
     # wear law
     wear_law: str  # "contact_area" | "archard"
     archard_factor_mm3_per_nmm: float

@@ -27,11 +27,6 @@ class Material(SpecModel):
             "history-mean pressure per decade of loading minutes [1/(MPa decade)]."
         ),
     )
-    yield_stress_mpa: float = Field(
-        10.8,
-        gt=0.0,
-        description="Von Mises yield stress (finite-element plasticity option only) [MPa].",
-    )
 
 
 class WearLaw(SpecModel):

@@ -219,7 +219,7 @@ def _execute(job_id: str) -> None:
         logger.error("job %s: store unavailable; attempt abandoned to its lease", job_id)
         return
     try:
-        spec = JobSpec.model_validate_json(claim.spec_json)
+        spec = JobSpec.from_stored_json(claim.spec_json)
         inputs = spec.to_kernel_inputs()
         resume = None
         if stored is not None:

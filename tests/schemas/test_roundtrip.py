@@ -211,3 +211,18 @@ def test_a_subnormal_number_is_refused_naming_the_field():
         assert "inclination_deg = -1e-310" in str(err)
     else:
         raise AssertionError("a subnormal angle must be refused")
+
+
+def test_a_spec_stored_by_version_0_1_still_reads():
+    """0.1 dumped material.yield_stress_mpa (read by nothing, now removed) into every stored
+    spec; a job queued before an upgrade must still run on the new worker."""
+    old = JobSpec().model_dump(mode="json")
+    old["material"]["yield_stress_mpa"] = 10.8
+    text = json.dumps(old)
+    try:
+        JobSpec.model_validate_json(text)
+    except ValidationError:
+        pass
+    else:
+        raise AssertionError("the field is gone: a new request naming it must be refused")
+    assert JobSpec.from_stored_json(text) == JobSpec()
