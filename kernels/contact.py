@@ -1,4 +1,4 @@
-"""Nodal contact pressure and contact area: the elastic-foundation model (MODEL.md §3).
+"""Nodal contact pressure and contact area: the elastic-foundation model (docs/model.md §6.1-6.4).
 
 With head-centre displacement e [mm] (cup frame), node i of unit outward normal n_i, accumulated
 wear + creep h_i [mm] and radial clearance c [mm], the linearised gap is

@@ -1,4 +1,4 @@
-"""Creep penetration from the pressure history (MODEL.md §5; Lee & Pienkowski's log law).
+"""Creep penetration from the pressure history (docs/model.md §5; Lee & Pienkowski's log law).
 
 After an interval of dN cycles at cycle-mean pressure p_bar_i [MPa], the history-mean pressure is
 

@@ -1,4 +1,4 @@
-"""Cross-shear ratio (CSR) per node over one gait cycle (MODEL.md §4, the paper's Eq. 3).
+"""Cross-shear ratio (CSR) per node over one gait cycle (docs/model.md §4.1, the paper's Eq. 3).
 
 Frictional work of interval k at node i is w_ik = p~_ik L_ik (pressure [MPa] times sliding
 distance [mm]; the paper drops the friction coefficient, which cancels in the ratio). With the

@@ -1,4 +1,4 @@
-"""Gait kinematics over one cycle (MODEL.md §2), sampled at n_t time points (NumPy, set-up only).
+"""Gait kinematics over one cycle (docs/model.md §3.1-3.5), sampled at n_t time points (NumPy, set-up only).
 
 Frames: lab x is medial-lateral, y anterior-posterior, z the vertical load line (pointing into the
 cup). The head rotates by ``R_h(t) = R_x(FE(t)) R_y(AA(t))`` (flexion/extension, abduction);

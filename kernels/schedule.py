@@ -1,4 +1,4 @@
-"""Geometry-update schedule (MODEL.md §6, the paper's Fig. 3).
+"""Geometry-update schedule (docs/model.md §8, the paper's Fig. 3).
 
 1. Initial phase: ``initial_phase_minutes`` (2000) of loading in ``initial_phase_steps`` (10)
    steps equal in log10(minutes): t_j = T^(j/steps) min, i.e. N_j = cpm T^(j/steps) cycles with

@@ -1,4 +1,4 @@
-"""Sliding vectors of the head over the cup, per node and gait interval (MODEL.md §2).
+"""Sliding vectors of the head over the cup, per node and gait interval (docs/model.md §3.6).
 
 Over interval k the head turns, relative to the cup, by the rotation Q_k = M_{k+1} M_k^T of
 angle phi_k [rad] about the unit axis w_k (taken as fixed over the interval). At a fixed cup
@@ -8,7 +8,7 @@ so the sliding distance and unit direction are exactly
     L_ik = phi_k |w_k x x_i|            [mm]
     s_ik = (w_k x x_i) / |w_k x x_i|    [-]   (tangent to the sphere by construction)
 
-MODEL.md's chord (Q_k - I) x follows a *material point of the head*, which leaves x: its length
+The chord (Q_k - I) x (docs/model.md §10.5) follows a *material point of the head*, which leaves x: its length
 is the chord, not the arc, and its direction is tilted by phi_k / 2. Sliding is computed once per
 run on the unworn geometry, as in the paper ("based on the original FE model geometry").
 """

@@ -1,4 +1,4 @@
-"""Wear depth per cycle and its accumulation (MODEL.md §4, the paper's Eqs. 4 and 8).
+"""Wear depth per cycle and its accumulation (docs/model.md §4.2-4.5, the paper's Eqs. 4 and 8).
 
 Contact-area law (default): the wear coefficient depends on cross-shear only,
 

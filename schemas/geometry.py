@@ -1,4 +1,4 @@
-"""Bearing geometry (MODEL.md §1) and the bearing-surface mesh resolution."""
+"""Bearing geometry (docs/model.md §2) and the bearing-surface mesh resolution."""
 
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ MM3_PER_NM_TO_MM3_PER_NMM = 1.0e-3
 DEG_TO_RAD = math.pi / 180.0
 
 #: ``schedule.creep_update`` when the job leaves it null: the paper's explicit update for the
-#: foundation (gain below 1, see README "Model choices"), the implicit one for the FE model.
+#: foundation (gain below 1, docs/model.md §5.3-5.4), the implicit one for the FE model.
 DEFAULT_CREEP_UPDATE = {"elastic_foundation": "explicit", "finite_element": "implicit"}
 
 

@@ -1,4 +1,4 @@
-"""Gait over one cycle (MODEL.md §2): a named preset or a user table of load and angles.
+"""Gait over one cycle (docs/model.md §3): a named preset or a user table of load and angles.
 
 Convention for tables (the ProSim two-axis convention of the paper): ``flexion_deg`` and
 ``abduction_deg`` rotate the **head** about the medial-lateral (x) and anterior-posterior (y)

@@ -1,4 +1,4 @@
-"""UHMWPE material: elasticity, the creep law (MODEL.md §5) and the wear laws (MODEL.md §4)."""
+"""UHMWPE material: elasticity, the creep law (docs/model.md §5) and the wear laws (§4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Contact-model choice and the wear/creep schedule (MODEL.md §3 and §6)."""
+"""Contact-model choice and the wear/creep schedule (docs/model.md §6 and §8)."""
 
 from __future__ import annotations
 

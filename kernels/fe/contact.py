@@ -1,4 +1,4 @@
-"""Finite-element contact of a rigid spherical head on the polyethylene cup (MODEL.md §3).
+"""Finite-element contact of a rigid spherical head on the polyethylene cup (docs/model.md §6.5, docs/fe.md).
 
 Unknowns per time point: the normal contact force P_i >= 0 [N] on each bearing-surface node and
 the head-centre displacement e [mm] (cup frame). With n_i the unit outward normal (radial, from
