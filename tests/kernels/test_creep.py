@@ -104,25 +104,27 @@ def test_implicit_creep_under_constant_load_is_a_softer_foundation():
     """Closed form: from a fresh cup (w = 1, p'_0 = 0) the implicit creep h = beta p with
     p = K max(0, e.n - c - h) is the elastic foundation of stiffness K / (1 + beta K),
     beta = B log10(2000 min) d, whose axisymmetric solution is closed form (test_contact).
-    The explicit update instead creeps by beta times the pressure of the stiff, uncrept cup."""
-    from kernels.contact import constrained_modulus_mpa
+    The explicit update instead creeps by beta times the pressure of the stiff, uncrept cup.
+    K is written out from E and nu (test_contact.foundation_stiffness). Measured: explicit
+    1.7e-4 (mesh error of the closed form), implicit 2.1e-3 (the closed form keeps the unworn
+    thickness in K, the code the crept one, 2% thinner); tolerances 5e-4 and 5e-3."""
     from kernels.loop import run_simulation
     from schemas import JobSpec
 
-    from .test_contact import closed_form
+    from .test_contact import closed_form, foundation_stiffness
 
     spec = JobSpec.model_validate(constant_axial_load_job("implicit"))
     inputs = spec.to_kernel_inputs()
     d = spec.bearing.thickness_mm
-    k = constrained_modulus_mpa(500.0, 0.4) / d
+    k = foundation_stiffness(spec)
     beta = B * math.log10(2000.0) * d
     implicit = run_simulation(inputs).summary
     soft = closed_form(spec.bearing.cup_radius_mm, 0.04, k / (1.0 + beta * k), 3000.0)
     assert implicit["wear_volume_mm3"] == 0.0
-    assert implicit["max_creep_mm"] == pytest.approx(beta * soft["peak_pressure_mpa"], rel=0.01)
+    assert implicit["max_creep_mm"] == pytest.approx(beta * soft["peak_pressure_mpa"], rel=5e-3)
 
     explicit = run_simulation(JobSpec.model_validate(
         constant_axial_load_job("explicit")).to_kernel_inputs()).summary  # fmt: skip
     stiff = closed_form(spec.bearing.cup_radius_mm, 0.04, k, 3000.0)
-    assert explicit["max_creep_mm"] == pytest.approx(beta * stiff["peak_pressure_mpa"], rel=0.01)
+    assert explicit["max_creep_mm"] == pytest.approx(beta * stiff["peak_pressure_mpa"], rel=5e-4)
     assert implicit["max_creep_mm"] < 0.9 * explicit["max_creep_mm"]  # 0.167 vs 0.201 mm
