@@ -75,14 +75,16 @@ def _coefficient(csr: REAL) -> REAL:
     return wear_coefficient(csr, 8.5e-5, 9.3, 0.15, 1e-9)
 
 
-@pytest.mark.parametrize(
-    "csr, expected",  # hand-evaluated (8.5e-5 + 9.3 CSR)^0.15 x 1e-9, MODEL.md §4
-    [(0.0, 2.4514e-10), (0.05, 8.9152e-10), (0.1, 9.8919e-10), (0.25, 1.1349e-9), (0.5, 1.2593e-9)],
-)
-def test_wear_coefficient_matches_model_at_tabulated_points(csr, expected):
-    assert _coefficient(csr) == pytest.approx(expected, rel=1e-4)
+@pytest.mark.parametrize("csr", [0.0, 0.05, 0.1, 0.25, 0.5])
+def test_wear_coefficient_matches_model_at_tabulated_points(csr):
+    """Checked against MODEL.md §4's C(CSR) = (8.5e-5 + 9.3 CSR)^0.15 x 1e-9 evaluated here in
+    Python (2.4514e-10 at 0 to 1.2593e-9 at 0.5). The values are ~1e-10, so the comparison is
+    relative only: pytest.approx's default absolute 1e-12 would allow 0.1-0.4%."""
+    expected = (8.5e-5 + 9.3 * csr) ** 0.15 * 1e-9
+    assert _coefficient(csr) == pytest.approx(expected, rel=1e-12, abs=0.0)
 
 
 def test_wear_coefficient_is_nearly_flat_above_csr_one_quarter():
-    """The paper: C is about constant above CSR 0.25 (within 11% up to 0.5)."""
-    assert _coefficient(0.5) / _coefficient(0.25) == pytest.approx(1.11, abs=0.01)
+    """The paper: C is about constant above CSR 0.25; by hand (4.6500850 / 2.3250850)^0.15
+    = 1.109566 up to 0.5."""
+    assert _coefficient(0.5) / _coefficient(0.25) == pytest.approx(1.109566, rel=1e-6)
