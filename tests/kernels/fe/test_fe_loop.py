@@ -1,5 +1,7 @@
 """Full 5 Mc wear runs with the finite-element contact (slow: CI runs them)."""
 
+import dataclasses
+
 import pytest
 
 from kernels.fe.contact import FiniteElementContact
@@ -16,6 +18,11 @@ RecordingFiniteElementContact = recording(FiniteElementContact)
 
 @pytest.mark.slow
 def test_full_five_million_cycle_run_balances_the_load_at_every_time_point():
+    """Checked against the load balance recomputed from the pressures after every solve, and
+    the 5 Mc volumes against the elastic-foundation model of the same job (an independent
+    contact model; explicit creep, its default): at 2.0 mm the FE wear is 67.79 mm^3 against
+    68.03 (-0.36%) and its creep 58.07 against 58.17 mm^3 (-0.17%), tolerance 1% (finer FE
+    meshes move further: -0.9% at 1.0 mm, -1.8% at 0.5 mm, docs/fe.md)."""
     inputs = fe_inputs(element_size_mm=2.0, layers=6)
     model = RecordingFiniteElementContact(inputs)
     result = run_simulation(inputs, contact_model=model)
@@ -23,7 +30,12 @@ def test_full_five_million_cycle_run_balances_the_load_at_every_time_point():
     assert model.solves >= len(result.series["cycles"])  # every update, plus compile and final
     assert model.worst <= 1e-8
     assert model.min_pressure >= 0.0
-    assert 30.0 < result.summary["wear_volume_mm3"] < 100.0
+    foundation = dataclasses.replace(
+        inputs, contact_model="elastic_foundation", creep_update="explicit"
+    )
+    ef = run_simulation(foundation).summary
+    for key in ("wear_volume_mm3", "creep_volume_mm3"):
+        assert result.summary[key] == pytest.approx(ef[key], rel=0.01), key
 
 
 class FixedPointOnly:
