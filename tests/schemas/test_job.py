@@ -172,6 +172,9 @@ def test_gait_gives_preset_or_table_not_both():
 
 
 def test_unit_conversions_are_pinned_by_pint():
+    """Checked against pint's factors, and the converted inputs against hand values
+    (2e-6 mm^3/(N m) = 2e-9 mm^3/(N mm), 30 deg = pi/6 rad, R_c = 14 + 0.04 mm), relative
+    only: pytest.approx's default absolute 1e-12 would hide a 0.05% error on 2e-9."""
     factor = (1 * UREG("mm**3/(N*m)")).to("mm**3/(N*mm)").magnitude
     assert MM3_PER_NM_TO_MM3_PER_NMM == pytest.approx(factor, rel=1e-15)
     assert DEG_TO_RAD == pytest.approx((1 * UREG.degree).to("radian").magnitude, rel=1e-15)
@@ -181,9 +184,26 @@ def test_unit_conversions_are_pinned_by_pint():
             "bearing": {"inclination_deg": 30},
         }
     ).to_kernel_inputs()
-    assert ki.archard_factor_mm3_per_nmm == pytest.approx(2e-9)
-    assert ki.inclination_rad == pytest.approx(math.pi / 6)
-    assert ki.head_radius_mm == 14.0 and ki.cup_radius_mm == pytest.approx(14.04)
+    assert ki.archard_factor_mm3_per_nmm == pytest.approx(2e-9, rel=1e-12, abs=0.0)
+    assert ki.inclination_rad == pytest.approx(math.pi / 6, rel=1e-12)
+    assert ki.head_radius_mm == 14.0 and ki.cup_radius_mm == pytest.approx(14.04, rel=1e-12)
+    assert ki.cup_outer_radius_mm == 22.0 and ki.thickness_mm == pytest.approx(7.96, rel=1e-12)
+
+
+def test_gait_table_angles_are_converted_column_by_column():
+    """Checked against hand values: each table column in degrees arrives in its own
+    kernel field in radians (x pi / 180), the missing abduction as zeros."""
+    table = {
+        "time_s": [0.0, 0.25, 0.5, 0.75],
+        "load_n": [100.0, 200.0, 300.0, 400.0],
+        "flexion_deg": [0.0, 10.0, 20.0, 30.0],
+        "rotation_deg": [0.0, -5.0, 5.0, 90.0],
+    }
+    gait = JobSpec.model_validate({"gait": {"table": table}}).to_kernel_inputs().gait
+    assert gait.preset is None and gait.load_n == (100.0, 200.0, 300.0, 400.0)
+    assert gait.flexion_rad == pytest.approx([0.0, math.pi / 18, math.pi / 9, math.pi / 6])
+    assert gait.rotation_rad == pytest.approx([0.0, -math.pi / 36, math.pi / 36, math.pi / 2])
+    assert gait.abduction_rad == (0.0, 0.0, 0.0, 0.0) and gait.time_s == tuple(table["time_s"])
 
 
 def test_spec_is_frozen():
