@@ -173,6 +173,10 @@ def main() -> None:
         lines.append(f"| {label} | {paper} | " + " | ".join(cells) + " |")
     lines += cups
     lines += ["", Path(__file__).with_name("validation_notes.md").read_text().strip(), ""]
+    # written by benchmarks/mutation.py; kept here so that regenerating the tables keeps it
+    mutation = Path(__file__).with_name("mutation.md")
+    if mutation.exists():
+        lines += ["", mutation.read_text().strip(), ""]
     OUT.write_text("\n".join(lines))
     sys.stdout.write(OUT.read_text())
 
