@@ -130,7 +130,7 @@ def main() -> None:
             "Finite-element contact",
             "`PYTHONPATH=. python benchmarks/bench_fe.py --write "
             + " ".join(f"{s:g}" for s in args.sizes)
-            + "`: the 28 mm / 0.04 mm job for 5 Mc with `contact.model = \"finite_element\"`, "
+            + '`: the 28 mm / 0.04 mm job for 5 Mc with `contact.model = "finite_element"`, '
             "6 layers, as a job runs it (implicit creep), and with the paper's explicit creep "
             f"update where it is affordable.\n{machine_line()}\n\n" + body + notes,
         )

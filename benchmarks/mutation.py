@@ -35,8 +35,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from mutations import MUTATIONS, Mutation  # noqa: E402
 
-PYTEST = [sys.executable, "-m", "pytest", "-m", "not slow", "-x", "-q", "-p", "no:cacheprovider"]
-TESTS = ["tests/kernels", "tests/schemas"]
+PYTEST = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
+TESTS = ["-m", "not slow", "tests/kernels", "tests/schemas"]
 #: The golden file is made by the code: the score must not rest on it (issue 14).
 DESELECT = ["--deselect", "tests/kernels/test_golden.py"]
 COPIED = ["kernels", "schemas", "tests", "benchmarks", "docs", "pyproject.toml"]
@@ -151,8 +151,8 @@ def main() -> None:
     parser.add_argument(
         "--tests",
         nargs="+",
-        help="run these test ids instead of the fast selection (to show "
-        "that one test fails against one slip); implies --no-write",
+        help="run these test ids (slow ones too) instead of the fast selection, to show "
+        "that one test fails against one slip; implies --no-write",
     )
     parser.add_argument(
         "--with-golden", action="store_true", help="keep tests/kernels/test_golden.py in"

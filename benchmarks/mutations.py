@@ -304,6 +304,13 @@ MUTATIONS: list[Mutation] = [
         "creep clock ignores schedule.cycles_per_minute",
     ),
     M(
+        "loop-fe-creep-compliance",
+        "kernels/loop.py",
+        "kappa = (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())",
+        "kappa = 1.05 * (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())",
+        "FE implicit creep: creep compliance kappa 5% too large",
+    ),
+    M(
         "loop-rate-cumulative",
         "kernels/loop.py",
         '"wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION',

@@ -63,3 +63,21 @@ def test_coupled_creep_solve_equals_the_fixed_point_of_the_creep_law():
     for key in ("wear_volume_mm3", "creep_volume_mm3", "max_creep_mm", "max_wear_depth_mm"):
         assert fixed.summary[key] == pytest.approx(coupled.summary[key], rel=3e-3), key
     assert coupled.contact_solves < 0.5 * fixed.contact_solves
+
+
+def test_coupled_creep_solve_equals_the_fixed_point_over_the_initial_phase():
+    """Fast version of the test above, checked against the same independent route: the plain
+    iteration of the creep law (kernels.creep.update_creep through Anderson acceleration, one
+    FE contact solve per evaluation) against the coupled QP, whose creep compliance kappa the
+    loop derives from that law. Four log-spaced updates to 2000 min at 2.0 mm and 4 layers,
+    creep tolerance 1e-6: they agree to 1e-7 (measured 5e-8 creep volume, 2e-9 wear volume);
+    tolerance 1e-5. A 5% error in kappa moves the creep volume by 0.12%, the largest creep by
+    0.35% and the wear volume by 1%."""
+    base = fe_inputs(element_size_mm=2.0, layers=4)
+    inputs = dataclasses.replace(base, cycles=64_000, initial_phase_steps=4, creep_tolerance=1e-6)
+    model = FiniteElementContact(inputs)
+    coupled = run_simulation(inputs, contact_model=model).summary
+    fixed = run_simulation(inputs, contact_model=FixedPointOnly(model)).summary
+    assert coupled["creep_volume_mm3"] > 30.0  # creep dominates the first 2000 min
+    for key in ("creep_volume_mm3", "max_creep_mm", "wear_volume_mm3", "max_wear_depth_mm"):
+        assert coupled[key] == pytest.approx(fixed[key], rel=1e-5), key
