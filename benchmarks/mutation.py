@@ -43,6 +43,16 @@ COPIED = ["kernels", "schemas", "tests", "benchmarks", "docs", "pyproject.toml"]
 REPORT = ROOT / "docs" / "mutation.md"
 VALIDATION = ROOT / "docs" / "validation.md"
 SECTION = "## Mutation testing"
+#: The score of the suite before issue 14 (commit 4b48432, golden test included), for the record.
+HISTORY = (
+    "Before issue 14 the same selection, golden-file test included, killed 52 of the first 66 "
+    "number-changing mutants; the 14 survivors were the reporting lines (series wear rate: "
+    "cumulative, wrong denominator, wrong previous row; per-million rates: cumulative, first "
+    "million dropped; mean rate; creep share at the end instead of at 1 Mc; pressure at peak "
+    "load from the wrong time point, twice; cycle-mean pressure holding the history mean), the "
+    "worn points, the steady schedule off its multiples, and a 5% shear modulus and Gauss "
+    "points off 1/sqrt(3) in the FE element; 20 of the 52 kills came first from the golden file."
+)
 
 
 def check_snippets(mutations: list[Mutation]) -> None:
@@ -105,9 +115,11 @@ def markdown(results: list[dict], baseline_s: float, total_s: float) -> str:
         "on 2 cores.",
         "",
         f"**Score: {killed} / {len(real)} number-changing mutants killed by the fast "
-        f"selection; {len(survivors)} survived.** {len(equiv)} further mutants are equivalent "
-        "(they cannot change a reported number; listed below with the reason, and they "
-        "survive as they should).",
+        f"selection; {len(survivors)} survived.** {len(equiv)} further mutants are equivalent: "
+        "they cannot change a reported number (reasons below), so surviving is no fault, though "
+        "a test that pins an intermediate quantity may still kill one.",
+        "",
+        HISTORY,
         "",
         "| mutant | file | slip | result | first failing test | s |",
         "|---|---|---|---|---|---|",
