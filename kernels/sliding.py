@@ -8,9 +8,10 @@ so the sliding distance and unit direction are exactly
     L_ik = phi_k |w_k x x_i|            [mm]
     s_ik = (w_k x x_i) / |w_k x x_i|    [-]   (tangent to the sphere by construction)
 
-The chord (Q_k - I) x (docs/model.md §10.5) follows a *material point of the head*, which leaves x: its length
-is the chord, not the arc, and its direction is tilted by phi_k / 2. Sliding is computed once per
-run on the unworn geometry, as in the paper ("based on the original FE model geometry").
+The chord (Q_k - I) x (docs/model.md §10.5) follows a *material point of the head*, which
+leaves x: its length is the chord, not the arc, and its direction is tilted by phi_k / 2.
+Sliding is computed once per run on the unworn geometry, as in the paper ("based on the
+original FE model geometry").
 """
 
 import taichi as ti

@@ -10,7 +10,6 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, model_validator
 
-
 #: The smallest positive normal double; below it lie the subnormals.
 _TINIEST_NORMAL = 2.2250738585072014e-308
 

@@ -1,4 +1,4 @@
-"""The paper's trends (MODEL.md §7) at the default mesh, 5 Mc each: wear rate falls as the
+"""The paper's trends (docs/model.md §11) at the default mesh, 5 Mc each: wear rate falls as the
 clearance grows (28 and 36 mm heads), grows with the head diameter at fixed clearance, and
 creep on gives more wear than creep off (28 mm / 0.04 mm: the paper's 62 vs 50 mm^3)."""
 
