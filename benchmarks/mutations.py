@@ -25,31 +25,31 @@ class Mutation:
 M = Mutation
 
 MUTATIONS: list[Mutation] = [
-    # -- kernels/contact.py ----------------------------------------------------------------
+    # -- kernels/material.py, kernels/foundation.py, kernels/contact.py -------------------
     M(
         "contact-modulus-5pc",
-        "kernels/contact.py",
+        "kernels/material.py",
         "return (1.0 - nu) * elastic_modulus_mpa / ((1.0 + nu) * (1.0 - 2.0 * nu))",
         "return 1.05 * (1.0 - nu) * elastic_modulus_mpa / ((1.0 + nu) * (1.0 - 2.0 * nu))",
         "constrained modulus 5% too large",
     ),
     M(
         "contact-modulus-denominator",
-        "kernels/contact.py",
+        "kernels/material.py",
         "return (1.0 - nu) * elastic_modulus_mpa / ((1.0 + nu) * (1.0 - 2.0 * nu))",
         "return (1.0 - nu) * elastic_modulus_mpa / ((1.0 + nu) * (1.0 - nu))",
         "constrained modulus with (1 - nu) for (1 - 2 nu)",
     ),
     M(
         "contact-gap-sign",
-        "kernels/contact.py",
+        "kernels/foundation.py",
         "overlap = e.dot(nv) - clearance_mm - penetration_mm[i]",
         "overlap = e.dot(nv) - clearance_mm + penetration_mm[i]",
         "wear and creep close the gap instead of opening it",
     ),
     M(
         "contact-unworn-thickness",
-        "kernels/contact.py",
+        "kernels/foundation.py",
         "stiff = modulus_mpa / thickness_mm[i]",
         "stiff = modulus_mpa / (thickness_mm[i] + penetration_mm[i])",
         "foundation stiffness from the unworn thickness",
@@ -469,14 +469,14 @@ MUTATIONS: list[Mutation] = [
     # -- kernels/fe/elasticity.py ------------------------------------------------------------
     M(
         "fe-lame-mu",
-        "kernels/fe/elasticity.py",
+        "kernels/material.py",
         "return e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))",
         "return e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), 1.05 * e / (2.0 * (1.0 + nu))",
         "shear modulus mu 5% too large",
     ),
     M(
         "fe-lame-lambda",
-        "kernels/fe/elasticity.py",
+        "kernels/material.py",
         "return e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))",
         "return e * nu / ((1.0 + nu) * (1.0 - nu)), e / (2.0 * (1.0 + nu))",
         "lambda with (1 - nu) for (1 - 2 nu)",

@@ -123,7 +123,7 @@ class _Loop:
         """Step 4, implicit: creep at the end of the interval consistent with its own pressure.
 
         Solves h = T(h) = B log10(t) d [w p_bar(wear + h) + (1 - w) p'_0] (``kernels.creep``).
-        A contact model with ``solve_with_creep`` solves it in one coupled contact problem;
+        A contact model that ``couples_creep`` solves it in one coupled contact problem;
         otherwise T is iterated with Anderson acceleration, one contact solve per evaluation.
         Ends with the contact fields of geometry wear + creep in the state; the caller's
         ``update_geometry`` (step 5) then applies that geometry.
@@ -137,7 +137,7 @@ class _Loop:
             self.creep(cycles_before, cycles_added)
             return s.creep_mm.to_numpy()
 
-        if hasattr(self.model, "solve_with_creep"):
+        if self.model.couples_creep:
             # T is affine in p_bar = sum_k P_k / (n_t A): T = T(p_bar = 0) + kappa sum_k P_k,
             # both read off the creep kernel itself (p_bar = 0 and 1 MPa), so the law stays in
             # one place; kappa = B log10(t) d w / (n_t A) [mm/N]
@@ -180,8 +180,7 @@ class _Loop:
             s.point_mm,
             s.thickness_mm,
         )
-        if hasattr(self.model, "update_geometry"):
-            self.model.update_geometry(s)
+        self.model.update_geometry(s)
 
     def measure(self) -> tuple[np.ndarray, float]:
         s = self.state

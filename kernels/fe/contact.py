@@ -44,6 +44,7 @@ import numpy as np
 import taichi as ti
 
 from hipwear.kernels.errors import ContactSolveError
+from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
 from hipwear.kernels.runtime import REAL
 
@@ -118,14 +119,6 @@ def compute_force_residual(
         force_residual_n[k] += pressure_mpa[k, i] * area_mm2[i] * normal[i]  # atomic
 
 
-def foundation_stiffness_mpa_per_mm(
-    elastic_modulus_mpa: float, poisson_ratio: float, thickness_mm: float
-) -> float:
-    """Elastic-foundation stiffness K = (1-nu)E / ((1+nu)(1-2nu)d) [MPa/mm]."""
-    e, nu = elastic_modulus_mpa, poisson_ratio
-    return (1.0 - nu) * e / ((1.0 + nu) * (1.0 - 2.0 * nu) * thickness_mm)
-
-
 def solve_foundation(
     mesh: BearingMesh, gap0_mm: np.ndarray, load_n: np.ndarray, k_mpa_per_mm: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -198,6 +191,9 @@ class FiniteElementContact:
             enlargements, "coupled_creep": solves with the implicit creep built in,
             ``solve_with_creep``).
     """
+
+    #: the implicit creep update is one coupled contact QP here (``solve_with_creep``)
+    couples_creep = True
 
     def __init__(
         self,
@@ -335,6 +331,10 @@ class FiniteElementContact:
             ValueError: non-finite penetration or load.
         """
         self._solve_into(state, state.penetration_mm.to_numpy(), None)
+
+    def update_geometry(self, state) -> None:
+        """Nothing to do: the unworn compliance is kept for the worn cup (docs/fe.md) and the
+        gap reads the penetration at every solve."""
 
     def solve_with_creep(self, state, penetration_mm: np.ndarray, creep_mm_per_n: np.ndarray):
         """Contact at every time point with the implicit creep of the interval built in.

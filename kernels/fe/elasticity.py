@@ -14,6 +14,7 @@ Reference: Hughes, The Finite Element Method (2000), §3.6 (the B-matrix form wr
 import numpy as np
 import taichi as ti
 
+from hipwear.kernels.material import lame_constants
 from hipwear.kernels.runtime import REAL
 
 _GAUSS = 1.0 / np.sqrt(3.0)
@@ -134,12 +135,6 @@ def compute_pressure_load(
         for a in ti.static(range(4)):
             shape = 0.25 * (1.0 + xi * sxi[a]) * (1.0 + eta * seta[a])
             force_n[quads[q][a]] += pressure_mpa * shape * area_vec  # atomic: shared nodes
-
-
-def lame_constants(elastic_modulus_mpa: float, poisson_ratio: float) -> tuple[float, float]:
-    """(lambda, mu) [MPa] from E [MPa] and nu [-]."""
-    e, nu = elastic_modulus_mpa, poisson_ratio
-    return e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))
 
 
 class _Scratch:

@@ -19,7 +19,7 @@ def recording(model_cls):
             super().solve(state)
             self._record(state)
 
-        if hasattr(model_cls, "solve_with_creep"):
+        if model_cls.couples_creep:
 
             def solve_with_creep(self, state, *args):
                 super().solve_with_creep(state, *args)

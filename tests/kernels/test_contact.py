@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hipwear.kernels.contact import ElasticFoundationContact, constrained_modulus_mpa
+from hipwear.kernels.foundation import ElasticFoundationContact
+from hipwear.kernels.material import constrained_modulus_mpa
 from hipwear.kernels.state import CupState
 from hipwear.schemas import JobSpec
 

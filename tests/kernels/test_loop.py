@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hipwear.kernels import Checkpoint, run_simulation
-from hipwear.kernels.contact import ElasticFoundationContact
+from hipwear.kernels.foundation import ElasticFoundationContact
 from hipwear.kernels.schedule import build_schedule
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
 

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from hipwear.kernels import run_simulation
-from hipwear.kernels.contact import ElasticFoundationContact
+from hipwear.kernels.foundation import ElasticFoundationContact
 from hipwear.kernels.mesh import BearingMesh
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
 

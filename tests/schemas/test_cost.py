@@ -152,9 +152,10 @@ def _initial_candidates(spec: JobSpec) -> tuple[int, int]:
     ``FiniteElementContact._initial_candidates`` needs only the mesh, the foundation
     stiffness and the margin, so those are set on an unbuilt instance (the factorisation and
     compliance would cost ~40 s at 0.5 mm)."""
-    from hipwear.kernels.fe.contact import FiniteElementContact, foundation_stiffness_mpa_per_mm
+    from hipwear.kernels.fe.contact import FiniteElementContact
     from hipwear.kernels.fe.hexmesh import bearing_mesh_from_shell, build_hex_shell
     from hipwear.kernels.gait import sample_cycle
+    from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 
     k = spec.to_kernel_inputs()
     model = object.__new__(FiniteElementContact)

@@ -39,14 +39,20 @@ def test_full_five_million_cycle_run_balances_the_load_at_every_time_point():
 
 
 class FixedPointOnly:
-    """The FE model without ``solve_with_creep``: the loop then finds the implicit creep by
-    Anderson-accelerated fixed-point iteration, one plain contact solve per evaluation."""
+    """The FE model declaring no coupled creep solve (``couples_creep = False``): the loop then
+    finds the implicit creep by Anderson-accelerated fixed-point iteration, one plain contact
+    solve per evaluation."""
+
+    couples_creep = False
 
     def __init__(self, model):
         self.model, self.mesh = model, model.mesh
 
     def solve(self, state):
         self.model.solve(state)
+
+    def update_geometry(self, state):
+        self.model.update_geometry(state)
 
 
 @pytest.mark.slow

@@ -1,0 +1,285 @@
+"""The elastic-foundation contact model (docs/model.md §6.2-6.3).
+
+With head-centre displacement e [mm] (cup frame), node i of unit outward normal n_i, accumulated
+wear + creep h_i [mm] and radial clearance c [mm], the linearised gap is
+
+    g_i = c + h_i - e . n_i                                             [mm]
+
+and a bonded layer of thickness d_i [mm] on a rigid backing answers with
+
+    p_i = K_i max(0, -g_i),   K_i = (1 - nu) E / ((1 + nu)(1 - 2 nu) d_i)   [MPa]
+
+(E = 500 MPa, nu = 0.4: constrained modulus 1071 MPa; ``kernels.material``). The displacement e
+solves the load balance sum_i p_i A_i n_i = F. It is the minimiser of the convex energy
+
+    Pi(e) = sum_i 1/2 K_i A_i max(0, -g_i)^2 - F . e,
+
+found by damped Newton on the 3 unknowns, all time points of the cycle at once; each Newton step
+is one parallel reduction over (time point, node block). Reference: Liu, Fisher & Jin,
+Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908; the elastic-foundation form is the
+one of their refs. 9/17. The interface it implements is ``kernels.contact.ContactModel``.
+"""
+
+import numpy as np
+import taichi as ti
+
+from hipwear.schemas.kernel_inputs import KernelInputs
+
+from .contact import BLOCK
+from .errors import ContactSolveError
+from .material import constrained_modulus_mpa
+from .mesh import BearingMesh, build_hemisphere_mesh
+from .runtime import REAL, Scalars, ScalarsKN, Vectors
+from .state import CupState
+
+N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)
+
+
+@ti.kernel
+def accumulate_foundation_forces(
+    normal: Vectors,
+    area_mm2: Scalars,
+    thickness_mm: Scalars,
+    penetration_mm: Scalars,
+    head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
+    active: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    clearance_mm: REAL,
+    modulus_mpa: REAL,
+    block: ti.i32,
+    pressure_mpa: ScalarsKN,
+    contact_level_mm: ScalarsKN,
+    sums: ti.types.ndarray(dtype=REAL, ndim=2),
+):
+    """Foundation pressure at every (time point, node) and its sums per time point.
+
+    Reads: normal, area_mm2, thickness_mm, penetration_mm (n); head_disp_mm (n_t, 3) [mm];
+    active (n_t): time points still iterating (the others keep their converged fields).
+    Writes: pressure_mpa, contact_level_mm (n_t, n); sums (n_t, 10) = force [N], Hessian
+    sum K A n n^T [N/mm], strain energy [N mm]. The NumPy arrays are passed as ndarray
+    arguments, so a Newton step costs one launch and no field copies.
+    """
+    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
+        sums[k, c] = 0.0
+    n = normal.shape[0]
+    n_blocks = (n + block - 1) // block
+    for k, b in ti.ndrange(sums.shape[0], n_blocks):
+        e = ti.Vector([head_disp_mm[k, 0], head_disp_mm[k, 1], head_disp_mm[k, 2]], dt=REAL)
+        acc = ti.Vector.zero(REAL, N_SUMS)
+        for j in range(block):
+            i = b * block + j
+            if i < n and active[k] != 0:
+                nv = normal[i]
+                overlap = e.dot(nv) - clearance_mm - penetration_mm[i]
+                contact_level_mm[k, i] = overlap
+                p = 0.0
+                if overlap > 0.0:
+                    stiff = modulus_mpa / thickness_mm[i]
+                    p = stiff * overlap
+                    ka = stiff * area_mm2[i]
+                    fa = p * area_mm2[i]
+                    acc += ti.Vector(
+                        [
+                            fa * nv[0],
+                            fa * nv[1],
+                            fa * nv[2],
+                            ka * nv[0] * nv[0],
+                            ka * nv[1] * nv[1],
+                            ka * nv[2] * nv[2],
+                            ka * nv[0] * nv[1],
+                            ka * nv[0] * nv[2],
+                            ka * nv[1] * nv[2],
+                            0.5 * fa * overlap,
+                        ]
+                    )
+                pressure_mpa[k, i] = p
+        for c in ti.static(range(N_SUMS)):
+            sums[k, c] += acc[c]  # atomic: one add per block
+
+
+@ti.kernel
+def accumulate_penetration_change(
+    pressure_mpa: ScalarsKN,
+    normal: Vectors,
+    area_mm2: Scalars,
+    thickness_mm: Scalars,
+    penetration_mm: Scalars,
+    previous_mm: Scalars,
+    modulus_mpa: REAL,
+    block: ti.i32,
+    sums: ti.types.ndarray(dtype=REAL, ndim=2),
+):
+    """Force lost to the wear and creep since the last solve, over its contact set.
+
+    With the last solve's active set and Hessian H, the head displacement that restores the
+    load is e + H^-1 sum_active K_i A_i dh_i n_i: a Newton step taken before any evaluation,
+    which keeps small-load time points in contact when the cup wears by more than their overlap.
+
+    Reads: pressure_mpa (n_t, n) of the last solve; normal, area_mm2, thickness_mm,
+    penetration_mm, previous_mm (n).
+    Writes: sums (n_t, 3) = sum K A dh n [N].
+    """
+    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
+        sums[k, c] = 0.0
+    n = area_mm2.shape[0]
+    n_blocks = (n + block - 1) // block
+    for k, b in ti.ndrange(sums.shape[0], n_blocks):
+        acc = ti.Vector.zero(REAL, 3)
+        for j in range(block):
+            i = b * block + j
+            if i < n and pressure_mpa[k, i] > 0.0:
+                ka = modulus_mpa / thickness_mm[i] * area_mm2[i]
+                acc += ka * (penetration_mm[i] - previous_mm[i]) * normal[i]
+        for c in ti.static(range(3)):
+            sums[k, c] += acc[c]  # atomic: one add per block
+
+
+class ElasticFoundationContact:
+    """Elastic-foundation contact on a quasi-uniform hemisphere mesh.
+
+    It has no state tied to the geometry and no coupled creep solve (``couples_creep``): the
+    loop iterates the implicit creep update on plain solves.
+
+    Args:
+        inputs: the job in kernel units.
+        mesh: optional mesh to use instead of building one from ``inputs.bearing_nodes``.
+    """
+
+    def __init__(self, inputs: KernelInputs, mesh: BearingMesh | None = None):
+        self.mesh = mesh or build_hemisphere_mesh(
+            inputs.cup_radius_mm, inputs.bearing_nodes, inputs.thickness_mm
+        )
+        self.clearance_mm = inputs.radial_clearance_mm
+        self.modulus_mpa = constrained_modulus_mpa(inputs.elastic_modulus_mpa, inputs.poisson_ratio)
+        self.tolerance = inputs.force_tolerance
+        self.max_iterations = inputs.max_iterations
+        self.iterations = 0  # Newton evaluations of the last solve
+        self._previous_mm = None  # penetration at the last solve (for the warm start)
+        self._hessian = None  # Hessian of the last solve, (n_t, 3, 3)
+
+    couples_creep = False
+
+    def update_geometry(self, state: CupState) -> None:
+        """Nothing to do: the foundation reads the penetration at every solve."""
+
+    def solve_with_creep(self, state: CupState, penetration_mm, creep_mm_per_n) -> None:
+        raise NotImplementedError("the elastic foundation has no coupled creep solve")
+
+    def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
+        disp = np.ascontiguousarray(disp, dtype=np.float64)
+        active = np.ascontiguousarray(active, dtype=np.int32)
+        sums = np.zeros((state.n_t, N_SUMS))
+        accumulate_foundation_forces(
+            state.normal,
+            state.area_mm2,
+            state.thickness_mm,
+            state.penetration_mm,
+            disp,
+            active,
+            self.clearance_mm,
+            self.modulus_mpa,
+            BLOCK,
+            state.pressure_mpa,
+            state.contact_level_mm,
+            sums,
+        )
+        return sums
+
+    def initial_guess(self, state: CupState, load: np.ndarray) -> np.ndarray:
+        """Head displacement along the load that surely closes the gap near the load line."""
+        mag = np.linalg.norm(load, axis=1)
+        unit = load / np.maximum(mag, 1e-300)[:, None]
+        h_max = float(state.penetration_mm.to_numpy().max(initial=0.0))
+        stiff = self.modulus_mpa / float(self.mesh.thickness_mm.mean())
+        depth = self.clearance_mm + h_max + mag / (stiff * np.pi * self.mesh.radius_mm**2)
+        return unit * depth[:, None]
+
+    def warm_start(self, state: CupState) -> np.ndarray:
+        """Last solution plus the Newton step of its Hessian for the wear since then."""
+        warm = state.head_disp_mm.to_numpy()
+        if self._previous_mm is None or self._previous_mm.shape != state.penetration_mm.shape:
+            self._previous_mm = ti.ndarray(REAL, shape=state.n_nodes)
+            self._hessian = None
+        elif self._hessian is not None:
+            lost = np.zeros((state.n_t, 3))
+            accumulate_penetration_change(
+                state.pressure_mpa,
+                state.normal,
+                state.area_mm2,
+                state.thickness_mm,
+                state.penetration_mm,
+                self._previous_mm,
+                self.modulus_mpa,
+                BLOCK,
+                lost,
+            )
+            trace = np.trace(self._hessian, axis1=1, axis2=2)
+            ok = trace > 0.0
+            if ok.any():
+                reg = self._hessian[ok] + (1e-12 * trace[ok])[:, None, None] * np.eye(3)
+                warm[ok] += np.linalg.solve(reg, lost[ok][:, :, None])[:, :, 0]
+        return warm
+
+    def solve(self, state: CupState) -> None:
+        """Solve every time point of the cycle; see the module docstring.
+
+        Raises:
+            ContactSolveError: the load is not balanced to ``force_tolerance`` within
+                ``max_iterations`` Newton evaluations.
+        """
+        load = state.load_n.to_numpy()
+        mag = np.linalg.norm(load, axis=1)
+        loaded = mag > 0.0
+        warm = self.warm_start(state)
+        guess = self.initial_guess(state, load)
+        cand = np.where((np.linalg.norm(warm, axis=1) > 0.0)[:, None], warm, guess)
+        cand[~loaded] = 0.0
+        acc = cand.copy()
+        energy_acc = np.full(len(load), np.inf)
+        grad_acc = np.zeros_like(load)
+        hess_acc = np.zeros((len(load), 3, 3))
+        residual_acc = np.full(len(load), np.inf)
+        done = ~loaded
+        eye = np.eye(3)
+        for it in range(1, self.max_iterations + 1):
+            s = self._evaluate(state, cand, ~done | (it == 1))
+            force = s[:, 0:3]
+            hess = np.empty((len(load), 3, 3))
+            hess[:, 0, 0], hess[:, 1, 1], hess[:, 2, 2] = s[:, 3], s[:, 4], s[:, 5]
+            hess[:, 0, 1] = hess[:, 1, 0] = s[:, 6]
+            hess[:, 0, 2] = hess[:, 2, 0] = s[:, 7]
+            hess[:, 1, 2] = hess[:, 2, 1] = s[:, 8]
+            grad = force - load
+            energy = s[:, 9] - np.einsum("ki,ki->k", load, cand)
+            residual = np.linalg.norm(grad, axis=1)
+            step = cand - acc
+            armijo = energy <= energy_acc + 1e-4 * np.einsum("ki,ki->k", grad_acc, step)
+            accept = (~done) & (armijo | (residual < residual_acc))
+            acc[accept] = cand[accept]
+            energy_acc[accept] = energy[accept]
+            grad_acc[accept] = grad[accept]
+            hess_acc[accept] = hess[accept]
+            residual_acc[accept] = residual[accept]
+            done |= accept & (residual <= self.tolerance * mag)
+            if done.all():
+                self.iterations = it
+                state.force_residual_n.from_numpy(grad_acc)
+                state.head_disp_mm.from_numpy(acc)
+                self._previous_mm.copy_from(state.penetration_mm)
+                self._hessian = hess_acc
+                return
+            trace = np.trace(hess, axis1=1, axis2=2)
+            regular = np.where(
+                (trace > 0.0)[:, None, None], hess + (1e-12 * trace)[:, None, None] * eye, eye
+            )
+            newton = acc - np.linalg.solve(regular, grad_acc[:, :, None])[:, :, 0]
+            halved = acc + 0.5 * (cand - acc)
+            # no node in contact yet: move along the load until one is
+            nxt = np.where((trace <= 0.0)[:, None], guess + acc, newton)
+            nxt = np.where(accept[:, None], nxt, halved)
+            cand = np.where(done[:, None], acc, nxt)
+        worst = float(np.max(residual_acc[loaded] / mag[loaded]))
+        raise ContactSolveError(
+            f"elastic-foundation contact did not balance the load within "
+            f"{self.max_iterations} iterations: relative force residual {worst:.3g} > "
+            f"{self.tolerance:.3g}"
+        )
