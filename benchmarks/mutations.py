@@ -113,7 +113,7 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "wear-mean-pressure-denominator",
-        "kernels/wear.py",
+        "kernels/creep.py",
         "mean_pressure_mpa[i] = p_sum / n_t",
         "mean_pressure_mpa[i] = p_sum / (n_t - 1)",
         "cycle-mean pressure divided by n_t - 1",
@@ -127,9 +127,9 @@ MUTATIONS: list[Mutation] = [
     ),
     M(
         "wear-mean-pressure-end-point",
-        "kernels/wear.py",
+        "kernels/creep.py",
         "p_sum += p0",
-        "p_sum += p1",
+        "p_sum += pressure_mpa[(k + 1) % n_t, i]",
         "cycle-mean pressure summed over interval ends",
         equivalent="the cycle is periodic: sum_k p[(k+1) % n_t] = sum_k p[k] (round-off only)",
     ),

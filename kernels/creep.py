@@ -35,7 +35,7 @@ import numpy as np
 import taichi as ti
 
 from .errors import CreepNotConvergedError
-from .runtime import REAL, Scalars
+from .runtime import REAL, Scalars, ScalarsKN
 
 
 @dataclass(frozen=True)
@@ -107,6 +107,21 @@ def solve_creep_fixed_point(
         f"{residual:.3e} mm against {rtol:g} x {scale:.3e} mm (schedule.creep_tolerance, "
         "schedule.creep_max_iterations)"
     )
+
+
+@ti.kernel
+def compute_mean_pressure(pressure_mpa: ScalarsKN, mean_pressure_mpa: Scalars):
+    """Cycle-mean pressure p_bar_i = sum_k p_ik / n_t, the pressure creep reads [MPa].
+
+    Reads: pressure_mpa (n_t, n). Writes: mean_pressure_mpa (n).
+    """
+    n_t = pressure_mpa.shape[0]
+    for i in range(mean_pressure_mpa.shape[0]):
+        p_sum = 0.0
+        for k in range(n_t):
+            p0 = pressure_mpa[k, i]
+            p_sum += p0
+        mean_pressure_mpa[i] = p_sum / n_t
 
 
 @ti.kernel

@@ -13,14 +13,13 @@ lambda_max and across it lambda_min (cos^2/sin^2 resolution), so
     CSR_i = lambda_min / (lambda_min + lambda_max)     in [0, 1/2]   [-]
 
 Linear sliding gives 0, circular sliding 1/2. ``interval_value`` gives the interval pressure p~:
-the mean of both ends (trapezoid) or the start value. ``node_cross_shear`` is called by the wear
-kernel (``kernels.wear.compute_wear``), which needs the CSR of the same node and cycle, so the
-pressure and sliding of a node are read in one pass.
+the mean of both ends (trapezoid) or the start value. ``compute_cross_shear`` writes the CSR
+of every node, which the contact-area wear law then reads.
 """
 
 import taichi as ti
 
-from .runtime import REAL
+from .runtime import REAL, Scalars, ScalarsKN, ScalarsNK, TangentsNK
 
 #: Codes of ``schedule.interval_pressure`` inside kernels.
 INTERVAL_RULES = {"trapezoid": 0, "start": 1}
@@ -67,3 +66,19 @@ def node_cross_shear(
         tyy += w * b * b
         txy += w * a * b
     return cross_shear_ratio(txx, tyy, txy)
+
+
+@ti.kernel
+def compute_cross_shear(
+    pressure_mpa: ScalarsKN,
+    slide_mm: ScalarsNK,
+    slide_dir: TangentsNK,
+    rule: ti.i32,
+    cross_shear: Scalars,
+):
+    """Cross-shear ratio of every node over one cycle.
+
+    Reads: pressure_mpa (n_t, n); slide_mm, slide_dir (n, n_t). Writes: cross_shear (n) [-].
+    """
+    for i in range(cross_shear.shape[0]):
+        cross_shear[i] = node_cross_shear(i, pressure_mpa, slide_mm, slide_dir, rule)

@@ -28,8 +28,8 @@ from hipwear.schemas.kernel_inputs import KernelInputs
 from hipwear.schemas.results import SERIES_UNITS
 
 from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
-from .creep import solve_creep_fixed_point, update_creep
-from .cross_shear import INTERVAL_RULES
+from .creep import compute_mean_pressure, solve_creep_fixed_point, update_creep
+from .cross_shear import INTERVAL_RULES, compute_cross_shear
 from .errors import SimulationDivergedError, SimulationError, StopRequested
 from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
@@ -39,7 +39,7 @@ from .runtime import active_arch
 from .schedule import Update, schedule_for
 from .sliding import compute_sliding
 from .state import CupState
-from .wear import WEAR_LAWS, compute_wear
+from .wear import accumulate_wear, wear_law
 
 logger = logging.getLogger(__name__)
 
@@ -65,7 +65,7 @@ class _Loop:
         s = self.state
         compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
         self.rule = INTERVAL_RULES[inputs.interval_pressure]
-        self.law = WEAR_LAWS[inputs.wear_law]
+        self.law = wear_law(inputs.wear_law)
         self.implicit_creep = inputs.creep and inputs.creep_update == "implicit"
         #: True while state's contact fields belong to the current geometry (the implicit creep
         #: solve ends on it), so the next update need not solve it again.
@@ -83,26 +83,20 @@ class _Loop:
         self.contact_solves += 1
         self.check_stop()
 
+    def wear_rate(self) -> None:
+        """Step 2: the cross-shear ratio and the wear depth of one cycle of this contact."""
+        s = self.state
+        compute_cross_shear(s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear)
+        self.law(s, self.inputs, self.rule)
+
     def wear(self, cycles_added: int) -> None:
-        """Steps 2-3: CSR, C(CSR) and the wear of ``cycles_added`` cycles of this contact."""
-        s, i = self.state, self.inputs
-        compute_wear(
-            s.pressure_mpa,
-            s.slide_mm,
-            s.slide_dir,
-            self.rule,
-            self.law,
-            i.csr_offset,
-            i.csr_slope,
-            i.csr_exponent,
-            i.csr_scale,
-            i.archard_factor_mm3_per_nmm,
-            float(cycles_added),
-            s.cross_shear,
-            s.wear_per_cycle_mm,
-            s.mean_pressure_mpa,
-            s.wear_mm,
-        )
+        """Steps 2-3: the wear rate of this contact, and ``cycles_added`` cycles of it."""
+        self.wear_rate()
+        accumulate_wear(self.state.wear_per_cycle_mm, float(cycles_added), self.state.wear_mm)
+
+    def mean_pressure(self) -> None:
+        """The cycle-mean pressure p_bar of this contact, which creep reads."""
+        compute_mean_pressure(self.state.pressure_mpa, self.state.mean_pressure_mpa)
 
     def creep(self, cycles_before: int, cycles_added: int) -> None:
         """Step 4: history-mean pressure and the creep depth after ``cycles_added`` more."""
@@ -148,7 +142,7 @@ class _Loop:
             kappa = (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())
             self.model.solve_with_creep(s, s.wear_mm.to_numpy() + creep_at[0.0], kappa)
             self.contact_solves += 1
-            self.wear(0)  # p_bar of the coupled solution
+            self.mean_pressure()  # p_bar of the coupled solution
             creep_of_mean_pressure()
         else:
 
@@ -156,7 +150,7 @@ class _Loop:
                 s.creep_mm.from_numpy(h)
                 self.update_geometry()
                 self.solve_contact()
-                self.wear(0)  # p_bar on geometry wear + h; adds no wear
+                self.mean_pressure()  # p_bar on geometry wear + h
                 return creep_of_mean_pressure()
 
             fixed = solve_creep_fixed_point(
@@ -236,6 +230,7 @@ class _Loop:
         warm = s.head_disp_mm.to_numpy()
         self.solve_contact()
         self.wear(0)
+        self.mean_pressure()
         self.creep(cycles_done, 0)
         self.measure()
         self.update_geometry()
@@ -246,7 +241,8 @@ class _Loop:
         s = self.state
         if not self.contact_current:  # the implicit creep solve ends on the final geometry
             self.solve_contact()
-        self.wear(0)
+        self.wear_rate()
+        self.mean_pressure()
         wear = s.wear_mm.to_numpy()
         creep = s.creep_mm.to_numpy()
         return {
@@ -369,6 +365,7 @@ def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict
         loop.solve_contact()  # a ContactSolveError gets its cycle in run_simulation
     loop.contact_current = False
     loop.wear(upd.cycles_added)
+    loop.mean_pressure()
     if loop.implicit_creep:
         loop.creep_implicit(cycles_before, upd.cycles_added)
     else:

@@ -5,8 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hipwear.kernels.cross_shear import INTERVAL_RULES
-from hipwear.kernels.wear import WEAR_LAWS, compute_wear
+from hipwear.kernels.creep import compute_mean_pressure
+from hipwear.kernels.cross_shear import INTERVAL_RULES, compute_cross_shear
+from hipwear.kernels.wear import (
+    accumulate_wear,
+    compute_wear_rate_archard,
+    compute_wear_rate_contact_area,
+    wear_law,
+)
 
 from .conftest import make_state
 
@@ -27,11 +33,19 @@ def run_wear(pressure, slide, csr, rule, law, archard=1e-9, cycles=0.0, state=No
     state.slide_dir.from_numpy(np.broadcast_to(dirs, (n, n_t, 2)).copy())
     state.pressure_mpa.from_numpy(np.repeat(np.asarray(pressure, float)[:, None], n, axis=1))
     state.slide_mm.from_numpy(np.repeat(np.asarray(slide, float)[None, :], n, axis=0))
-    compute_wear(
-        state.pressure_mpa, state.slide_mm, state.slide_dir,
-        INTERVAL_RULES[rule], WEAR_LAWS[law], 8.5e-5, 9.3, 0.15, 1e-9, archard, float(cycles),
-        state.cross_shear, state.wear_per_cycle_mm, state.mean_pressure_mpa, state.wear_mm,
-    )  # fmt: skip
+    r = INTERVAL_RULES[rule]
+    compute_cross_shear(state.pressure_mpa, state.slide_mm, state.slide_dir, r, state.cross_shear)
+    if law == "contact_area":
+        compute_wear_rate_contact_area(
+            state.pressure_mpa, state.slide_mm, r, state.cross_shear, 8.5e-5, 9.3, 0.15, 1e-9,
+            state.wear_per_cycle_mm,
+        )  # fmt: skip
+    else:
+        compute_wear_rate_archard(
+            state.pressure_mpa, state.slide_mm, r, archard, state.wear_per_cycle_mm
+        )
+    accumulate_wear(state.wear_per_cycle_mm, float(cycles), state.wear_mm)
+    compute_mean_pressure(state.pressure_mpa, state.mean_pressure_mpa)
     return state
 
 
@@ -94,3 +108,10 @@ def test_no_contact_no_wear(rule):
     state = run_wear([0.0] * 8, L, 0.3, rule, "contact_area", cycles=1e6)
     assert np.all(state.wear_per_cycle_mm.to_numpy() == 0.0)
     assert np.all(state.wear_mm.to_numpy() == 0.0)
+
+
+def test_a_wear_law_without_a_kernel_is_an_error_not_another_law():
+    """Before, a third law name fell through to Archard's branch (``if law == 0 ... else``)."""
+    assert wear_law("archard") is not wear_law("contact_area")
+    with pytest.raises(ValueError, match="wear law 'paul' is not known"):
+        wear_law("paul")
