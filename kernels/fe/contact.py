@@ -17,7 +17,8 @@ The contact problem is the convex QP
 
 whose KKT conditions are g >= 0, P >= 0, P_i g_i = 0 (exact complementarity) and force balance,
 with e the multiplier of the force constraint. It is solved by the Polonsky-Keer projected
-conjugate gradient (Polonsky & Keer, Wear 231 (1999) 206), generalised to a load vector: every
+conjugate gradient (``kernels.fe.projected_cg``; Polonsky & Keer, Wear 231 (1999) 206),
+generalised to a load vector: every
 iterate has P >= 0 (negative forces clipped, penetrating free nodes re-entered within the
 iteration) and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps the
 sign), so force balance holds to round-off and active-set changes happen inside one CG sequence,
@@ -43,7 +44,6 @@ import time
 import numpy as np
 import taichi as ti
 
-from hipwear.kernels.errors import ContactSolveError
 from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
 from hipwear.kernels.runtime import REAL
@@ -54,24 +54,10 @@ from .hexmesh import (
     build_hex_shell,
     symmetry_permutations,
 )
+from .projected_cg import balance_multiplicative, polonsky_keer
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
-
-
-class ContactNotConvergedError(ContactSolveError):
-    """The active-set contact solve did not converge; records the time point (and, once the
-    loop has seen it, the cycle), so a job fails with the loop's own error type."""
-
-    def __init__(self, message: str, time_point: int, cycle: int | None = None):
-        super().__init__(message, cycle)
-        self.time_point = time_point
-
-    def __str__(self) -> str:
-        return f"{super().__str__()} [time point {self.time_point}]"
-
-    def __reduce__(self):
-        return (type(self), (self.message, self.time_point, self.cycle))
 
 
 _VEC3 = ti.types.vector(3, REAL)
@@ -173,7 +159,7 @@ class FiniteElementContact:
     Args:
         inputs: ``schemas.KernelInputs`` (geometry, E, nu, fe_element_size_mm, fe_layers,
             fe_grading, force_tolerance, max_iterations).
-        penetration_tolerance_mm: largest accepted penetration on the active set [mm]; default
+        penetration_tolerance_mm: largest accepted penetration on the contact set [mm]; default
             1e-6 of the radial clearance.
         candidate_margin_deg: angular margin added around the elastic-foundation contact
             zone when choosing the initial candidate nodes [deg].
@@ -221,7 +207,7 @@ class FiniteElementContact:
             else float(penetration_tolerance_mm)
         )
         self.force_tolerance = float(inputs.force_tolerance)
-        # the active set may need more sweeps than the foundation's Newton (worn steps)
+        # the projected CG may need more steps than the foundation's Newton (worn steps)
         self.max_iterations = max(int(inputs.max_iterations), 200)
         self.candidate_margin_rad = np.deg2rad(candidate_margin_deg)
         self.timings_s = {"assembly": 0.0, "factorization": 0.0, "compliance": 0.0, "contact": 0.0}
@@ -327,7 +313,7 @@ class FiniteElementContact:
             state.force_residual_n (n_t).
 
         Raises:
-            ContactNotConvergedError: the active-set iteration did not settle.
+            ContactNotConvergedError: the projected CG did not converge.
             ValueError: non-finite penetration or load.
         """
         self._solve_into(state, state.penetration_mm.to_numpy(), None)
@@ -451,107 +437,31 @@ class FiniteElementContact:
         p = np.ascontiguousarray(warm_force[:, c].T)
         p[:, ~loaded] = 0.0
         # a feasible start (P >= 0, sum P n = F): the warm start rescaled, else the foundation's
-        x = self._balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
+        x = balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
         balanced = np.allclose(x.T @ nrm, load, rtol=0.0, atol=1e-9 * np.abs(load).max())
         if not balanced or x.min() < 0.0:
             p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
-            x = self._balance_multiplicative(
+            x = balance_multiplicative(
                 np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T), nrm, load, loaded
             )
         if kappa is not None:
             self.stats["coupled_creep"] += 1
-        return self._polonsky_keer(self._g_cc, nrm, gap0[c][:, None], load, loaded, x, kappa)
-
-    def _balance_multiplicative(self, p, nrm, load, loaded):
-        """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P while the
-        correction is small (1 + n_i . mu > 0)."""
-        m = np.einsum("ct,ci,cj->tij", p, nrm, nrm)
-        m[~loaded] = np.eye(3)
-        resid = load - p.T @ nrm
-        mu = np.linalg.solve(m, resid[:, :, None])[:, :, 0]
-        scale = 1.0 + nrm @ mu.T
-        out = p * scale
-        out[:, ~loaded] = 0.0
-        return out
-
-    def _polonsky_keer(self, g_cc, nrm, phi, load, loaded, p, kappa=None):
-        """Projected CG of Polonsky & Keer over all time points; returns (P, e).
-
-        Without ``kappa`` the time points are independent problems that share each dense
-        product (per-time-point CG scalars). With ``kappa`` (n_c,) [mm/N] the displacement
-        gains kappa_i sum_k P_ik (``solve_with_creep``): one CG over all time points, scalars
-        summed over them, so the coupling enters every search direction.
-        """
-        n_t = p.shape[1]
-        coupled = kappa is not None
-
-        def hessian(x, matrix=g_cc):
-            out = (matrix @ x.astype(matrix.dtype)).astype(np.float64)
-            if coupled:
-                out += kappa[:, None] * x.sum(axis=1, keepdims=True)
-            return out
-
-        # The direction product r = H t only sets the step length tau, so it is taken in single
-        # precision (half the memory traffic of this memory-bound product); u = H p + phi, whose
-        # gaps decide convergence and complementarity, stays in double.
-        g_dir = self._g_cc32 if self._g_cc32.shape == g_cc.shape else g_cc
-
-        def dot(a, b):
-            per_t = np.einsum("ct,ct->t", a, b)
-            return np.full(n_t, per_t.sum()) if coupled else per_t
-
-        t = np.zeros_like(p)
-        g_old = np.ones(n_t)
-        delta = np.zeros(n_t)
-        e = np.zeros((n_t, 3))
-        for _ in range(20 * self.max_iterations):
-            self.stats["cg_iterations"] += 1
-            u = hessian(p) + phi
-            contact = (p > 0.0) & loaded[None, :]
-            done, e, gap = self._kkt_check(u, nrm, p, loaded)
-            g_in = np.where(contact, gap, 0.0)
-            if done.all():
-                return p, np.where(loaded[:, None], e, 0.0)
-            if coupled:
-                done = ~loaded  # one CG: every loaded time point moves until all are done
-            g_norm = dot(g_in, g_in)
-            t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
-            g_old = np.where(g_norm > 0.0, g_norm, 1.0)
-            r = hessian(t, g_dir)
-            r = r - nrm @ self._rigid_approach(r, nrm, contact, loaded).T
-            rt = dot(np.where(contact, r, 0.0), t)
-            tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
-            p = np.maximum(p - tau * t, 0.0)
-            overlap = (p == 0.0) & (gap < 0.0) & ~done[None, :] & loaded[None, :]
-            delta = np.where(overlap.any(axis=0), 0.0, 1.0)
-            if coupled:
-                delta = np.full(n_t, 0.0 if overlap.any() else 1.0)
-            p = np.where(overlap, -tau * gap, p)
-            p = self._balance_multiplicative(p, nrm, load, loaded)
-        raise ContactNotConvergedError(
-            "Polonsky-Keer contact iteration did not converge", int(np.argmin(done))
+        # the direction products only set step lengths: single precision (docs/fe.md)
+        g_dir = self._g_cc32 if self._g_cc32.shape == self._g_cc.shape else self._g_cc
+        p, e, steps = polonsky_keer(
+            self._g_cc,
+            g_dir,
+            nrm,
+            gap0[c][:, None],
+            load,
+            loaded,
+            x,
+            tolerance_mm=self.penetration_tolerance_mm,
+            max_steps=20 * self.max_iterations,
+            kappa=kappa,
         )
-
-    def _kkt_check(self, u, nrm, p, loaded):
-        """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
-        a time point is done when its gap is within the tolerance on the loaded nodes and no
-        free node penetrates beyond it (e by least squares over the loaded nodes)."""
-        tol = self.penetration_tolerance_mm
-        contact = (p > 0.0) & loaded[None, :]
-        e = self._rigid_approach(u, nrm, contact, loaded)
-        gap = u - nrm @ e.T
-        pen = np.max(np.abs(np.where(contact, gap, 0.0)), axis=0)
-        free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
-        return ~loaded | ((pen <= tol) & (free_pen >= -tol)), e, gap
-
-    @staticmethod
-    def _rigid_approach(u, nrm, contact, loaded):
-        """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
-        w = contact.astype(np.float64)
-        s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
-        s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
-        rhs = np.einsum("ct,ci,ct->ti", w, nrm, u)
-        return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
+        self.stats["cg_iterations"] += steps
+        return p, e
 
     # ------------------------------------------------------------------ output
     def _ensure_fields(self, n_t: int) -> None:

@@ -1,0 +1,132 @@
+"""The Polonsky-Keer projected conjugate gradient for the FE contact QP (docs/fe.md, docs/model.md
+§6.5), generalised to a load vector and to the implicit creep coupling. NumPy only.
+
+    min 1/2 P^T G P + phi^T P   s.t.  P >= 0,  sum_i P_i n_i = F        (per time point)
+
+Every iterate has P >= 0 (negative forces clipped, penetrating free nodes re-entered within the
+iteration) and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps the
+sign), so force balance holds to round-off and contact-set changes happen inside one CG
+sequence, which cannot cycle. The time points share each dense product (one BLAS-3 call per
+step). Reference: Polonsky & Keer, Wear 231 (1999) 206.
+"""
+
+import numpy as np
+
+from hipwear.kernels.errors import ContactSolveError
+
+
+class ContactNotConvergedError(ContactSolveError):
+    """The contact iteration did not converge; records the time point (and, once the loop has
+    seen it, the cycle), so a job fails with the loop's own error type."""
+
+    def __init__(self, message: str, time_point: int, cycle: int | None = None):
+        super().__init__(message, cycle)
+        self.time_point = time_point
+
+    def __str__(self) -> str:
+        return f"{super().__str__()} [time point {self.time_point}]"
+
+    def __reduce__(self):
+        return (type(self), (self.message, self.time_point, self.cycle))
+
+
+def balance_multiplicative(p, nrm, load, loaded):
+    """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P while the
+    correction is small (1 + n_i . mu > 0).
+
+    Args: p (n_c, n_t) [N]; nrm (n_c, 3); load (n_t, 3) [N]; loaded (n_t,) bool.
+    """
+    m = np.einsum("ct,ci,cj->tij", p, nrm, nrm)
+    m[~loaded] = np.eye(3)
+    resid = load - p.T @ nrm
+    mu = np.linalg.solve(m, resid[:, :, None])[:, :, 0]
+    scale = 1.0 + nrm @ mu.T
+    out = p * scale
+    out[:, ~loaded] = 0.0
+    return out
+
+
+def rigid_approach(u, nrm, contact, loaded):
+    """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
+    w = contact.astype(np.float64)
+    s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
+    s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
+    rhs = np.einsum("ct,ci,ct->ti", w, nrm, u)
+    return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
+
+
+def kkt_check(u, nrm, p, loaded, tolerance_mm):
+    """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
+    a time point is done when its gap is within the tolerance on the loaded nodes and no
+    free node penetrates beyond it (e by least squares over the loaded nodes)."""
+    contact = (p > 0.0) & loaded[None, :]
+    e = rigid_approach(u, nrm, contact, loaded)
+    gap = u - nrm @ e.T
+    pen = np.max(np.abs(np.where(contact, gap, 0.0)), axis=0)
+    free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
+    return ~loaded | ((pen <= tolerance_mm) & (free_pen >= -tolerance_mm)), e, gap
+
+
+def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_steps, kappa=None):
+    """Projected CG over all time points; returns (P (n_c, n_t) [N], e (n_t, 3) [mm], steps).
+
+    Without ``kappa`` the time points are independent problems that share each dense product
+    (per-time-point CG scalars). With ``kappa`` (n_c,) [mm/N] the displacement gains
+    kappa_i sum_k P_ik (the implicit creep): one CG over all time points, scalars summed over
+    them, so the coupling enters every search direction.
+
+    Args:
+        g_cc: (n_c, n_c) compliance of the candidates [mm/N]; g_dir: the same, possibly in
+            single precision, for the direction products (they only set the step length
+            tau; u = G P + phi, whose gaps decide convergence, stays in double).
+        nrm: (n_c, 3) normals; phi: (n_c, 1) c + h [mm]; load: (n_t, 3) [N]; loaded: (n_t,).
+        p: (n_c, n_t) a feasible start (P >= 0, balanced).
+        tolerance_mm: accepted penetration on the contact set [mm]; max_steps: CG steps.
+
+    Raises:
+        ContactNotConvergedError: not converged in ``max_steps`` (names the first time point).
+    """
+    n_t = p.shape[1]
+    coupled = kappa is not None
+
+    def hessian(x, matrix=g_cc):
+        out = (matrix @ x.astype(matrix.dtype)).astype(np.float64)
+        if coupled:
+            out += kappa[:, None] * x.sum(axis=1, keepdims=True)
+        return out
+
+    def dot(a, b):
+        per_t = np.einsum("ct,ct->t", a, b)
+        return np.full(n_t, per_t.sum()) if coupled else per_t
+
+    t = np.zeros_like(p)
+    g_old = np.ones(n_t)
+    delta = np.zeros(n_t)
+    e = np.zeros((n_t, 3))
+    done = np.zeros(n_t, dtype=bool)
+    for step in range(1, max_steps + 1):
+        u = hessian(p) + phi
+        contact = (p > 0.0) & loaded[None, :]
+        done, e, gap = kkt_check(u, nrm, p, loaded, tolerance_mm)
+        g_in = np.where(contact, gap, 0.0)
+        if done.all():
+            return p, np.where(loaded[:, None], e, 0.0), step
+        if coupled:
+            done = ~loaded  # one CG: every loaded time point moves until all are done
+        g_norm = dot(g_in, g_in)
+        t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
+        g_old = np.where(g_norm > 0.0, g_norm, 1.0)
+        r = hessian(t, g_dir)
+        r = r - nrm @ rigid_approach(r, nrm, contact, loaded).T
+        rt = dot(np.where(contact, r, 0.0), t)
+        tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
+        p = np.maximum(p - tau * t, 0.0)
+        overlap = (p == 0.0) & (gap < 0.0) & ~done[None, :] & loaded[None, :]
+        delta = np.where(overlap.any(axis=0), 0.0, 1.0)
+        if coupled:
+            delta = np.full(n_t, 0.0 if overlap.any() else 1.0)
+        p = np.where(overlap, -tau * gap, p)
+        p = balance_multiplicative(p, nrm, load, loaded)
+    raise ContactNotConvergedError(
+        "Polonsky-Keer contact iteration did not converge", int(np.argmin(done))
+    )
