@@ -15,6 +15,8 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
+from typing import Any
 
 logger = logging.getLogger(__name__)
 
@@ -164,8 +166,9 @@ def _start(args: argparse.Namespace):
     return settings, _bind(settings)
 
 
-def cmd_api(args: argparse.Namespace) -> int:
-    """Run the HTTP API alone (it never imports Taichi)."""
+def _run_server(args: argparse.Namespace, serve: Callable[[Any, Any], None]) -> int:
+    """Start (settings, exposure check, bound socket), then ``serve(settings, sock)``; a refusal
+    to start is one line and exit 1, and a stop (SIGTERM, Ctrl-C) at any moment exits 0."""
     try:
         settings, sock = _start(args)
     except BindError as err:
@@ -174,12 +177,22 @@ def cmd_api(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:  # stopped while starting
         return 0
     try:
-        sys.stdout.write(f"hipwear API on http://{settings.host}:{settings.port} (docs at /docs)\n")
-        sys.stdout.flush()
-        _serve_http(sock)
+        serve(settings, sock)
     except KeyboardInterrupt:
         pass
     return 0
+
+
+def cmd_api(args: argparse.Namespace) -> int:
+    """Run the HTTP API alone (it never imports Taichi)."""
+
+    def serve(settings, sock) -> None:
+        url = f"http://{settings.host}:{settings.port}"
+        sys.stdout.write(f"hipwear API on {url} (docs at /docs)\n")
+        sys.stdout.flush()
+        _serve_http(sock)
+
+    return _run_server(args, serve)
 
 
 def _smoke(base_url: str) -> None:
@@ -219,35 +232,27 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
     The port is bound first; the worker pool is a child that dies with this process (kill -9
     included); SIGTERM and Ctrl-C stop the API, hand running jobs back to the queue and exit."""
-    try:
-        settings, sock = _start(args)
-    except BindError as err:
-        sys.stderr.write(f"hipwear: {err}\n")
-        return EXIT_CANNOT_START
-    except KeyboardInterrupt:  # stopped while starting
-        return 0
-    pool = None
-    try:
+
+    def serve(settings, sock) -> None:
         settings.data_dir.mkdir(parents=True, exist_ok=True)
         cmd = [sys.executable, "-m", "hipwear.service.cli"]
         if args.verbose:
             cmd.append("-v")
         pool = _WorkerPool([*cmd, "worker", "--exit-with-parent"])
-        base_url = f"http://{settings.host}:{settings.port}"
-        sys.stdout.write(
-            f"hipwear serving on {base_url} (docs at {base_url}/docs); {settings.workers} "
-            f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}\n"
-        )
-        sys.stdout.flush()
-        if args.smoke:
-            threading.Thread(target=_smoke, args=(base_url,), daemon=True).start()
-        _serve_http(sock)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        if pool is not None:
+        try:
+            base_url = f"http://{settings.host}:{settings.port}"
+            sys.stdout.write(
+                f"hipwear serving on {base_url} (docs at {base_url}/docs); {settings.workers} "
+                f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}\n"
+            )
+            sys.stdout.flush()
+            if args.smoke:
+                threading.Thread(target=_smoke, args=(base_url,), daemon=True).start()
+            _serve_http(sock)
+        finally:
             pool.stop()
-    return 0
+
+    return _run_server(args, serve)
 
 
 class _WorkerPool:
