@@ -99,6 +99,6 @@ def replayed_target(
     first = store.find_idempotent(owner, key)
     if first is None:
         return None
-    if first["kind"] != kind or first["request_hash"] != digest:
-        raise IdempotencyKeyError(key, f"was already used for a different {first['kind']} request")
-    return str(first["target_id"])
+    if first.kind != kind or first.request_hash != digest:
+        raise IdempotencyKeyError(key, f"was already used for a different {first.kind} request")
+    return first.target_id

@@ -33,7 +33,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from hipwear.kernels import init_runtime, run_simulation
 from hipwear.kernels.errors import SimulationError, StopRequested
 from hipwear.kernels.results import Checkpoint, SimulationResult, UpdateReport
-from hipwear.schemas import JobSpec
+from hipwear.schemas import JobSpec, JobStatus
 
 from .config import Settings, get_settings
 from .errors import LeaseLostError, StoreUnavailableError
@@ -283,7 +283,7 @@ def _execute(job_id: str) -> None:
             # cancelled before the first update completed: nothing to keep
             if watch.lost.is_set():
                 return
-            _finish_or_abandon(store, claim, retry_s, "cancelled")
+            _finish_or_abandon(store, claim, retry_s, JobStatus.cancelled)
             logger.info("job %s cancelled before its first update", job_id)
             return
         except KeyboardInterrupt:
@@ -304,7 +304,7 @@ def _execute(job_id: str) -> None:
     if watch.lost.is_set():
         logger.warning("job %s: lease lost to another worker; result discarded", job_id)
         return
-    status = "succeeded" if result.completed else "cancelled"
+    status = JobStatus.succeeded if result.completed else JobStatus.cancelled
     extra = {
         "loop_wall_s": result.loop_wall_s,
         "run_wall_s": run_wall_s,
@@ -356,7 +356,7 @@ def _write_or_abandon(store: Store, claim: Claim, retry_s: float, what: str, **v
         logger.error("job %s: %s not stored (store unavailable)", claim.job_id, what)
 
 
-def _finish_or_abandon(store: Store, claim: Claim, retry_s: float, status: str, **kw) -> None:
+def _finish_or_abandon(store: Store, claim: Claim, retry_s: float, status: JobStatus, **kw) -> None:
     try:
         store.retrying(
             lambda: store.finish(claim, status, **kw), what="final write", deadline_s=retry_s
@@ -392,7 +392,7 @@ def _record_failure(store: Store, claim: Claim, exc: Exception, retry_s: float) 
         store,
         claim,
         retry_s,
-        "failed",
+        JobStatus.failed,
         error=public_error(exc, claim),
         error_cycle=int(cycle) if cycle is not None else None,
     )

@@ -79,9 +79,9 @@ def health(request: Request, store: StoreDep, queue: QueueDep, response: Respons
         try:
             seen = [
                 WorkerPublic(
-                    name=w["name"] if admin else None,
-                    arch=w["arch"],
-                    last_seen=datetime.fromtimestamp(w["last_seen"], UTC),
+                    name=w.name if admin else None,
+                    arch=w.arch,
+                    last_seen=datetime.fromtimestamp(w.last_seen, UTC),
                 )
                 for w in store.recent_workers(WORKER_SEEN_S)
             ]
@@ -125,7 +125,7 @@ def metrics(
         "# HELP hipwear_jobs Jobs in the store by status.",
         "# TYPE hipwear_jobs gauge",
     ]
-    lines += [f'hipwear_jobs{{status="{s.value}"}} {counts.get(s.value, 0)}' for s in JobStatus]
+    lines += [f'hipwear_jobs{{status="{s.value}"}} {counts.get(s, 0)}' for s in JobStatus]
     lines += [
         "# HELP hipwear_simulated_cycles_per_second Gait cycles per second of the running jobs.",
         "# TYPE hipwear_simulated_cycles_per_second gauge",

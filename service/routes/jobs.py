@@ -23,7 +23,7 @@ from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
-from ..store import Store
+from ..store import JobRecord, Store, StoredResult
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
 
@@ -47,45 +47,45 @@ def _ts(value: float | None) -> datetime | None:
     return None if value is None else datetime.fromtimestamp(value, UTC)
 
 
-def job_public(row: dict[str, Any]) -> JobPublic:
-    total = int(row["cycles_total"] or 0)
-    done = int(row["cycles_done"] or 0)
-    jid = row["id"]
+def job_public(job: JobRecord) -> JobPublic:
+    total, done = job.cycles_total, job.cycles_done
+    jid = job.id
+    running = job.status is JobStatus.running
     links = {"self": f"/jobs/{jid}", "series": f"/jobs/{jid}/series"}
-    if row["has_result"]:
+    if job.has_result:
         links.update(result=f"/jobs/{jid}/result", mesh=f"/jobs/{jid}/mesh")
-    if row.get("sweep_id"):
-        links["sweep"] = f"/sweeps/{row['sweep_id']}"
+    if job.sweep_id:
+        links["sweep"] = f"/sweeps/{job.sweep_id}"
     return JobPublic(
         id=jid,
-        name=row["name"],
-        status=row["status"],
+        name=job.name,
+        status=job.status,
         progress=Progress(
             cycles_done=done,
             cycles_total=total,
             fraction=min(1.0, done / total) if total else 0.0,
-            updates_done=int(row["updates_done"] or 0),
-            updates_total=row["updates_total"],
-            phase=row["phase"],
-            elapsed_s=row["elapsed_s"],
-            cycles_per_s=row["cycles_per_s"] if row["status"] == "running" else None,
-            eta_s=row["eta_s"] if row["status"] == "running" else None,
+            updates_done=job.updates_done,
+            updates_total=job.updates_total,
+            phase=job.phase,
+            elapsed_s=job.elapsed_s,
+            cycles_per_s=job.cycles_per_s if running else None,
+            eta_s=job.eta_s if running else None,
         ),
-        created_at=_ts(row["created_at"]),
-        started_at=_ts(row["started_at"]),
-        finished_at=_ts(row["finished_at"]),
-        heartbeat_at=_ts(row["heartbeat_at"]),
-        worker=row["worker"],
-        arch=row["arch"],
-        attempts=int(row["attempts"] or 0),
-        resumed_from_cycle=row["resumed_from_cycle"],
-        cancel_requested=bool(row["cancel_requested"]),
-        error=row["error"],
-        error_cycle=row["error_cycle"],
-        loop_wall_s=row["loop_wall_s"],
-        run_wall_s=row["run_wall_s"],
-        result_available=bool(row["has_result"]),
-        sweep_id=row["sweep_id"],
+        created_at=_ts(job.created_at),
+        started_at=_ts(job.started_at),
+        finished_at=_ts(job.finished_at),
+        heartbeat_at=_ts(job.heartbeat_at),
+        worker=job.worker,
+        arch=job.arch,
+        attempts=job.attempts,
+        resumed_from_cycle=job.resumed_from_cycle,
+        cancel_requested=job.cancel_requested,
+        error=job.error,
+        error_cycle=job.error_cycle,
+        loop_wall_s=job.loop_wall_s,
+        run_wall_s=job.run_wall_s,
+        result_available=job.has_result,
+        sweep_id=job.sweep_id,
         links=links,
     )
 
@@ -152,10 +152,8 @@ def list_jobs(
     offset: Annotated[int, Query(ge=0, le=10**9, description="Jobs to skip [-].")] = 0,
 ) -> JobPage:
     limit = min(limit, settings.page_size_max)
-    rows, total = store.list_jobs(
-        owner=owner, status=status.value if status else None, limit=limit, offset=offset
-    )
-    return JobPage(items=[job_public(r) for r in rows], total=total, limit=limit, offset=offset)
+    jobs, total = store.list_jobs(owner=owner, status=status, limit=limit, offset=offset)
+    return JobPage(items=[job_public(j) for j in jobs], total=total, limit=limit, offset=offset)
 
 
 @router.get("/{job_id}", response_model=JobPublic, responses=ERRORS_READ, summary="Read a job")
@@ -195,24 +193,24 @@ def get_series(
     format: Annotated[Literal["json", "csv"], Query(description="json or csv")] = "json",
 ) -> Any:
     """One row per geometry update; while a job runs, the rows computed so far."""
-    row = store.get_job(job_id, owner)
+    job = store.get_job(job_id, owner)
     series = store.get_series(job_id)
     if format == "csv":
         return PlainTextResponse(series_csv(series), media_type="text/csv")
     return SeriesPublic(
         job_id=job_id,
-        status=row["status"],
-        final=bool(row["has_result"]),
+        status=job.status,
+        final=job.has_result,
         units={n: SERIES_UNITS.get(n, "-") for n in series},
         series=series,
     )
 
 
-def _result_or_409(store: Store, job_id: str, owner: str | None):
-    row = store.get_job(job_id, owner)
-    if not row["has_result"]:
-        raise ResultNotReadyError(job_id, row["status"])
-    return row, store.get_result(job_id)
+def _result_or_409(store: Store, job_id: str, owner: str | None) -> tuple[JobRecord, StoredResult]:
+    job = store.get_job(job_id, owner)
+    if not job.has_result:
+        raise ResultNotReadyError(job_id, job.status.value)
+    return job, store.get_result(job_id)
 
 
 @router.get(
@@ -238,11 +236,12 @@ def get_mesh(
 ) -> Any:
     """JSON (vertices, faces, fields with units), Wavefront OBJ with vertex colours of
     ``field``, or VTK XML unstructured grid (.vtu) with every field as point data."""
-    row, (_, _, mesh, _) = _result_or_409(store, job_id, owner)
+    job, result = _result_or_409(store, job_id, owner)
+    mesh = result.mesh
     if format == "obj":
         values = mesh.fields.get(field)
         if values is None:
-            raise ResultNotReadyError(job_id, f"{row['status']} (no field {field})")
+            raise ResultNotReadyError(job_id, f"{job.status.value} (no field {field})")
         text = obj_text(mesh.points_mm, mesh.triangles, values, field)
         return PlainTextResponse(
             text,
@@ -273,14 +272,15 @@ def get_mesh(
     summary="Summary, series and fields in one document",
 )
 def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> ResultPublic:
-    row, (summary, series, mesh, completed) = _result_or_409(store, job_id, owner)
+    job, result = _result_or_409(store, job_id, owner)
+    fields = result.mesh.fields
     return ResultPublic(
         job_id=job_id,
-        status=row["status"],
-        completed=completed,
-        summary=summary,
-        series_units={n: SERIES_UNITS.get(n, "-") for n in series},
-        series=series,
-        field_units={k: FIELD_UNITS.get(k, "-") for k in mesh.fields},
-        fields={k: v.tolist() for k, v in mesh.fields.items()},
+        status=job.status,
+        completed=result.completed,
+        summary=result.summary,
+        series_units={n: SERIES_UNITS.get(n, "-") for n in result.series},
+        series=result.series,
+        field_units={k: FIELD_UNITS.get(k, "-") for k in fields},
+        fields={k: v.tolist() for k, v in fields.items()},
     )

@@ -19,6 +19,7 @@ from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE as PROBLEM
 from ..errors import SpecRejectedError
+from ..store import Series, Store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
 
@@ -161,8 +162,7 @@ def create_sweep(
     return sweep_public(store, sweep_id, owner)
 
 
-def _metrics(data: dict[str, Any]) -> SweepMetrics:
-    series = data["series"]
+def _metrics(series: Series) -> SweepMetrics:
 
     def last(name: str) -> float | None:
         values = series.get(name) or []
@@ -183,27 +183,27 @@ def _metrics(data: dict[str, Any]) -> SweepMetrics:
     )
 
 
-def sweep_public(store, sweep_id: str, owner: str | None) -> SweepPublic:
+def sweep_public(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
     sweep = store.get_sweep(sweep_id, owner)
-    rows, _ = store.list_jobs(sweep_id=sweep_id, limit=10**6)
-    done = store.get_summaries([r["id"] for r in rows if r["has_result"]])
+    jobs, _ = store.list_jobs(sweep_id=sweep_id, limit=10**6)
+    done = store.final_series([j.id for j in jobs if j.has_result])
     points = [
         SweepPoint(
-            job_id=r["id"],
-            point=json.loads(r["sweep_point"] or "{}"),
-            status=r["status"],
-            metrics=_metrics(done[r["id"]]) if r["id"] in done else None,
+            job_id=j.id,
+            point=j.sweep_point or {},
+            status=j.status,
+            metrics=_metrics(done[j.id]) if j.id in done else None,
         )
-        for r in rows
+        for j in jobs
     ]
     counts: dict[str, int] = {}
     for p in points:
         counts[p.status.value] = counts.get(p.status.value, 0) + 1
     return SweepPublic(
         id=sweep_id,
-        name=sweep["name"],
-        created_at=datetime.fromtimestamp(sweep["created_at"], UTC),
-        n_points=sweep["n_points"],
+        name=sweep.name,
+        created_at=datetime.fromtimestamp(sweep.created_at, UTC),
+        n_points=sweep.n_points,
         status_counts=counts,
         points=points,
     )

@@ -102,7 +102,7 @@ def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backen
 
     store = Store(sqlite_backend.settings().store_url)
     job = store.get_job(job_id)
-    assert job["status"] == "queued", job
+    assert job.status == "queued", job
     assert store.load_checkpoint(job_id) is not None
     store.dispose()
 
