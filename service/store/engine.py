@@ -15,10 +15,10 @@ from typing import TypeVar
 
 from sqlalchemy import create_engine, event, insert, select, update
 from sqlalchemy.engine import Connection, Engine
-from sqlalchemy.exc import DBAPIError, SQLAlchemyError
+from sqlalchemy.exc import SQLAlchemyError
 
-from . import faults
-from .tables import metadata, store_probe
+from . import faults, migrate
+from .tables import store_probe
 
 logger = logging.getLogger(__name__)
 
@@ -39,15 +39,10 @@ class StoreBase:
             self.engine = create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20)
 
     def create_schema(self) -> None:
-        """Create missing tables; tolerate another process creating them at the same moment."""
-        for attempt in range(5):
-            try:
-                metadata.create_all(self.engine)
-                return
-            except DBAPIError:
-                if attempt == 4:
-                    raise
-                time.sleep(0.2 * (attempt + 1))
+        """Bring the database to the newest schema (``migrate.upgrade``): create an empty one,
+        adopt one of the release before migrations, apply the revisions it lacks. Safe while
+        other processes do the same."""
+        migrate.upgrade(self.engine)
 
     def dispose(self) -> None:
         self.engine.dispose()

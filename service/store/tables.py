@@ -1,5 +1,9 @@
 """The store's tables (SQLAlchemy Core), as the migrations leave them at head.
 
+This module describes the schema; it never creates it: ``migrate.upgrade`` does, through the
+revisions in ``migrations/versions``. A change here needs a new revision (a test compares the
+two).
+
 Times are float seconds since the epoch (UTC), which both back ends compare exactly.
 """
 

@@ -1,0 +1,1 @@
+"""Alembic's script directory of the store (``env.py`` and ``versions/``); see ``..migrate``."""
