@@ -17,8 +17,9 @@ package is split by concept, one module each:
 Mixins rather than delegation (``store.jobs.get(...)``) because the service calls one flat
 ``Store`` API everywhere and a test double replaces one object: every method is written
 once, in its concept's module, callers keep ``store.claim(...)``, and mypy checks each mixin
-against the one base it uses (``_read``/``_write``). The mixins share no state but the engine
-and call each other only through ``keys`` (a job or sweep insert records its key).
+against the one base it uses (``_read``/``_write``). The mixins share no state but the engine;
+``jobs`` and ``sweeps`` build on ``keys`` (an insert records its Idempotency-Key in the same
+transaction), and ``sweeps`` builds its jobs' rows with ``jobs.job_row``.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import os
 
 from .engine import StoreBase
 from .faults import is_transient
-from .jobs import RECORD_COLUMNS, JobsMixin, new_id
+from .jobs import RECORD_COLUMNS, JobsMixin
 from .leases import LeasesMixin
 from .progress import ProgressMixin
 from .reaper import ReaperMixin
@@ -73,7 +74,6 @@ __all__ = [
     "job_series",
     "jobs",
     "metadata",
-    "new_id",
     "results",
     "store_probe",
     "sweeps",

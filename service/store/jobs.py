@@ -127,8 +127,12 @@ class JobsMixin(KeysMixin):
             conds.append(jobs.c.status == status)
         if sweep_id is not None:
             conds.append(jobs.c.sweep_id == sweep_id)
-        q = select(*RECORD_COLUMNS).order_by(jobs.c.created_at, jobs.c.id).limit(limit)
-        q = q.offset(offset)
+        q = (
+            select(*RECORD_COLUMNS)
+            .order_by(jobs.c.created_at, jobs.c.id)
+            .limit(limit)
+            .offset(offset)
+        )
         cq = select(func.count()).select_from(jobs)
         if conds:
             q, cq = q.where(and_(*conds)), cq.where(and_(*conds))
