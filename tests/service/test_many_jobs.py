@@ -43,7 +43,8 @@ def test_200_concurrent_jobs_are_all_accepted_finish_and_none_runs_twice(
     backend = request.getfixturevalue(
         "sqlite_backend" if backend_name == "sqlite" else "redis_pg_backend"
     )
-    url = procs.api(backend)
+    # one owner submits them all: the per-owner quota (default 100 active jobs) is raised
+    url = procs.api(backend, max_active_jobs_per_owner=N_JOBS)
     procs.worker(backend, n=2)
 
     def submit(i: int) -> httpx.Response:
