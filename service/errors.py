@@ -25,6 +25,10 @@ PROBLEM_MEDIA_TYPE = "application/problem+json"
 
 #: OpenAPI ``responses`` entry of a problem document (every route's error answers).
 PROBLEM_RESPONSE: dict[str, Any] = {"model": Problem, "content": {PROBLEM_MEDIA_TYPE: {}}}
+#: The error answers of a route that stores something (POST /jobs, POST /sweeps).
+SUBMIT_ERRORS: dict[int | str, dict[str, Any]] = {
+    status: PROBLEM_RESPONSE for status in (400, 401, 413, 415, 422, 429, 503)
+}
 
 
 class WearServiceError(Exception):

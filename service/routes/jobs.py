@@ -21,7 +21,7 @@ from hipwear.schemas.api import (
 
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
-from ..errors import PROBLEM_RESPONSE, ResultNotReadyError
+from ..errors import PROBLEM_RESPONSE, SUBMIT_ERRORS, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
 from ..store import JobRecord, Store, StoredResult
 
@@ -32,15 +32,7 @@ Responses = dict[int | str, dict[str, Any]]
 PROBLEM = PROBLEM_RESPONSE
 ERRORS_READ: Responses = {401: PROBLEM, 404: PROBLEM}
 ERRORS_RESULT: Responses = {401: PROBLEM, 404: PROBLEM, 409: PROBLEM, 422: PROBLEM}
-ERRORS_WRITE: Responses = {
-    400: PROBLEM,
-    401: PROBLEM,
-    413: PROBLEM,
-    415: PROBLEM,
-    422: PROBLEM,
-    429: PROBLEM,
-    503: PROBLEM,
-}
+ERRORS_WRITE: Responses = SUBMIT_ERRORS
 
 
 def _ts(value: float | None) -> datetime | None:

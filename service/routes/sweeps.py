@@ -18,7 +18,7 @@ from hipwear.schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPubl
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE as PROBLEM
-from ..errors import SpecRejectedError
+from ..errors import SUBMIT_ERRORS, SpecRejectedError
 from ..store import Series, Store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
@@ -107,15 +107,7 @@ def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], Jo
     "",
     status_code=202,
     response_model=SweepPublic,
-    responses={
-        400: PROBLEM,
-        401: PROBLEM,
-        413: PROBLEM,
-        415: PROBLEM,
-        422: PROBLEM,
-        429: PROBLEM,
-        503: PROBLEM,
-    },
+    responses=SUBMIT_ERRORS,
     summary="Submit a sweep",
 )
 def create_sweep(

@@ -19,7 +19,7 @@ python3 - <<'PY'
 import json, time, urllib.request as u
 B = "http://127.0.0.1:8000"
 h = {}
-for _ in range(600):
+for _ in range(1500):  # up to ~5 min: Taichi's first start in a fresh container is slow
     try:
         h = json.load(u.urlopen(B + "/health", timeout=2))
         if h["workers"]:

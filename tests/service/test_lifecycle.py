@@ -77,6 +77,17 @@ def _up(client: httpx.Client) -> bool:
     return bool(health["workers"])
 
 
+def _serve_a_running_job(procs, backend) -> tuple[subprocess.Popen, httpx.Client, str]:
+    """A ``serve`` with a slow job part-way through: (the serve process, a client, job id)."""
+    port = free_port()
+    serve = _serve(procs, backend, port)
+    client = _client(port)
+    wait_until(lambda: _up(client), 120, "serve and its worker to come up")
+    job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
+    wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
+    return serve, client, job_id
+
+
 def _running(client: httpx.Client, job_id: str, updates: int = 2) -> dict | None:
     job = client.get(f"/jobs/{job_id}").json()
     ok = job["status"] == "running" and job["progress"]["updates_done"] >= updates
@@ -84,12 +95,7 @@ def _running(client: httpx.Client, job_id: str, updates: int = 2) -> dict | None
 
 
 def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backend, procs):
-    port = free_port()
-    serve = _serve(procs, sqlite_backend, port)
-    client = _client(port)
-    wait_until(lambda: _up(client), 120, "serve and its worker to come up")
-    job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
-    wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
+    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend)
     tree = _children(serve.pid)
     assert len(tree) >= 2  # the worker consumer and its forked worker process
 
@@ -106,7 +112,7 @@ def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backen
     assert store.load_checkpoint(job_id) is not None
     store.dispose()
 
-    serve = _serve(procs, sqlite_backend, port)
+    serve = _serve(procs, sqlite_backend, client.base_url.port)
     wait_until(lambda: _up(client), 120, "serve to come up again")
     done = wait_until(
         lambda: (j := client.get(f"/jobs/{job_id}").json())["status"] == "succeeded" and j,
@@ -119,12 +125,7 @@ def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backen
 
 
 def test_kill_9_of_serve_takes_its_worker_pool_with_it(sqlite_backend, procs):
-    port = free_port()
-    serve = _serve(procs, sqlite_backend, port)
-    client = _client(port)
-    wait_until(lambda: _up(client), 120, "serve and its worker to come up")
-    job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
-    wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
+    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend)
     tree = _children(serve.pid)
     assert len(tree) >= 2
     os.kill(serve.pid, signal.SIGKILL)
@@ -227,12 +228,7 @@ def test_a_public_address_is_served_with_a_token_or_an_explicit_opt_in(
 
 
 def test_serve_restarts_a_worker_pool_that_died_and_the_job_completes(sqlite_backend, procs):
-    port = free_port()
-    serve = _serve(procs, sqlite_backend, port)
-    client = _client(port)
-    wait_until(lambda: _up(client), 120, "serve and its worker to come up")
-    job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
-    wait_until(lambda: _running(client, job_id), 120, "the job to be part-way through")
+    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend)
     (pool,) = [p for p in _children(serve.pid) if serve.pid == _ppid(p)]
     os.kill(pool, signal.SIGKILL)
     done = wait_until(
