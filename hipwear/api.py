@@ -83,6 +83,11 @@ class Result:
             "summary": _plain(self.summary),
             "fields": {k: np.asarray(v, dtype=float).tolist() for k, v in self.fields.items()},
             "units": {"series": self.units["series"], "fields": self.units["fields"]},
+            # the worn surface the fields live on, so a saved result can be mapped (plots)
+            "mesh": {
+                "points_mm": np.asarray(self.mesh.points_mm, dtype=float).tolist(),
+                "triangles": np.asarray(self.mesh.triangles, dtype=int).tolist(),
+            },
             "arch": self.arch,
             "completed": self.completed,
             "timing": {"wall_s": self.timing["loop_s"], "run_simulation_s": self.timing["total_s"]},

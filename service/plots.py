@@ -1,0 +1,440 @@
+"""Report figures of one result: volumes, depths, wear rate, contact and maps of nodal fields.
+
+Every function draws from a plain result document, the dict that ``hipwear.Result.to_dict()``
+returns and ``hipwear run`` writes as ``result.json`` (keys ``spec``, ``series``, ``summary``,
+``fields``, ``mesh``, ``units``; lists or NumPy arrays both do). Nothing here imports Taichi:
+the API process renders from the stored result.
+
+Kinds (``KINDS``):
+
+* ``volume`` (the paper's Fig. 4a): wear, creep and total volume change against cycles.
+* ``penetration`` (Fig. 4b): max linear penetration, max wear depth and max creep depth.
+* ``wear_rate`` (Fig. 8): the wear of each million cycles as bars (summary
+  ``wear_rate_per_million_mm3``), the cumulative wear volume on a second axis.
+* ``contact``: peak pressure and mean contact area of each update (two axes).
+* ``map_<field>`` for every nodal field (Fig. 5): a flat map of the bearing surface.
+
+Map projection: azimuthal equidistant about the cup pole, in the cup frame (docs/model.md
+§2.2). A node at polar angle θ from the cup axis and azimuth φ = atan2(y, x) is drawn at
+(θ cos φ, θ sin φ) with θ in degrees, so the pole is the centre, distance from the centre is
+the true angular distance from the pole along the surface, and the rim (θ = 90°) is the outer
+circle. x points right and y up: the cup is seen from its back, looking at the pole along −z.
+It keeps radial distances (how far the wear patch reaches towards the rim, where the load line
+meets the surface), which is what the paper's contour maps are read for; azimuthal lengths are
+stretched by θ / sin θ, up to π/2 at the rim. Nodes recede along their radial normals, so the
+worn mesh projects to the same places as the unworn one.
+
+The load line meets the surface at polar angle α = ``bearing.inclination_deg``, azimuth 180°
+(the load in the cup frame is (−sin α, 0, cos α) for every time point, §2.2), i.e. at (−α, 0)
+on the map; it is marked with a cross.
+
+Figures are matplotlib ``Figure`` objects, never pyplot: no GUI backend is ever chosen, no
+global figure registry fills up in a long-lived API process, and importing this module does
+not switch the backend of a notebook that imports it (``matplotlib.use`` would). ``savefig``
+writes PNG through the Agg canvas, SVG and PDF through their own.
+"""
+
+from __future__ import annotations
+
+import io
+import threading
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.tri import Triangulation
+
+from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
+
+SERIES_KINDS: tuple[str, ...] = ("volume", "penetration", "wear_rate", "contact")
+MAP_KINDS: tuple[str, ...] = tuple(f"map_{name}" for name in FIELD_UNITS)
+KINDS: tuple[str, ...] = SERIES_KINDS + MAP_KINDS
+FORMATS: dict[str, str] = {"png": "image/png", "svg": "image/svg+xml", "pdf": "application/pdf"}
+
+#: Report size: a figure as wide as a text column, legible without scaling.
+FIGSIZE_IN = (6.4, 4.2)
+MAP_FIGSIZE_IN = (6.4, 5.2)
+DPI = 150
+MILLION = 1_000_000
+
+STYLE: dict[str, Any] = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "lines.linewidth": 1.6,
+    "lines.markersize": 3.5,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "savefig.bbox": "tight",
+    "svg.hashsalt": "hipwear",  # reproducible SVG ids
+    "image.cmap": "viridis",
+}
+
+SERIES_LABELS: dict[str, str] = {
+    "wear_volume_mm3": "wear",
+    "creep_volume_mm3": "creep",
+    "total_volume_change_mm3": "total (wear + creep)",
+    "max_linear_penetration_mm": "max linear penetration",
+    "max_wear_depth_mm": "max wear depth",
+    "max_creep_mm": "max creep depth",
+    "peak_pressure_mpa": "peak pressure",
+    "mean_contact_area_mm2": "mean contact area",
+}
+
+FIELD_LABELS: dict[str, str] = {
+    "wear_depth_mm": "wear depth",
+    "creep_depth_mm": "creep depth",
+    "total_penetration_mm": "total penetration (wear + creep)",
+    "pressure_at_peak_load_mpa": "contact pressure at peak load",
+    "cycle_mean_pressure_mpa": "cycle-mean contact pressure",
+    "cross_shear_ratio": "cross-shear ratio",
+}
+
+CYCLES_LABEL = "cycles [million cycles]"
+
+# rcParams are process-global and matplotlib is not thread-safe; the API renders in a thread
+# pool, so one figure is drawn (and saved) at a time.
+_LOCK = threading.RLock()
+
+
+class PlotInputError(ValueError):
+    """A document that cannot be drawn (not a result, or lacking what a kind needs), or an
+    unknown kind or format; the message names what is missing."""
+
+
+def unit_text(unit: str) -> str:
+    """A unit of ``SERIES_UNITS`` / ``FIELD_UNITS`` as axis text: ``mm^3`` -> ``mm$^3$``."""
+    return unit.replace("^2", "$^2$").replace("^3", "$^3$")
+
+
+def series_unit(name: str) -> str:
+    return unit_text(SERIES_UNITS[name])
+
+
+def field_unit(name: str) -> str:
+    return unit_text(FIELD_UNITS[name])
+
+
+# -- the document ------------------------------------------------------------------------
+def _series(doc: Mapping[str, Any], *names: str) -> list[np.ndarray]:
+    series = doc.get("series")
+    if not isinstance(series, Mapping):
+        raise PlotInputError("the result has no series object")
+    missing = [n for n in ("cycles", *names) if n not in series]
+    if missing:
+        raise PlotInputError(f"the result's series lacks {', '.join(missing)}")
+    cycles = np.asarray(series["cycles"], dtype=float)
+    if cycles.size == 0:
+        raise PlotInputError("the result has no series rows (no geometry update completed)")
+    return [cycles / MILLION] + [np.asarray(series[n], dtype=float) for n in names]
+
+
+def _field(doc: Mapping[str, Any], name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    fields, mesh = doc.get("fields"), doc.get("mesh")
+    if not isinstance(fields, Mapping) or name not in fields:
+        raise PlotInputError(f"the result has no nodal field {name}")
+    if not isinstance(mesh, Mapping) or "points_mm" not in mesh or "triangles" not in mesh:
+        raise PlotInputError("the result has no mesh (points_mm and triangles) to map fields on")
+    points = np.asarray(mesh["points_mm"], dtype=float).reshape(-1, 3)
+    triangles = np.asarray(mesh["triangles"], dtype=int).reshape(-1, 3)
+    values = np.asarray(fields[name], dtype=float)
+    if values.shape != (len(points),):
+        raise PlotInputError(
+            f"nodal field {name} has {values.size} values for {len(points)} mesh points"
+        )
+    return points, triangles, values
+
+
+def _inclination_deg(doc: Mapping[str, Any]) -> float:
+    spec = doc.get("spec")
+    bearing = spec.get("bearing") if isinstance(spec, Mapping) else None
+    if not isinstance(bearing, Mapping) or "inclination_deg" not in bearing:
+        raise PlotInputError("the result's spec has no bearing.inclination_deg")
+    return float(bearing["inclination_deg"])
+
+
+def available_kinds(doc: Mapping[str, Any]) -> list[str]:
+    """The kinds this document has the data for, in ``KINDS`` order."""
+    out = []
+    for kind in KINDS:
+        try:
+            _check(doc, kind)
+        except PlotInputError:
+            continue
+        out.append(kind)
+    return out
+
+
+def _check(doc: Mapping[str, Any], kind: str) -> None:
+    if kind in MAP_KINDS:
+        _field(doc, kind.removeprefix("map_"))
+        _inclination_deg(doc)
+    elif kind == "volume":
+        _series(doc, "wear_volume_mm3", "creep_volume_mm3", "total_volume_change_mm3")
+    elif kind == "penetration":
+        _series(doc, "max_linear_penetration_mm", "max_wear_depth_mm", "max_creep_mm")
+    elif kind == "wear_rate":
+        _series(doc, "wear_volume_mm3")
+    elif kind == "contact":
+        _series(doc, "peak_pressure_mpa", "mean_contact_area_mm2")
+    else:
+        raise PlotInputError(f"unknown plot kind {kind!r}; the kinds are {', '.join(KINDS)}")
+
+
+# -- projection --------------------------------------------------------------------------
+def project(points_mm: np.ndarray) -> np.ndarray:
+    """Azimuthal equidistant map about the cup pole: (n, 3) cup-frame points -> (n, 2)
+    map coordinates (θ cos φ, θ sin φ) [deg], θ the polar angle from +z, φ = atan2(y, x)."""
+    p = np.asarray(points_mm, dtype=float)
+    r = np.linalg.norm(p, axis=1)
+    theta_deg = np.degrees(np.arccos(np.clip(p[:, 2] / r, -1.0, 1.0)))
+    phi = np.arctan2(p[:, 1], p[:, 0])
+    return np.column_stack([theta_deg * np.cos(phi), theta_deg * np.sin(phi)])
+
+
+def load_point(inclination_deg: float) -> tuple[float, float]:
+    """Where the load line meets the bearing surface on the map [deg]: the load is
+    (−sin α, 0, cos α) in the cup frame, polar angle α at azimuth 180°."""
+    direction = np.array(
+        [[-np.sin(np.radians(inclination_deg)), 0.0, np.cos(np.radians(inclination_deg))]]
+    )
+    u, v = project(direction)[0]
+    return float(u), float(v)
+
+
+# -- figures -----------------------------------------------------------------------------
+@contextmanager
+def _style() -> Iterator[None]:
+    with _LOCK, matplotlib.rc_context(STYLE):
+        yield
+
+
+def figure(doc: Mapping[str, Any], kind: str) -> Figure:
+    """The figure of one kind, for a caller to inspect or save.
+
+    Raises:
+        PlotInputError: an unknown kind, or the document lacks what it needs.
+    """
+    _check(doc, kind)
+    with _style():
+        if kind in MAP_KINDS:
+            return _map(doc, kind.removeprefix("map_"))
+        return _DRAW[kind](doc)
+
+
+def _new(figsize: tuple[float, float] = FIGSIZE_IN) -> tuple[Figure, Any]:
+    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
+    return fig, fig.add_subplot()
+
+
+def _volume(doc: Mapping[str, Any]) -> Figure:
+    names = ("wear_volume_mm3", "creep_volume_mm3", "total_volume_change_mm3")
+    mc, *cols = _series(doc, *names)
+    fig, ax = _new()
+    for name, values, style in zip(names, cols, ("-o", "-s", "-^"), strict=True):
+        ax.plot(mc, values, style, label=SERIES_LABELS[name])
+    ax.set_xlabel(CYCLES_LABEL)
+    ax.set_ylabel(f"volume change [{series_unit('total_volume_change_mm3')}]")
+    ax.set_title("Volume change of the cup")
+    _from_zero(ax)
+    ax.legend()
+    return fig
+
+
+def _penetration(doc: Mapping[str, Any]) -> Figure:
+    names = ("max_linear_penetration_mm", "max_wear_depth_mm", "max_creep_mm")
+    mc, *cols = _series(doc, *names)
+    fig, ax = _new()
+    for name, values, style in zip(names, cols, ("-o", "-s", "-^"), strict=True):
+        ax.plot(mc, values, style, label=SERIES_LABELS[name])
+    ax.set_xlabel(CYCLES_LABEL)
+    ax.set_ylabel(f"depth [{series_unit('max_linear_penetration_mm')}]")
+    ax.set_title("Maximum penetration of the cup")
+    _from_zero(ax)
+    ax.legend()
+    return fig
+
+
+def _wear_rate(doc: Mapping[str, Any]) -> Figure:
+    mc, wear = _series(doc, "wear_volume_mm3")
+    summary = doc.get("summary") or {}
+    per_million = np.asarray(summary.get("wear_rate_per_million_mm3") or [], dtype=float)
+    fig, ax = _new()
+    bar_color, line_color = "C0", "C3"
+    if per_million.size:
+        centres = np.arange(per_million.size) + 0.5
+        ax.bar(
+            centres,
+            per_million,
+            width=0.8,
+            color=bar_color,
+            alpha=0.8,
+            label="wear of each million cycles",
+        )
+    else:
+        ax.text(
+            0.5,
+            0.5,
+            "under one million cycles: no per-million wear",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+        )
+    ax.set_xlabel(CYCLES_LABEL)
+    ax.set_ylabel(
+        f"wear per million cycles [{series_unit('wear_rate_mm3_per_mc')}]", color=bar_color
+    )
+    ax.set_xlim(0, max(float(mc[-1]), float(per_million.size)) * 1.02)
+    ax.set_ylim(bottom=0)
+    cumulative = ax.twinx()
+    cumulative.plot(
+        np.r_[0.0, mc], np.r_[0.0, wear], "-o", color=line_color, label="cumulative wear volume"
+    )
+    cumulative.set_ylabel(
+        f"cumulative wear volume [{series_unit('wear_volume_mm3')}]", color=line_color
+    )
+    cumulative.set_ylim(bottom=0)
+    cumulative.grid(False)
+    ax.set_title("Wear rate")
+    _legend(ax, cumulative)
+    return fig
+
+
+def _contact(doc: Mapping[str, Any]) -> Figure:
+    mc, peak, area = _series(doc, "peak_pressure_mpa", "mean_contact_area_mm2")
+    fig, ax = _new()
+    ax.plot(mc, peak, "-o", color="C0", label=SERIES_LABELS["peak_pressure_mpa"])
+    ax.set_xlabel(CYCLES_LABEL)
+    ax.set_ylabel(f"peak pressure [{series_unit('peak_pressure_mpa')}]", color="C0")
+    area_ax = ax.twinx()
+    area_ax.plot(mc, area, "-s", color="C1", label=SERIES_LABELS["mean_contact_area_mm2"])
+    area_ax.set_ylabel(f"mean contact area [{series_unit('mean_contact_area_mm2')}]", color="C1")
+    area_ax.grid(False)
+    ax.set_title("Contact of each geometry update")
+    _legend(ax, area_ax, loc="center right")
+    return fig
+
+
+def _map(doc: Mapping[str, Any], name: str) -> Figure:
+    points, triangles, values = _field(doc, name)
+    alpha = _inclination_deg(doc)
+    uv = project(points)
+    unit = field_unit(name)
+    label = FIELD_LABELS.get(name, name)
+    lo, hi = float(values.min()), float(values.max())
+    fig, ax = _new(MAP_FIGSIZE_IN)
+    ax.grid(False)
+    mesh = ax.tripcolor(
+        Triangulation(uv[:, 0], uv[:, 1], triangles),
+        values,
+        shading="gouraud",
+        vmin=lo,
+        vmax=hi if hi > lo else lo + 1.0,  # a uniform field (no creep) is one colour
+    )
+    angle = np.linspace(0.0, 2 * np.pi, 361)
+    for theta in (30.0, 60.0):
+        ax.plot(theta * np.cos(angle), theta * np.sin(angle), ":", color="0.6", lw=0.7)
+    ax.plot(
+        90.0 * np.cos(angle),
+        90.0 * np.sin(angle),
+        "-",
+        color="black",
+        lw=1.2,
+        label="rim (θ = 90°)",
+    )
+    lu, lv = load_point(alpha)
+    ax.plot(
+        [lu], [lv], "x", color="red", ms=9, mew=2, label=f"load line ({alpha:g}° from the pole)"
+    )
+    ax.set_aspect("equal")
+    ax.set_xlim(-97, 97)
+    ax.set_ylim(-97, 97)
+    ax.set_xlabel("θ cos φ [deg]  (cup x →)")
+    ax.set_ylabel("θ sin φ [deg]  (cup y →)")
+    ax.set_title(
+        f"{label}: min {lo:.3g}, max {hi:.3g} {unit}\n"
+        "azimuthal equidistant about the cup pole, seen from the back of the cup"
+    )
+    fig.legend(loc="outside lower center", ncols=2)
+    bar = fig.colorbar(mesh, ax=ax, shrink=0.85)
+    bar.set_label(f"{label} [{unit}]")
+    return fig
+
+
+def _from_zero(ax: Any) -> None:
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+
+
+def _legend(*axes: Any, loc: str = "upper left") -> None:
+    handles, labels = [], []
+    for a in axes:
+        h, lab = a.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    axes[-1].legend(handles, labels, loc=loc)
+
+
+_DRAW = {
+    "volume": _volume,
+    "penetration": _penetration,
+    "wear_rate": _wear_rate,
+    "contact": _contact,
+}
+
+
+# -- output ------------------------------------------------------------------------------
+def render(doc: Mapping[str, Any], kind: str, fmt: str = "png") -> bytes:
+    """One figure as PNG, SVG or PDF bytes.
+
+    Raises:
+        PlotInputError: an unknown kind or format, or the document lacks what the kind needs.
+    """
+    if fmt not in FORMATS:
+        raise PlotInputError(f"unknown plot format {fmt!r}; the formats are {', '.join(FORMATS)}")
+    with _style():
+        fig = figure(doc, kind)
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=DPI, metadata=_metadata(fmt))
+    return buf.getvalue()
+
+
+def _metadata(fmt: str) -> dict[str, Any] | None:
+    # No creation date, so the same result gives the same bytes.
+    return {"Date": None} if fmt in ("svg", "pdf") else None
+
+
+def plot_result(
+    doc: Mapping[str, Any],
+    out_dir: str | Path,
+    fmt: str = "png",
+    kinds: Iterable[str] | None = None,
+) -> list[Path]:
+    """Write figures as ``out_dir/<kind>.<fmt>`` and return their paths.
+
+    Args:
+        doc: a result document (``Result.to_dict()``, ``result.json``).
+        out_dir: created if missing.
+        fmt: png, svg or pdf.
+        kinds: the kinds to draw; None draws every kind the document has data for.
+
+    Raises:
+        PlotInputError: an unknown kind or format, or a named kind lacks its data.
+    """
+    chosen = available_kinds(doc) if kinds is None else list(kinds)
+    if kinds is None and not chosen:
+        raise PlotInputError("the result has nothing to plot (no series rows, no fields)")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for kind in chosen:
+        path = out / f"{kind}.{fmt}"
+        path.write_bytes(render(doc, kind, fmt))
+        paths.append(path)
+    return paths
