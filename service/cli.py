@@ -1,5 +1,7 @@
 """``hipwear`` command line: ``run`` simulates one job locally and writes its result files.
 
+``plot`` redraws the figures (service/plots.py) of a saved ``result.json``.
+
 ``run`` is ``hipwear.run`` (the Python API) plus the files; bad input (an invalid spec, an
 unreadable file, a job over the cost limits) exits with status 2 and the message, never a
 traceback. Taichi is imported only by the subcommands that simulate.
@@ -108,11 +110,42 @@ def cmd_run(args: argparse.Namespace) -> int:
     result.to_csv(out / "series.csv")
     result.to_obj(out / "cup.obj")
     result.to_vtu(out / "cup.vtu")
+    written = "result.json series.csv cup.obj cup.vtu"
+    if not args.no_plots:
+        from . import plots
+
+        plots.plot_result(result.to_dict(), out / "plots")
+        written += " plots/"
     arch = result.arch
     sys.stdout.write(f"hipwear run: {spec.bearing.head_diameter_mm} mm head, ")
     sys.stdout.write(f"{spec.bearing.radial_clearance_mm} mm clearance, {spec.contact.model}\n")
     sys.stdout.write(_summary_table(result.summary, result.timing["loop_s"], arch))
-    sys.stdout.write(f"  files in {out}/: result.json series.csv cup.obj cup.vtu\n")
+    sys.stdout.write(f"  files in {out}/: {written}\n")
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """Redraw the figures of a saved ``result.json`` (no Taichi)."""
+    from . import plots
+
+    path = Path(args.result)
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as err:
+        raise BadInput(f"cannot read result file {path}: {err.strerror}") from err
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise BadInput(f"result file {path} is not valid JSON: {err}") from err
+    if not isinstance(doc, dict) or "series" not in doc:
+        raise BadInput(f"result file {path} is not a hipwear result (no series object)")
+    out = Path(args.out)
+    try:
+        paths = plots.plot_result(doc, out, fmt=args.format, kinds=args.kind)
+    except plots.PlotInputError as err:
+        raise BadInput(f"cannot plot {path}: {err}") from err
+    except OSError as err:
+        raise BadInput(f"cannot write plots to {out}: {err.strerror}") from err
+    sys.stdout.write(f"hipwear plot: {len(paths)} figures in {out}/: ")
+    sys.stdout.write(" ".join(p.name for p in paths) + "\n")
     return 0
 
 
@@ -148,7 +181,20 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="run even if the job's estimated memory or work exceeds the limits",
     )
+    run.add_argument("--no-plots", action="store_true", help="do not write DIR/plots/*.png")
     run.set_defaults(func=cmd_run)
+    plot = sub.add_parser("plot", help="draw the figures of a saved result.json")
+    plot.add_argument("result", metavar="RESULT.json", help="a result.json of hipwear run")
+    plot.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    plot.add_argument("--format", choices=["png", "svg", "pdf"], default="png")
+    plot.add_argument(
+        "--kind",
+        action="append",
+        metavar="KIND",
+        help="a figure to draw (repeatable; default: every one the result has data for): "
+        "volume, penetration, wear_rate, contact, map_<field>",
+    )
+    plot.set_defaults(func=cmd_plot)
     schema = sub.add_parser("schema", help="print the JSON Schema of a job spec")
     schema.add_argument("--out", metavar="FILE", help="write it to FILE instead")
     schema.set_defaults(func=cmd_schema)

@@ -50,10 +50,22 @@ from matplotlib.tri import Triangulation
 
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
 
-SERIES_KINDS: tuple[str, ...] = ("volume", "penetration", "wear_rate", "contact")
-MAP_KINDS: tuple[str, ...] = tuple(f"map_{name}" for name in FIELD_UNITS)
-KINDS: tuple[str, ...] = SERIES_KINDS + MAP_KINDS
-FORMATS: dict[str, str] = {"png": "image/png", "svg": "image/svg+xml", "pdf": "application/pdf"}
+from .plot_kinds import FORMATS, KINDS, MAP_KINDS, SERIES_KINDS
+
+__all__ = [
+    "FORMATS",
+    "KINDS",
+    "MAP_KINDS",
+    "SERIES_KINDS",
+    "PlotInputError",
+    "available_kinds",
+    "figure",
+    "load_point",
+    "plot_result",
+    "project",
+    "render",
+]
+
 
 #: Report size: a figure as wide as a text column, legible without scaling.
 FIGSIZE_IN = (6.4, 4.2)
@@ -61,7 +73,7 @@ MAP_FIGSIZE_IN = (6.4, 5.2)
 DPI = 150
 MILLION = 1_000_000
 
-STYLE: dict[str, Any] = {
+STYLE: dict[Any, Any] = {  # Any keys: matplotlib types them as a Literal of rc names
     "font.size": 9,
     "axes.titlesize": 10,
     "axes.labelsize": 9,
@@ -430,6 +442,10 @@ def plot_result(
     chosen = available_kinds(doc) if kinds is None else list(kinds)
     if kinds is None and not chosen:
         raise PlotInputError("the result has nothing to plot (no series rows, no fields)")
+    if fmt not in FORMATS:
+        raise PlotInputError(f"unknown plot format {fmt!r}; the formats are {', '.join(FORMATS)}")
+    for kind in chosen:  # all refused before any file is written
+        _check(doc, kind)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

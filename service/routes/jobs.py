@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import threading
+from collections import OrderedDict
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
@@ -23,6 +26,7 @@ from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE, SUBMIT_ERRORS, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
+from ..plot_kinds import FORMATS, KINDS
 from ..store import JobRecord, Store, StoredResult
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
@@ -45,7 +49,9 @@ def job_public(job: JobRecord) -> JobPublic:
     running = job.status is JobStatus.running
     links = {"self": f"/jobs/{jid}", "series": f"/jobs/{jid}/series"}
     if job.has_result:
-        links.update(result=f"/jobs/{jid}/result", mesh=f"/jobs/{jid}/mesh")
+        links.update(
+            result=f"/jobs/{jid}/result", mesh=f"/jobs/{jid}/mesh", plot=f"/jobs/{jid}/plot"
+        )
     if job.sweep_id:
         links["sweep"] = f"/sweeps/{job.sweep_id}"
     return JobPublic(
@@ -275,4 +281,90 @@ def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> ResultPublic:
         series=result.series,
         field_units={k: FIELD_UNITS.get(k, "-") for k in fields},
         fields={k: v.tolist() for k, v in fields.items()},
+    )
+
+
+class _PlotCache:
+    """Rendered figures keyed by (job id, kind, format), least recently used out first once
+    their bytes pass ``max_bytes``. A stored result never changes, so nothing goes stale."""
+
+    def __init__(self, max_bytes: int) -> None:
+        self.max_bytes = max_bytes
+        self._items: OrderedDict[tuple[str, str, str], bytes] = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def get(self, key: tuple[str, str, str]) -> bytes | None:
+        with self._lock:
+            data = self._items.get(key)
+            if data is not None:
+                self._items.move_to_end(key)
+            return data
+
+    def put(self, key: tuple[str, str, str], data: bytes) -> None:
+        with self._lock:
+            if key in self._items:
+                return
+            self._items[key] = data
+            self._bytes += len(data)
+            while self._bytes > self.max_bytes and len(self._items) > 1:
+                _, old = self._items.popitem(last=False)
+                self._bytes -= len(old)
+
+
+#: A map's SVG is ~1 MB at 5000 nodes, a PNG ~100 kB.
+PLOT_CACHE = _PlotCache(max_bytes=64 * 2**20)
+
+
+@router.get(
+    "/{job_id}/plot",
+    responses={
+        **ERRORS_RESULT,
+        200: {"content": {media: {} for media in FORMATS.values()}},
+    },
+    response_class=Response,
+    summary="A report figure of the result (PNG, SVG or PDF)",
+)
+def get_plot(
+    job_id: str,
+    store: StoreDep,
+    owner: OwnerDep,
+    kind: Annotated[
+        Literal[KINDS],  # type: ignore[valid-type]
+        Query(
+            description="volume, penetration, wear_rate, contact, or map_<field> for a nodal "
+            "field (a flat map of the bearing surface, azimuthal equidistant about the pole)."
+        ),
+    ] = "volume",
+    format: Annotated[Literal["png", "svg", "pdf"], Query(description="png, svg or pdf")] = "png",
+) -> Response:
+    """One figure of ``service/plots.py``, drawn in the API process from the stored result and
+    kept for the next request. 409 before the result exists, or when it lacks the kind's data
+    (a run with no completed update)."""
+    job = store.get_job(job_id, owner)
+    if not job.has_result:
+        raise ResultNotReadyError(job_id, job.status.value)
+    key = (job_id, kind, format)
+    data = PLOT_CACHE.get(key)
+    if data is None:
+        from .. import plots  # matplotlib loads on the first figure, not with the API
+
+        result = store.get_result(job_id)
+        mesh = result.mesh
+        doc = {
+            "spec": json.loads(store.get_spec_json(job_id)),
+            "series": result.series,
+            "summary": result.summary,
+            "fields": mesh.fields,
+            "mesh": {"points_mm": mesh.points_mm, "triangles": mesh.triangles},
+        }
+        try:
+            data = plots.render(doc, kind, format)
+        except plots.PlotInputError as err:
+            raise ResultNotReadyError(job_id, f"{job.status.value} ({err})") from err
+        PLOT_CACHE.put(key, data)
+    return Response(
+        data,
+        media_type=FORMATS[format],
+        headers={"Content-Disposition": f'inline; filename="{job_id}-{kind}.{format}"'},
     )

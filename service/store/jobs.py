@@ -110,6 +110,19 @@ class JobsMixin(KeysMixin):
             raise JobNotFoundError(job_id)
         return JobRecord.from_row(row)
 
+    def get_spec_json(self, job_id: str) -> str:
+        """The job's spec as stored at submission (validated JSON), read on its own because
+        the job record leaves it out.
+
+        Raises:
+            JobNotFoundError: no such job.
+        """
+        with self._read() as conn:
+            text = conn.execute(select(jobs.c.spec).where(jobs.c.id == job_id)).scalar()
+        if text is None:
+            raise JobNotFoundError(job_id)
+        return str(text)
+
     def list_jobs(
         self,
         *,
