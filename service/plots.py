@@ -138,12 +138,12 @@ def _series(doc: Mapping[str, Any], *names: str) -> list[np.ndarray]:
     series = doc.get("series")
     if not isinstance(series, Mapping):
         raise PlotInputError("the result has no series object")
+    if "cycles" in series and len(series["cycles"]) == 0:
+        raise PlotInputError("the result has no series rows (no geometry update completed)")
     missing = [n for n in ("cycles", *names) if n not in series]
     if missing:
         raise PlotInputError(f"the result's series lacks {', '.join(missing)}")
     cycles = np.asarray(series["cycles"], dtype=float)
-    if cycles.size == 0:
-        raise PlotInputError("the result has no series rows (no geometry update completed)")
     return [cycles / MILLION] + [np.asarray(series[n], dtype=float) for n in names]
 
 
