@@ -349,6 +349,9 @@ def _map(doc: Mapping[str, Any], name: str) -> Figure:
         vmin=lo,
         vmax=hi if hi > lo else lo + 1.0,  # a uniform field (no creep) is one colour
     )
+    # Embedded as an image in SVG and PDF (text and lines stay vector): Gouraud triangles as
+    # vector gradients made a 5000-node map a 16 MB SVG that took 2 s.
+    mesh.set_rasterized(True)
     angle = np.linspace(0.0, 2 * np.pi, 361)
     for theta in (30.0, 60.0):
         ax.plot(theta * np.cos(angle), theta * np.sin(angle), ":", color="0.6", lw=0.7)

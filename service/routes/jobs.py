@@ -312,7 +312,7 @@ class _PlotCache:
                 self._bytes -= len(old)
 
 
-#: A map's SVG is ~1 MB at 5000 nodes, a PNG ~100 kB.
+#: A figure is 40-300 kB (a 5000-node map: ~250 kB as PNG or SVG).
 PLOT_CACHE = _PlotCache(max_bytes=64 * 2**20)
 
 
