@@ -67,5 +67,9 @@ class MeshSpec(SpecModel):
         5000,
         ge=50,
         le=400_000,
-        description="Target number of nodes on the hemispherical bearing surface [-].",
+        description=(
+            "Target number of nodes on the hemispherical bearing surface [-] (elastic "
+            "foundation; the finite-element model's surface mesh comes from "
+            "contact.fe.element_size_mm)."
+        ),
     )

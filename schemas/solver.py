@@ -61,7 +61,11 @@ class ContactSpec(SpecModel):
         1.0e-10,
         ge=1.0e-14,
         le=1.0e-3,
-        description="Relative force-balance tolerance of the head-displacement solve [-].",
+        description=(
+            "Relative force-balance tolerance of the elastic foundation's head-displacement "
+            "solve [-] (the finite-element solve keeps force balance to round-off and stops on "
+            "contact.fe.penetration_tolerance_mm)."
+        ),
     )
     max_iterations: int = Field(
         60, ge=5, le=1000, description="Iteration cap of the head-displacement solve [-]."
@@ -121,7 +125,8 @@ class Schedule(SpecModel):
             "pressure solved on the geometry before the update. 'implicit': the creep depth at "
             "the end of the interval is solved together with the pressure it produces (a fixed "
             "point, one contact solve per iteration), which stays stable where the explicit "
-            "update's gain B log10(t) d dp/dh exceeds 1 (finite-element contact). Default "
+            "update's gain w B log10(t) d dp/dh (w: the interval's cycles over the cycles at "
+            "its end) exceeds 1 (finite-element contact). Default "
             "(null): explicit for 'elastic_foundation', implicit for 'finite_element'."
         ),
     )
