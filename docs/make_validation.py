@@ -19,11 +19,10 @@ import time
 from pathlib import Path
 
 from hipwear.schemas import JobSpec
+from hipwear.schemas.paper import PAPER_CUPS, comparison_rows, deviation
 
 OUT = Path(__file__).with_name("validation.md")
-CLEARANCE_RANGE = (0.02, 0.35)
 FE_SIZE_MM = [1.0]  # set by --fe-size before any run
-PAPER_CUPS = ((22.0, 11.0), (28.0, 8.0), (32.0, 6.0), (36.0, 4.0))  # head, PE thickness [mm]
 
 
 @functools.cache
@@ -53,110 +52,16 @@ def run(
     return run_simulation(spec.to_kernel_inputs()).summary
 
 
-def deviation(paper, ours) -> str:
-    """Relative deviation per value, or where the values fall against a paper range."""
-    if paper is None:
-        return "-"
-    if paper[0] == "range":
-        lo, hi = paper[1], paper[2]
-        parts = []
-        for v in ours:
-            if v > hi:
-                parts.append(f"{(v / hi - 1) * 100:+.0f}% above")
-            elif v < lo:
-                parts.append(f"{(v / lo - 1) * 100:+.0f}% below")
-            else:
-                parts.append("in range")
-        return " / ".join(parts)
-    return " / ".join(f"{(o / p - 1) * 100:+.0f}%" for p, o in zip(paper, ours, strict=True))
-
-
 def fe_label(contact: str) -> str:
     return f" ({FE_SIZE_MM[0]:g} mm, 6 layers)" if contact == "finite_element" else ""
 
 
 def rows(contact: str, inc: float) -> list[tuple[str, str, list[float], str, object]]:
     """(label, paper text, our values, our text format, paper values for the deviation)."""
-    r = functools.partial(run, contact, inc)
-    base, nocreep = r(), r(creep=False)
-    c02, c32 = r(clearance=0.02), r(clearance=0.32)
-    per_mc = lambda s: [s["wear_rate_per_million_mm3"][0], s["wear_rate_per_million_mm3"][-1]]  # noqa: E731
-    out = [
-        (
-            "28 mm, c = 0.04: wear volume at 5 Mc, with / without creep [mm^3]",
-            "62 / 50",
-            [base["wear_volume_mm3"], nocreep["wear_volume_mm3"]],
-            "{:.1f} / {:.1f}",
-            (62, 50),
-        ),
-        (
-            "28 mm, c = 0.04: wear increase from creep [%]",
-            "+25",
-            [(base["wear_volume_mm3"] / nocreep["wear_volume_mm3"] - 1) * 100],
-            "{:+.0f}",
-            (25,),
-        ),
-        (
-            "28 mm, c = 0.04: creep share of the total volume change at 1 Mc [%]",
-            "~80",
-            [base["creep_share_at_1mc"] * 100],
-            "{:.0f}",
-            (80,),
-        ),
-        (
-            "28 mm, c = 0.04: creep volume [mm^3], max creep penetration [mm]",
-            "~40, ~0.1",
-            [base["creep_volume_mm3"], base["max_creep_mm"]],
-            "{:.1f}, {:.3f}",
-            (40, 0.1),
-        ),
-        (
-            "28 mm, c = 0.04: max linear penetration, max wear depth at 5 Mc [mm]",
-            "~0.2, ~0.1",
-            [base["max_linear_penetration_mm"], base["max_wear_depth_mm"]],
-            "{:.3f}, {:.3f}",
-            (0.2, 0.1),
-        ),
-        (
-            "28 mm, c = 0.02: wear rate 1st -> 5th Mc [mm^3/Mc]",
-            "13.7 -> 12.8",
-            per_mc(c02),
-            "{:.1f} -> {:.1f}",
-            (13.7, 12.8),
-        ),
-        (
-            "28 mm, c = 0.32: wear rate 1st -> 5th Mc [mm^3/Mc]",
-            "6.0 -> 7.2",
-            per_mc(c32),
-            "{:.1f} -> {:.1f}",
-            (6.0, 7.2),
-        ),
+    return [
+        (r.label, r.paper, r.ours, r.fmt, r.ref)
+        for r in comparison_rows(functools.partial(run, contact, inc))
     ]
-    for head, paper, ref in (
-        (22, "4-6 (about flat)", ("range", 4, 6)),
-        (28, "6-14", ("range", 6, 14)),
-        (36, "10-24 (25 -> 10)", (25, 10)),
-    ):
-        ends = [r(head=head, clearance=c)["wear_rate_mm3_per_mc"] for c in CLEARANCE_RANGE]
-        out.append(
-            (
-                f"{head} mm: mean wear rate at c = 0.02 -> 0.35 [mm^3/Mc]",
-                paper,
-                ends,
-                "{:.1f} -> {:.1f}",
-                ref,
-            )
-        )
-    out.append(
-        (
-            "28 mm, c = 0.04: peak pressure [MPa], mean contact area [mm^2], unworn",
-            "-",
-            [base["initial_peak_pressure_mpa"], base["initial_mean_contact_area_mm2"]],
-            "{:.1f}, {:.0f}",
-            None,
-        )
-    )
-    return out
 
 
 def cup_table(contacts: list[str]) -> list[str]:
