@@ -14,6 +14,11 @@ Kinds (``KINDS``):
 * ``contact``: peak pressure and mean contact area of each update (two axes).
 * ``map_<field>`` for every nodal field (Fig. 5): a flat map of the bearing surface.
 
+Charts over many results (not kinds of one result): ``clearance_figure`` (the paper's Fig. 9,
+wear rate against radial clearance, one line per head diameter) and ``sweep_figure`` (a sweep's
+metric against its swept numeric field, one line per value of the other grid fields);
+``figure_bytes`` saves any of them as PNG, SVG or PDF.
+
 Map projection: azimuthal equidistant about the cup pole, in the cup frame (docs/model.md
 §2.2). A node at polar angle θ from the cup axis and azimuth φ = atan2(y, x) is drawn at
 (θ cos φ, θ sin φ) with θ in degrees, so the pole is the centre, distance from the centre is
@@ -59,11 +64,14 @@ __all__ = [
     "SERIES_KINDS",
     "PlotInputError",
     "available_kinds",
+    "clearance_figure",
     "figure",
+    "figure_bytes",
     "load_point",
     "plot_result",
     "project",
     "render",
+    "sweep_figure",
 ]
 
 
@@ -402,6 +410,93 @@ _DRAW = {
     "wear_rate": _wear_rate,
     "contact": _contact,
 }
+
+
+# -- charts over many results ------------------------------------------------------------
+def clearance_figure(
+    points: Iterable[tuple[float, float, float]],
+    paper_points: Iterable[tuple[float, float, float]] = (),
+    paper_ranges: Mapping[float, tuple[float, float]] | None = None,
+) -> Figure:
+    """The paper's Fig. 9: wear rate against radial clearance, one line per head diameter.
+
+    Args:
+        points: (head_diameter_mm, radial_clearance_mm, wear_rate_mm3_per_mc), any order.
+        paper_points: the paper's values as (head, clearance, rate), drawn as open markers in
+            the colour of their head's line.
+        paper_ranges: head -> (lo, hi) [mm^3/Mc], a range the paper gives for that head over
+            its clearances, drawn as a shaded band in the line's colour.
+
+    The model's lines carry the ``gid`` "model" (one per head diameter), the markers "paper".
+    """
+    by_head: dict[float, list[tuple[float, float]]] = {}
+    for head, clearance, rate in points:
+        by_head.setdefault(float(head), []).append((float(clearance), float(rate)))
+    if not by_head:
+        raise PlotInputError("no (head diameter, clearance, wear rate) points to plot")
+    with _style():
+        fig, ax = _new()
+        colours = {head: f"C{i}" for i, head in enumerate(sorted(by_head))}
+        for head in sorted(by_head):
+            xy = np.array(sorted(by_head[head]))
+            (line,) = ax.plot(
+                xy[:, 0], xy[:, 1], "-o", color=colours[head], label=f"{head:g} mm head"
+            )
+            line.set_gid("model")
+        for head, (lo, hi) in (paper_ranges or {}).items():
+            ax.axhspan(lo, hi, color=colours.get(float(head), "0.5"), alpha=0.12, lw=0)
+        marked: set[float] = set()
+        for head, clearance, rate in paper_points:
+            colour = colours.get(float(head), "0.3")
+            label = f"paper, {head:g} mm" if float(head) not in marked else None
+            marked.add(float(head))
+            (line,) = ax.plot(
+                [clearance], [rate], "D", mfc="none", mec=colour, ms=7, mew=1.5, label=label
+            )
+            line.set_gid("paper")
+        ax.set_xlabel("radial clearance [mm]")
+        ax.set_ylabel(f"mean wear rate [{series_unit('wear_rate_mm3_per_mc')}]")
+        title = "Wear rate against radial clearance (Fig. 9)"
+        if paper_ranges:
+            title += "\nshaded: the paper's range for the head of that colour"
+        ax.set_title(title)
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
+        ax.legend()
+    return fig
+
+
+def sweep_figure(
+    lines: Mapping[str, Iterable[tuple[float, float]]],
+    x_label: str,
+    y_label: str,
+    title: str = "",
+) -> Figure:
+    """One line per label through its (x, y) points (sorted by x); y None points are left out."""
+    with _style():
+        fig, ax = _new()
+        for label, xy in lines.items():
+            pts = sorted((float(x), float(y)) for x, y in xy if y is not None)
+            if pts:
+                arr = np.array(pts)
+                ax.plot(arr[:, 0], arr[:, 1], "-o", label=label or None)
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(y_label)
+        if title:
+            ax.set_title(title)
+        if any(label for label in lines):
+            ax.legend()
+    return fig
+
+
+def figure_bytes(fig: Figure, fmt: str = "png") -> bytes:
+    """A figure as PNG, SVG or PDF bytes (no creation date: same figure, same bytes)."""
+    if fmt not in FORMATS:
+        raise PlotInputError(f"unknown plot format {fmt!r}; the formats are {', '.join(FORMATS)}")
+    with _style():
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=DPI, metadata=_metadata(fmt))
+    return buf.getvalue()
 
 
 # -- output ------------------------------------------------------------------------------

@@ -6,10 +6,10 @@ import itertools
 import json
 import math
 from datetime import UTC, datetime
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from fastapi import APIRouter, Header, Response
+from fastapi import APIRouter, Header, Query, Response
 from pydantic import ValidationError
 
 from hipwear.schemas import JobSpec
@@ -18,7 +18,7 @@ from hipwear.schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPubl
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE as PROBLEM
-from ..errors import SUBMIT_ERRORS, SpecRejectedError
+from ..errors import SUBMIT_ERRORS, JobConflictError, SpecRejectedError
 from ..store import Series, Store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
@@ -209,3 +209,105 @@ def sweep_public(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
 )
 def get_sweep(sweep_id: str, store: StoreDep, owner: OwnerDep) -> SweepPublic:
     return sweep_public(store, sweep_id, owner)
+
+
+#: Metrics a sweep chart can show on y: SweepMetrics field -> axis label.
+PLOT_METRICS = {
+    "wear_rate_mm3_per_mc": "wear rate at the end of the run [mm$^3$ per million cycles]",
+    "wear_volume_5mc_mm3": "wear volume at 5 million cycles [mm$^3$]",
+    "wear_volume_mm3": "wear volume at the end [mm$^3$]",
+    "creep_volume_mm3": "creep volume at the end [mm$^3$]",
+    "max_creep_mm": "max creep depth [mm]",
+    "max_linear_penetration_mm": "max linear penetration [mm]",
+}
+PLOT_MEDIA = {"png": "image/png", "svg": "image/svg+xml"}
+
+
+def _numeric(values: list[Any]) -> bool:
+    return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+
+
+def plot_axes(grid: dict[str, list[Any]]) -> tuple[str, list[str]] | None:
+    """The grid field on x (the first numeric one with more than one value, else the first
+    numeric one) and the others (one line per combination of their values); None when no
+    grid field is numeric."""
+    numeric = [name for name, values in grid.items() if _numeric(values)]
+    if not numeric:
+        return None
+    x = next((n for n in numeric if len(set(grid[n])) > 1), numeric[0])
+    return x, [n for n in grid if n != x]
+
+
+def _axis_label(path: str) -> str:
+    name = path.rsplit(".", 1)[-1]
+    for suffix, unit in (("_mm", "mm"), ("_deg", "deg"), ("_mpa", "MPa"), ("_n", "N")):
+        if name.endswith(suffix):
+            return f"{name.removesuffix(suffix).replace('_', ' ')} [{unit}]"
+    return name.replace("_", " ") + " [-]"
+
+
+@router.get(
+    "/{sweep_id}/plot",
+    responses={
+        401: PROBLEM,
+        404: PROBLEM,
+        409: PROBLEM,
+        422: PROBLEM,
+        200: {"content": {media: {} for media in PLOT_MEDIA.values()}},
+    },
+    response_class=Response,
+    summary="Chart of a sweep metric against its swept numeric field (PNG or SVG)",
+)
+def get_sweep_plot(
+    sweep_id: str,
+    store: StoreDep,
+    owner: OwnerDep,
+    format: Annotated[Literal["png", "svg"], Query(description="png or svg")] = "png",
+    metric: Annotated[
+        Literal[tuple(PLOT_METRICS)],  # type: ignore[valid-type]
+        Query(description="the SweepMetrics field on y"),
+    ] = "wear_rate_mm3_per_mc",
+) -> Response:
+    """The swept numeric grid field on x (the first with more than one value), the metric on y,
+    one line per value (combination) of the other grid fields; the points finished so far.
+    Drawn in the API process (matplotlib, no Taichi). 409 while no point has a result; 422
+    when no grid field is numeric."""
+    sweep = store.get_sweep(sweep_id, owner)
+    axes = plot_axes(sweep.grid)
+    if axes is None:
+        raise SpecRejectedError(
+            [
+                {
+                    "loc": "grid",
+                    "msg": "the sweep has no numeric grid field to plot on x",
+                    "value": list(sweep.grid),
+                }
+            ]
+        )
+    x_name, others = axes
+    public = sweep_public(store, sweep_id, owner)
+    lines: dict[str, list[tuple[float, float]]] = {}
+    for p in public.points:
+        y = getattr(p.metrics, metric) if p.metrics is not None else None
+        if y is None:
+            continue
+        label = ", ".join(f"{n.rsplit('.', 1)[-1]} = {p.point.get(n)}" for n in others)
+        lines.setdefault(label, []).append((float(p.point[x_name]), float(y)))
+    if not lines:
+        raise JobConflictError(
+            sweep_id,
+            f"Sweep {sweep_id} has no point with a result ({metric}) yet: {public.status_counts}.",
+        )
+    from .. import plots  # matplotlib loads on the first figure, not with the API
+
+    fig = plots.sweep_figure(
+        lines,
+        _axis_label(x_name),
+        PLOT_METRICS[metric],
+        title=sweep.name or f"Sweep {sweep_id}",
+    )
+    return Response(
+        plots.figure_bytes(fig, format),
+        media_type=PLOT_MEDIA[format],
+        headers={"Content-Disposition": f'inline; filename="{sweep_id}-{metric}.{format}"'},
+    )
