@@ -1,6 +1,7 @@
 """``hipwear`` command line: ``run`` simulates one job locally and writes its result files.
 
-``plot`` redraws the figures (service/plots.py) of a saved ``result.json``.
+``plot`` redraws the figures (service/plots.py) of a saved ``result.json``. ``reproduce``
+runs the paper's cases and writes an offline report (service/reproduce.py).
 
 ``run`` is ``hipwear.run`` (the Python API) plus the files; bad input (an invalid spec, an
 unreadable file, a job over the cost limits) exits with status 2 and the message, never a
@@ -149,6 +150,31 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Run the paper's cases and write DIR/report.html (service/reproduce.py)."""
+    from hipwear.kernels.runtime import RuntimeConfigError
+
+    from .reproduce import reproduce
+
+    try:
+        report = reproduce(
+            args.out,
+            contact=args.contact,
+            nodes=args.nodes,
+            cycles=args.cycles,
+            quick=args.quick,
+            arch=args.arch,
+            progress=not args.quiet,
+        )
+    except OSError as err:
+        raise BadInput(f"cannot write to {args.out}: {err.strerror}") from err
+    except RuntimeConfigError as err:
+        sys.stderr.write(f"hipwear: {err}\n")
+        return EXIT_FAILED
+    sys.stdout.write(f"hipwear reproduce: {report}\n")
+    return 0
+
+
 def cmd_schema(args: argparse.Namespace) -> int:
     """Print (or write) the JSON Schema of a job spec."""
     text = json.dumps(JobSpec.model_json_schema(), indent=1) + "\n"
@@ -195,6 +221,23 @@ def build_parser() -> argparse.ArgumentParser:
         "volume, penetration, wear_rate, contact, map_<field>",
     )
     plot.set_defaults(func=cmd_plot)
+    rep = sub.add_parser(
+        "reproduce", help="run the paper's cases and write DIR/report.html beside its numbers"
+    )
+    rep.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    rep.add_argument(
+        "--contact",
+        choices=["elastic_foundation", "finite_element"],
+        default="elastic_foundation",
+        help="contact model",
+    )
+    rep.add_argument("--nodes", type=int, metavar="N", help="bearing-surface nodes")
+    rep.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    # for tests: shorter runs and only the ends of Fig. 8 and 9 (the default is the paper's)
+    rep.add_argument("--cycles", type=int, help=argparse.SUPPRESS)
+    rep.add_argument("--quick", action="store_true", help=argparse.SUPPRESS)
+    rep.set_defaults(func=cmd_reproduce)
     schema = sub.add_parser("schema", help="print the JSON Schema of a job spec")
     schema.add_argument("--out", metavar="FILE", help="write it to FILE instead")
     schema.set_defaults(func=cmd_schema)
