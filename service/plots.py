@@ -253,32 +253,28 @@ def _new(figsize: tuple[float, float] = FIGSIZE_IN) -> tuple[Figure, Any]:
     return fig, fig.add_subplot()
 
 
-def _volume(doc: Mapping[str, Any]) -> Figure:
-    names = ("wear_volume_mm3", "creep_volume_mm3", "total_volume_change_mm3")
+def _three_lines(doc: Mapping[str, Any], names: tuple[str, str, str], ylabel: str, title: str):
+    """Three series against cycles, one marker each, from zero."""
     mc, *cols = _series(doc, *names)
     fig, ax = _new()
     for name, values, style in zip(names, cols, ("-o", "-s", "-^"), strict=True):
         ax.plot(mc, values, style, label=SERIES_LABELS[name])
     ax.set_xlabel(CYCLES_LABEL)
-    ax.set_ylabel(f"volume change [{series_unit('total_volume_change_mm3')}]")
-    ax.set_title("Volume change of the cup")
+    ax.set_ylabel(f"{ylabel} [{series_unit(names[0])}]")
+    ax.set_title(title)
     _from_zero(ax)
     ax.legend()
     return fig
+
+
+def _volume(doc: Mapping[str, Any]) -> Figure:
+    names = ("wear_volume_mm3", "creep_volume_mm3", "total_volume_change_mm3")
+    return _three_lines(doc, names, "volume change", "Volume change of the cup")
 
 
 def _penetration(doc: Mapping[str, Any]) -> Figure:
     names = ("max_linear_penetration_mm", "max_wear_depth_mm", "max_creep_mm")
-    mc, *cols = _series(doc, *names)
-    fig, ax = _new()
-    for name, values, style in zip(names, cols, ("-o", "-s", "-^"), strict=True):
-        ax.plot(mc, values, style, label=SERIES_LABELS[name])
-    ax.set_xlabel(CYCLES_LABEL)
-    ax.set_ylabel(f"depth [{series_unit('max_linear_penetration_mm')}]")
-    ax.set_title("Maximum penetration of the cup")
-    _from_zero(ax)
-    ax.legend()
-    return fig
+    return _three_lines(doc, names, "depth", "Maximum penetration of the cup")
 
 
 def _wear_rate(doc: Mapping[str, Any]) -> Figure:

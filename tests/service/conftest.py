@@ -193,6 +193,18 @@ def procs(tmp_path: Path) -> Iterator[Processes]:
         p.close()
 
 
+def run_cli(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None, timeout=300):
+    """``python -m hipwear.service.cli ARGS`` to its end, output captured (the CLI tests)."""
+    return subprocess.run(
+        [sys.executable, "-m", "hipwear.service.cli", *args],
+        cwd=cwd or ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
-import sys
 
 import meshio
 import numpy as np
 import pytest
+from conftest import run_cli
 
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
 
@@ -20,13 +19,7 @@ SMALL = {
 
 
 def hipwear(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "hipwear.service.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        timeout=300,
-    )
+    return run_cli(*args, cwd=cwd)
 
 
 def test_run_writes_result_series_obj_and_vtu(tmp_path):

@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import ROOT, SMALL_JOB, wait_final
+from conftest import ROOT, SMALL_JOB, run_cli, wait_final
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.image import imread
 
@@ -199,13 +199,7 @@ def test_plots_never_import_taichi_and_the_api_loads_matplotlib_only_to_draw():
 
 
 def _hipwear(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "hipwear.service.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
+    return run_cli(*args)
 
 
 def test_cli_run_writes_plots_and_hipwear_plot_redraws_them(tmp_path):
