@@ -136,10 +136,18 @@ def _bind(settings):
 
 
 def _serve_http(sock) -> None:
-    """uvicorn on an already bound socket; SIGTERM stops it as Ctrl-C does (uvicorn re-raises
-    the signal it caught once it has shut down, and our handler turns it into KeyboardInterrupt
-    so that the caller's clean-up runs instead of the process dying on the spot)."""
+    """uvicorn on an already bound socket until SIGTERM or Ctrl-C; a SIGTERM that came before
+    uvicorn's own signal handlers were in place (``lifecycle.stop_requested``) stops it as soon
+    as it has started, and the caller's clean-up then runs."""
     import uvicorn
+
+    from .lifecycle import stop_requested
+
+    class Server(uvicorn.Server):
+        async def startup(self, sockets=None) -> None:
+            await super().startup(sockets=sockets)
+            if stop_requested():
+                self.should_exit = True
 
     config = uvicorn.Config(
         "hipwear.service.main:app_from_env",
@@ -147,17 +155,18 @@ def _serve_http(sock) -> None:
         log_level="warning",
         access_log=False,
     )
-    uvicorn.Server(config).run(sockets=[sock])
+    if not stop_requested():
+        Server(config).run(sockets=[sock])
 
 
 def _start(args: argparse.Namespace):
     """Settings, the exposure check and the bound socket: everything that can refuse to start.
 
-    SIGTERM is made to act as Ctrl-C first, so a stop that comes as soon as the port listens
-    still runs the clean-up."""
-    from .lifecycle import sigterm_as_keyboard_interrupt
+    SIGTERM is deferred first (``lifecycle.defer_sigterm``), so a stop that comes as soon as
+    the port listens still runs the clean-up."""
+    from .lifecycle import defer_sigterm
 
-    sigterm_as_keyboard_interrupt()
+    defer_sigterm()
     _apply(args, _COMMON)
     from .config import get_settings
 

@@ -102,7 +102,16 @@ def terminate_self() -> None:
     os.kill(os.getpid(), signal.SIGTERM)
 
 
-def sigterm_as_keyboard_interrupt() -> None:
-    """Make SIGTERM raise KeyboardInterrupt in the main thread, as Ctrl-C does, so that one
-    ``except KeyboardInterrupt``/``finally`` path serves both."""
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+_stop = threading.Event()
+
+
+def defer_sigterm() -> None:
+    """Make SIGTERM only ask for a stop (``stop_requested``), never interrupt the code where it
+    lands: a server checks the flag once its own handlers are in place. (uvicorn re-raises
+    the signal it caught after its shutdown; with the default handler that killed the process
+    before its clean-up, and a KeyboardInterrupt raised mid start-up could leave it hanging.)"""
+    signal.signal(signal.SIGTERM, lambda signum, frame: _stop.set())
+
+
+def stop_requested() -> bool:
+    return _stop.is_set()

@@ -63,6 +63,7 @@ def store_of(settings: Settings) -> Store:
 def startup() -> None:
     """huey on_startup hook: start Taichi, announce the worker, and say what to do if the
     consumer dies (the consumer made every forked child exit with it)."""
+    _state["parent"] = os.getppid()
     on_orphan(_hand_back)
     settings = get_settings()
     if settings.worker_nice:
@@ -180,10 +181,23 @@ def _summary_json(summary: dict) -> dict:
     return out
 
 
+def _consumer_gone() -> bool:
+    """True once this worker's consumer has died (checked directly: huey swallows the
+    KeyboardInterrupt that hands a job back and would go on to the next message)."""
+    if not _orphaned.is_set() and os.getppid() != _state.get("parent", os.getppid()):
+        _orphaned.set()
+    return _orphaned.is_set()
+
+
 def execute_job(job_id: str) -> None:
     """Run one job to the end, to a cancel, or to a recorded failure."""
-    if _orphaned.is_set():
+    if _consumer_gone():
         logger.warning("job %s: this worker's consumer is gone; not taking it", job_id)
+        store = store_of(get_settings())
+        try:  # the message is spent: let the reaper send it again at once
+            store.mark_not_enqueued(job_id)
+        except Exception as exc:  # reconciliation finds it later anyway
+            logger.warning("job %s: not marked for re-enqueue (%s)", job_id, type(exc).__name__)
         return
     _busy.set()
     try:

@@ -180,6 +180,16 @@ class JobsMixin(KeysMixin):
         with self._write() as conn:
             conn.execute(update(jobs).where(jobs.c.id.in_(job_ids)).values(enqueued_at=time.time()))
 
+    def mark_not_enqueued(self, job_id: str) -> None:
+        """A queued job's message was spent without a claim: the reaper enqueues it again on its
+        next pass (it re-sends queued jobs that have no ``enqueued_at``)."""
+        with self._write() as conn:
+            conn.execute(
+                update(jobs)
+                .where(and_(jobs.c.id == job_id, jobs.c.status == JobStatus.queued))
+                .values(enqueued_at=None)
+            )
+
     def request_cancel(self, job_id: str, owner: str | None = None) -> JobRecord:
         """Cancel a queued job at once; ask a running one to stop at its next update.
 

@@ -61,7 +61,9 @@ def _alive(pids: set[int]) -> set[int]:
 
 
 def _serve(procs, backend, port: int, *extra: str, **settings):
-    env = backend.env(test_update_delay_s=0.3, **settings)
+    # a lease far longer than any stall of a loaded 2-core machine: every hand-back these tests
+    # count must come from the code under test, never from a lease that ran out meanwhile
+    env = backend.env(test_update_delay_s=0.3, **{"lease_s": 20.0, **settings})
     return procs.start(["serve", "--port", str(port), *extra], env, "serve")
 
 
