@@ -30,22 +30,28 @@ class ContactModel(Protocol):
     """What the wear loop needs of a contact model."""
 
     mesh: BearingMesh
-    #: True when ``solve_with_creep`` solves the implicit creep update in one coupled problem;
-    #: False makes the loop iterate the creep law on plain ``solve`` calls instead.
+    #: True when the model is also a ``CreepCoupledContactModel`` (``solve_with_creep``
+    #: solves the implicit creep update in one coupled problem); False makes the loop iterate
+    #: the creep law on plain ``solve`` calls instead.
     couples_creep: bool
 
     def solve(self, state: CupState) -> None:
         """Pressure, contact level and head displacement of every time point of the cycle."""
         ...
 
+    def update_geometry(self, state: CupState) -> None:
+        """Called after every geometry update (a model with state tied to the geometry)."""
+        ...
+
+
+class CreepCoupledContactModel(ContactModel, Protocol):
+    """A contact model that solves the implicit creep update with the contact
+    (``couples_creep = True``)."""
+
     def solve_with_creep(
         self, state: CupState, penetration_mm: np.ndarray, creep_mm_per_n: np.ndarray
     ) -> None:
-        """As ``solve``, with creep kappa_i sum_k P_ik in the gap (only if ``couples_creep``)."""
-        ...
-
-    def update_geometry(self, state: CupState) -> None:
-        """Called after every geometry update (a model with state tied to the geometry)."""
+        """As ``solve``, with creep kappa_i sum_k P_ik [mm] added to the gap."""
         ...
 
 

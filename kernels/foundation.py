@@ -136,8 +136,9 @@ def accumulate_penetration_change(
 class ElasticFoundationContact:
     """Elastic-foundation contact on a quasi-uniform hemisphere mesh.
 
-    It has no state tied to the geometry and no coupled creep solve (``couples_creep``): the
-    loop iterates the implicit creep update on plain solves.
+    It has no state tied to the geometry and no coupled creep solve (``couples_creep`` is
+    False, so it is not a ``CreepCoupledContactModel``): the loop iterates the implicit creep
+    update on plain solves.
 
     Args:
         inputs: the job in kernel units.
@@ -160,9 +161,6 @@ class ElasticFoundationContact:
 
     def update_geometry(self, state: CupState) -> None:
         """Nothing to do: the foundation reads the penetration at every solve."""
-
-    def solve_with_creep(self, state: CupState, penetration_mm, creep_mm_per_n) -> None:
-        raise NotImplementedError("the elastic foundation has no coupled creep solve")
 
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
         disp = np.ascontiguousarray(disp, dtype=np.float64)

@@ -21,13 +21,20 @@ import logging
 import math
 import time
 from collections.abc import Callable
+from typing import cast
 
 import numpy as np
 
 from hipwear.schemas.kernel_inputs import KernelInputs
 from hipwear.schemas.results import SERIES_UNITS
 
-from .contact import BLOCK, ContactModel, compute_contact_area, make_contact_model
+from .contact import (
+    BLOCK,
+    ContactModel,
+    CreepCoupledContactModel,
+    compute_contact_area,
+    make_contact_model,
+)
 from .creep import compute_mean_pressure, solve_creep_fixed_point, update_creep
 from .cross_shear import INTERVAL_RULES, compute_cross_shear
 from .errors import SimulationDivergedError, SimulationError, StopRequested
@@ -140,7 +147,8 @@ class _Loop:
                 s.mean_pressure_mpa.fill(p_bar)
                 creep_at[p_bar] = creep_of_mean_pressure()
             kappa = (creep_at[1.0] - creep_at[0.0]) / (s.n_t * s.area_mm2.to_numpy())
-            self.model.solve_with_creep(s, s.wear_mm.to_numpy() + creep_at[0.0], kappa)
+            coupled = cast(CreepCoupledContactModel, self.model)
+            coupled.solve_with_creep(s, s.wear_mm.to_numpy() + creep_at[0.0], kappa)
             self.contact_solves += 1
             self.mean_pressure()  # p_bar of the coupled solution
             creep_of_mean_pressure()

@@ -45,7 +45,9 @@ def init_runtime(arch: str = "cpu", precision: str = "f64", debug: bool = False)
     Args:
         arch: "cpu" or "cuda". Asking for cuda on a machine without it raises instead of
             falling back to the CPU.
-        precision: only "f64" is supported (accumulators need it; see STYLE.md §2.7).
+        precision: only "f64" is supported: the head-displacement solve balances the load to
+            1e-10 relative (``contact.force_tolerance``) over sums of thousands of nodes, and
+            wear and creep depths accumulate over the run, beyond f32's 7 digits.
         debug: Taichi debug mode (bounds checks, in-kernel asserts); used by the tests.
 
     Raises:

@@ -14,7 +14,8 @@ Pressure decides only *where* there is contact. Archard law (Bevill et al. 2005 
     delta_w,i = k sum_k p~_ik L_ik,   k [mm^3/(N mm)]                              [mm]
 
 The depth of one representative cycle is multiplied by the cycles of the update interval, so a
-5 Mc run adds ~30 increments, never 5e6 (STYLE.md §2.8).
+5 Mc run adds ~30 increments, never 5e6: in float32, 5e6 adds of 1e-7 mm give 0.4765 mm, not
+0.5 mm (docs/model.md §4.5).
 
 One kernel per step: each law's ``compute_wear_rate_*`` writes the depth of one cycle, and
 ``accumulate_wear`` adds an interval's cycles of it. ``WEAR_LAWS`` maps ``wear_law.kind`` to the

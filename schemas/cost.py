@@ -498,29 +498,28 @@ def check_cost(
     """
     cost = estimate_cost(spec)
     errors: list[dict[str, Any]] = []
-    if cost.memory_bytes > max_memory_bytes:
-        d = cost.drivers["memory"]
+
+    def refuse(what: str, needs: str, allows: str) -> None:
+        d = cost.drivers[what]
         errors.append(
             {
                 "loc": f"{prefix}.{d.field}",
-                "msg": (
-                    f"needs an estimated {format_bytes(cost.memory_bytes)} of memory "
-                    f"({describe_size(cost)}); this service allows "
-                    f"{format_bytes(max_memory_bytes)}"
-                ),
+                "msg": f"needs an estimated {needs} ({describe_size(cost)}); this service "
+                f"allows {allows}",
                 "value": d.value,
             }
         )
+
+    if cost.memory_bytes > max_memory_bytes:
+        refuse(
+            "memory",
+            f"{format_bytes(cost.memory_bytes)} of memory",
+            format_bytes(max_memory_bytes),
+        )
     if cost.work_s > max_work_s:
-        d = cost.drivers["work"]
-        errors.append(
-            {
-                "loc": f"{prefix}.{d.field}",
-                "msg": (
-                    f"needs an estimated {format_cpu_time(cost.work_s)} of solver work "
-                    f"({describe_size(cost)}); this service allows {format_cpu_time(max_work_s)}"
-                ),
-                "value": d.value,
-            }
+        refuse(
+            "work",
+            f"{format_cpu_time(cost.work_s)} of solver work",
+            format_cpu_time(max_work_s),
         )
     return errors
