@@ -14,7 +14,7 @@ from .deps import CallerDep
 from .errors import install_handlers
 from .limits import RequestGuard
 from .queue import JobQueue, Reaper
-from .routes import health, jobs, sweeps
+from .routes import health, jobs, sweeps, ui
 from .store import get_store
 
 logger = logging.getLogger(__name__)
@@ -61,8 +61,10 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
         description=DESCRIPTION,
         lifespan=lifespan,
         openapi_url="/openapi.json" if open_docs else None,
-        docs_url="/docs" if open_docs else None,
-        redoc_url="/redoc" if open_docs else None,
+        # /docs is served by routes/ui.py from the vendored Swagger UI (FastAPI's own page
+        # loads it from a CDN, blank on a network without internet); no ReDoc
+        docs_url=None,
+        redoc_url=None,
     )
     app.state.settings = settings
     app.state.store = store
@@ -75,6 +77,7 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
     app.include_router(jobs.router)
     app.include_router(sweeps.router)
     app.include_router(health.router)
+    ui.install(app, docs=open_docs)
     return app
 
 

@@ -47,7 +47,7 @@ def job_public(job: JobRecord) -> JobPublic:
     total, done = job.cycles_total, job.cycles_done
     jid = job.id
     running = job.status is JobStatus.running
-    links = {"self": f"/jobs/{jid}", "series": f"/jobs/{jid}/series"}
+    links = {"self": f"/jobs/{jid}", "series": f"/jobs/{jid}/series", "spec": f"/jobs/{jid}/spec"}
     if job.has_result:
         links.update(
             result=f"/jobs/{jid}/result", mesh=f"/jobs/{jid}/mesh", plot=f"/jobs/{jid}/plot"
@@ -176,6 +176,16 @@ def cancel_job(job_id: str, store: StoreDep, owner: OwnerDep) -> JobPublic:
     """Cancel a queued job at once, or ask a running one to stop after its current update
     (it keeps what it computed). A finished job answers 409."""
     return job_public(store.request_cancel(job_id, owner))
+
+
+@router.get(
+    "/{job_id}/spec", response_model=JobSpec, responses=ERRORS_READ, summary="The job's spec"
+)
+def get_spec(job_id: str, store: StoreDep, owner: OwnerDep) -> JobSpec:
+    """The spec as stored at submission, defaults filled in: the design a dashboard shows
+    (head, clearance, contact model, gait) and what a user copies to submit a variant."""
+    store.get_job(job_id, owner)  # 404 for another owner's job, as every read
+    return JobSpec.model_validate_json(store.get_spec_json(job_id))
 
 
 @router.get(

@@ -1,0 +1,130 @@
+// Small helpers shared by the views: element builder, number/time formatting, units.
+
+export function h(tag, attrs = {}, ...children) {
+  const el = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) {
+    if (v === undefined || v === null || v === false) continue;
+    if (k === "class") el.className = v;
+    else if (k === "dataset") Object.assign(el.dataset, v);
+    else if (k.startsWith("on")) el.addEventListener(k.slice(2), v);
+    else if (k === "value") el.value = v;
+    else if (k === "checked" || k === "selected" || k === "disabled") el[k] = Boolean(v);
+    else el.setAttribute(k, v === true ? "" : v);
+  }
+  for (const c of children.flat()) {
+    if (c === undefined || c === null || c === false) continue;
+    el.append(c instanceof Node ? c : document.createTextNode(String(c)));
+  }
+  return el;
+}
+
+export function fmt(x, digits = 3) {
+  if (x === null || x === undefined || Number.isNaN(x)) return "-";
+  if (typeof x !== "number") return String(x);
+  if (x === 0) return "0";
+  const a = Math.abs(x);
+  if (a >= 1e5 || a < 1e-3) return x.toExponential(digits - 1);
+  return Number(x.toPrecision(digits)).toString();
+}
+
+export function fmtCycles(n) {
+  if (n === null || n === undefined) return "-";
+  if (n >= 1e6) return `${fmt(n / 1e6)} Mc`;
+  if (n >= 1e3) return `${fmt(n / 1e3)} kc`;
+  return String(n);
+}
+
+export function fmtDuration(s) {
+  if (s === null || s === undefined) return "-";
+  if (s < 60) return `${Math.round(s)} s`;
+  if (s < 3600) return `${Math.floor(s / 60)} min ${Math.round(s % 60)} s`;
+  return `${Math.floor(s / 3600)} h ${Math.round((s % 3600) / 60)} min`;
+}
+
+export function fmtTime(iso) {
+  if (!iso) return "-";
+  const d = new Date(iso);
+  return d.toLocaleString(undefined, { dateStyle: "short", timeStyle: "medium" });
+}
+
+// Units as the API writes them ("mm^3") to what a reader expects ("mm³").
+export function unitText(unit) {
+  if (!unit) return "-";
+  return unit.replace(/\^2/g, "²").replace(/\^3/g, "³");
+}
+
+// Units of nodal fields the payload does not name (the API sends them; this is the fallback).
+const FIELD_UNITS = {
+  wear_depth_mm: "mm",
+  creep_depth_mm: "mm",
+  total_penetration_mm: "mm",
+  pressure_at_peak_load_mpa: "MPa",
+  cycle_mean_pressure_mpa: "MPa",
+  cross_shear_ratio: "-",
+};
+
+const SUFFIX_UNITS = [
+  ["_mm3", "mm^3"],
+  ["_mm2", "mm^2"],
+  ["_mm", "mm"],
+  ["_mpa", "MPa"],
+  ["_deg", "deg"],
+  ["_n", "N"],
+  ["_s", "s"],
+];
+
+// A field's unit: the payload's, else the table's, else the name's suffix, else "-".
+export function fieldUnit(name, given) {
+  if (given) return given;
+  if (FIELD_UNITS[name]) return FIELD_UNITS[name];
+  for (const [suffix, unit] of SUFFIX_UNITS) if (name.endsWith(suffix)) return unit;
+  return "-";
+}
+
+export function fieldLabel(name) {
+  const stripped = name.replace(/_(mm3|mm2|mm|mpa|deg|n|s)$/, "");
+  return stripped.replace(/_/g, " ");
+}
+
+export const FINAL = new Set(["succeeded", "failed", "cancelled"]);
+
+export function statusBadge(status) {
+  return h("span", { class: `status status-${status}` }, status);
+}
+
+// A design in a few words: "28 mm / 0.04 mm, EF, prosim_walking, creep".
+export function designText(spec) {
+  if (!spec) return "-";
+  const b = spec.bearing || {};
+  const contact = (spec.contact || {}).model === "finite_element" ? "FE" : "EF";
+  const gait = spec.gait?.table ? "gait table" : spec.gait?.preset || "prosim_walking";
+  const creep = spec.schedule?.creep === false ? "no creep" : "creep";
+  return `${b.head_diameter_mm} mm / ${b.radial_clearance_mm} mm, ${contact}, ${gait}, ${creep}`;
+}
+
+// Poll fn every `interval` ms; fn returns the next interval (or null to stop).
+export function poller(fn, first = 0) {
+  let timer = null;
+  let stopped = false;
+  const tick = async () => {
+    if (stopped) return;
+    let next = null;
+    try {
+      next = await fn();
+    } catch (err) {
+      next = 5000;
+      console.warn("poll failed:", err.message);
+    }
+    if (!stopped && next !== null) timer = setTimeout(tick, next);
+  };
+  timer = setTimeout(tick, first);
+  return () => {
+    stopped = true;
+    clearTimeout(timer);
+  };
+}
+
+export function errorBox(err) {
+  const errs = (err.errors || []).map((e) => h("li", {}, `${e.loc}: ${e.msg}`));
+  return h("div", { class: "error" }, h("strong", {}, err.problem?.title || "Error"), " ", err.message, errs.length ? h("ul", {}, errs) : null);
+}

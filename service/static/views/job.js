@@ -1,0 +1,192 @@
+// One job: progress, live charts of its series, the worn cup in 3D and as a flat map with a
+// field selector, downloads, cancel, and the error of a failed job.
+import { api, download } from "../api.js";
+import { Chart } from "../chart.js";
+import { colourBar, range } from "../colormap.js";
+import { Cup3D } from "../cup3d.js";
+import { PolarMap } from "../map.js";
+import { FINAL, designText, errorBox, fieldLabel, fieldUnit, fmt, fmtCycles, fmtDuration, h, poller, statusBadge, unitText } from "../util.js";
+
+//: polling interval of a queued or running job [ms]
+const POLL_MS = 1000;
+const CYCLES = "cycles [million]";
+
+// The charts of a job's series: [title, y label, [series name, label, y2?]...]
+export const SERIES_CHARTS = [
+  ["Volume change", "volume [mm³]", [["wear_volume_mm3", "wear"], ["creep_volume_mm3", "creep"], ["total_volume_change_mm3", "total"]]],
+  ["Maximum penetration", "depth [mm]", [["max_linear_penetration_mm", "max linear penetration"], ["max_wear_depth_mm", "max wear depth"], ["max_creep_mm", "max creep depth"]]],
+  ["Wear rate", "wear rate [mm³ per million cycles]", [["wear_rate_mm3_per_mc", "wear rate"]]],
+  ["Contact", "peak pressure [MPa]", [["peak_pressure_mpa", "peak pressure"], ["mean_contact_area_mm2", "mean contact area [mm²]", true]], "contact area [mm²]"],
+];
+
+export function chartsFor(host) {
+  return SERIES_CHARTS.map(([title, yLabel, series, y2Label]) => {
+    const cell = h("div", { class: "chart-cell" });
+    host.append(cell);
+    const chart = new Chart(cell, {
+      title,
+      xLabel: CYCLES,
+      yLabel,
+      y2Label,
+      points: true,
+      series: series.map(([, label, y2]) => ({ label, scale: y2 ? "y2" : "y" })),
+    });
+    chart.names = series.map(([name]) => name);
+    return chart;
+  });
+}
+
+export function feed(charts, series) {
+  const xs = (series.cycles || []).map((c) => c / 1e6);
+  for (const chart of charts) chart.setData([xs, ...chart.names.map((n) => series[n] || xs.map(() => null))]);
+}
+
+function summaryTable(series, units) {
+  const last = (n) => (series[n] && series[n].length ? series[n][series[n].length - 1] : null);
+  const rows = [
+    ["wear volume", "wear_volume_mm3"],
+    ["creep volume", "creep_volume_mm3"],
+    ["total volume change", "total_volume_change_mm3"],
+    ["max linear penetration", "max_linear_penetration_mm"],
+    ["wear rate (last interval)", "wear_rate_mm3_per_mc"],
+    ["peak pressure", "peak_pressure_mpa"],
+  ];
+  return h(
+    "table",
+    { class: "summary" },
+    h("tbody", {}, rows.map(([label, n]) => h("tr", {}, h("th", {}, label), h("td", { class: "num" }, fmt(last(n), 4)), h("td", {}, unitText(units[n]))))),
+  );
+}
+
+async function showMesh(host, job, spec) {
+  const mesh = await api.mesh(job.id);
+  const names = Object.keys(mesh.fields);
+  if (!names.length) {
+    host.append(h("p", { class: "muted" }, "The result has no nodal fields."));
+    return () => {};
+  }
+  const select = h(
+    "select",
+    { id: "field-select", "aria-label": "field" },
+    names.map((n) => h("option", { value: n }, `${fieldLabel(n)} [${unitText(fieldUnit(n, mesh.fields[n].unit))}]`)),
+  );
+  if (names.includes("wear_depth_mm")) select.value = "wear_depth_mm";
+  const cupCell = h("div", { class: "view-cell", id: "cup3d" }, h("h3", {}, "Worn cup (drag to rotate, wheel to zoom)"));
+  const mapCell = h("div", { class: "view-cell", id: "map" }, h("h3", {}, "Flat map about the cup pole (Fig. 5)"));
+  const cupBar = h("div");
+  const mapBar = h("div");
+  host.append(h("div", { class: "toolbar" }, h("label", { for: "field-select" }, "Field"), select), h("div", { class: "views" }, cupCell, mapCell));
+  let cup = null;
+  try {
+    cup = new Cup3D(cupCell, mesh);
+  } catch (err) {
+    cupCell.append(h("p", { class: "error" }, `No WebGL here: ${err.message}. The flat map shows the same field.`));
+  }
+  const map = new PolarMap(mapCell, mesh, spec?.bearing?.inclination_deg ?? 35);
+  cupCell.append(cupBar);
+  mapCell.append(mapBar);
+  const show = () => {
+    const name = select.value;
+    const { values, unit } = mesh.fields[name];
+    const [lo, hi] = range(values);
+    const u = fieldUnit(name, unit);
+    if (cup) cup.setField(values, lo, hi);
+    map.draw(values, lo, hi);
+    cupBar.replaceChildren(colourBar(fieldLabel(name), u, lo, hi));
+    mapBar.replaceChildren(colourBar(fieldLabel(name), u, lo, hi));
+  };
+  select.addEventListener("change", show);
+  show();
+  return () => {
+    if (cup) cup.destroy();
+    map.destroy();
+  };
+}
+
+export async function jobView(root, id) {
+  const head = h("div", { class: "job-head" });
+  const progress = h("div", { class: "job-progress" });
+  const actions = h("div", { class: "toolbar" });
+  const problem = h("div");
+  const chartsHost = h("div", { class: "charts", id: "charts" });
+  const summary = h("div", { id: "summary" });
+  const meshHost = h("div", { id: "mesh" });
+  root.append(head, progress, actions, problem, h("h2", {}, "Series"), chartsHost, summary, h("h2", {}, "Cup"), meshHost);
+  const spec = await api.spec(id).catch(() => null);
+  const charts = chartsFor(chartsHost);
+  let seenUpdates = -1;
+  let seenStatus = null;
+  let meshCleanup = null;
+  let stopped = false;
+
+  const cancel = h("button", { id: "cancel", class: "danger" }, "Cancel");
+  cancel.addEventListener("click", async () => {
+    cancel.disabled = true;
+    try {
+      await api.cancel(id);
+    } catch (err) {
+      problem.replaceChildren(errorBox(err));
+    }
+  });
+  const dl = (label, path, filename) =>
+    h("button", { class: "download", onclick: () => download(path, filename).catch((err) => problem.replaceChildren(errorBox(err))) }, label);
+
+  const tick = async () => {
+    const job = await api.job(id);
+    const p = job.progress;
+    head.replaceChildren(
+      h("h1", {}, job.name || `Job ${id.slice(0, 8)}`, " ", statusBadge(job.status)),
+      h("p", { class: "muted mono small" }, id),
+      h("p", {}, designText(spec), job.sweep_id ? [" · part of ", h("a", { href: `/ui/sweeps/${job.sweep_id}` }, "a sweep")] : null),
+    );
+    const parts = [`${fmtCycles(p.cycles_done)} of ${fmtCycles(p.cycles_total)} cycles`, `${p.updates_done}${p.updates_total ? ` of ${p.updates_total}` : ""} updates`];
+    if (p.phase && job.status === "running") parts.push(`${p.phase} phase`);
+    if (p.eta_s !== null && p.eta_s !== undefined) parts.push(`ETA ${fmtDuration(p.eta_s)}`);
+    if (job.run_wall_s) parts.push(`ran ${fmtDuration(job.run_wall_s)}`);
+    progress.replaceChildren(h("progress", { max: 100, value: Math.round(100 * p.fraction) }), h("span", { id: "progress-text" }, parts.join(" · ")));
+    if (job.status !== seenStatus) {
+      seenStatus = job.status;
+      actions.replaceChildren(
+        FINAL.has(job.status) ? null : cancel,
+        dl("Series CSV", `/jobs/${id}/series?format=csv`, `${id}-series.csv`),
+        job.result_available ? dl("Mesh OBJ", `/jobs/${id}/mesh?format=obj&field=wear_depth_mm`, `${id}.obj`) : null,
+        job.result_available ? dl("Mesh VTU", `/jobs/${id}/mesh?format=vtu`, `${id}.vtu`) : null,
+        job.result_available ? dl("Result JSON", `/jobs/${id}/result`, `${id}-result.json`) : null,
+        h("a", { class: "button", href: `/ui/compare?ids=${id}` }, "Compare with..."),
+      );
+      if (job.status === "failed") {
+        problem.replaceChildren(h("div", { class: "error", id: "job-error" }, h("strong", {}, "The job failed"), job.error_cycle !== null && job.error_cycle !== undefined ? ` at cycle ${job.error_cycle}` : "", ": ", job.error || "no reason recorded"));
+      } else if (job.status === "cancelled") {
+        problem.replaceChildren(h("div", { class: "notice" }, "Cancelled; the series shows what it computed before it stopped."));
+      }
+    }
+    if (p.updates_done !== seenUpdates || FINAL.has(job.status)) {
+      const s = await api.series(id);
+      seenUpdates = p.updates_done;
+      feed(charts, s.series);
+      summary.replaceChildren(summaryTable(s.series, s.units));
+    }
+    if (FINAL.has(job.status)) {
+      if (job.result_available && !meshCleanup && !stopped) {
+        meshHost.replaceChildren();
+        meshCleanup = await showMesh(meshHost, job, spec);
+      } else if (!job.result_available) {
+        meshHost.replaceChildren(h("p", { class: "muted" }, "No result to map: the job ended without one."));
+      }
+      return null; // a finished job no longer changes
+    }
+    if (!meshHost.childNodes.length) meshHost.append(h("p", { class: "muted", id: "mesh-wait" }, "The worn cup appears when the job has finished."));
+    return POLL_MS;
+  };
+
+  const stop = poller(tick);
+  const onResize = () => charts.forEach((c) => c.resize());
+  window.addEventListener("resize", onResize);
+  return () => {
+    stopped = true;
+    stop();
+    window.removeEventListener("resize", onResize);
+    charts.forEach((c) => c.destroy());
+    if (meshCleanup) meshCleanup();
+  };
+}

@@ -1,0 +1,353 @@
+// Submit: a form built from the JobSpec JSON Schema of the service's OpenAPI document (one
+// group per section, units and defaults shown), presets, a raw JSON editor that is the body
+// actually sent, 422 problems shown at the offending field; and a sweep form.
+import { ProblemError, api } from "../api.js";
+import { navigate } from "../app.js";
+import { fieldLabel, h } from "../util.js";
+
+const PRESET_URL = "/ui/static/presets.json";
+
+// The unit a schema description ends with: "... [mm]." -> "mm".
+export function unitOf(description) {
+  const m = /\[([^\]]+)\]\.?\s*$/.exec(description || "");
+  return m ? m[1] : null;
+}
+
+function resolver(doc) {
+  return (schema) => {
+    let s = schema;
+    while (s && s.$ref) s = s.$ref.split("/").slice(1).reduce((node, key) => node[key], doc);
+    return s;
+  };
+}
+
+// The schema with null dropped from anyOf (optional fields), refs resolved.
+function plain(schema, resolve) {
+  const s = resolve(schema);
+  if (s && s.anyOf) {
+    const options = s.anyOf.map(resolve).filter((o) => o.type !== "null");
+    if (options.length === 1) return { ...options[0], ...s, anyOf: undefined, nullable: true };
+  }
+  return s;
+}
+
+function getPath(obj, path) {
+  return path.split(".").reduce((node, k) => (node && typeof node === "object" ? node[k] : undefined), obj);
+}
+
+function setPath(obj, path, value) {
+  const keys = path.split(".");
+  let node = obj;
+  for (const k of keys.slice(0, -1)) {
+    if (!node[k] || typeof node[k] !== "object") node[k] = {};
+    node = node[k];
+  }
+  const last = keys[keys.length - 1];
+  if (value === undefined) {
+    delete node[last];
+    // drop emptied sections, so the JSON shows only what differs from the defaults
+    for (let i = keys.length - 1; i > 0; i--) {
+      const parent = getPath(obj, keys.slice(0, i).join("."));
+      if (parent && Object.keys(parent).length === 0) setPath(obj, keys.slice(0, i).join("."), undefined);
+    }
+  } else node[last] = value;
+}
+
+// One input for a leaf field; `onSet(path, value)` with undefined meaning "use the default".
+function fieldInput(path, name, schema, onSet) {
+  const unit = unitOf(schema.description);
+  const hasDefault = schema.default !== undefined && schema.default !== null;
+  const labelText = `${fieldLabel(name)}${unit && unit !== "-" ? ` [${unit}]` : ""}`;
+  let input;
+  if (schema.enum) {
+    input = h(
+      "select",
+      {},
+      h("option", { value: "" }, hasDefault ? `default (${schema.default})` : "default"),
+      schema.enum.map((v) => h("option", { value: v }, v)),
+    );
+    input.addEventListener("change", () => onSet(path, input.value === "" ? undefined : input.value));
+  } else if (schema.type === "boolean") {
+    input = h(
+      "select",
+      {},
+      h("option", { value: "" }, `default (${schema.default ? "yes" : "no"})`),
+      h("option", { value: "true" }, "yes"),
+      h("option", { value: "false" }, "no"),
+    );
+    input.addEventListener("change", () => onSet(path, input.value === "" ? undefined : input.value === "true"));
+  } else if (schema.type === "number" || schema.type === "integer") {
+    input = h("input", {
+      type: "number",
+      step: schema.type === "integer" ? "1" : "any",
+      placeholder: hasDefault ? String(schema.default) : "default",
+      min: schema.minimum,
+      max: schema.maximum,
+    });
+    input.addEventListener("input", () => {
+      const text = input.value.trim();
+      if (text === "") onSet(path, undefined);
+      else if (input.validity.badInput) return;
+      else onSet(path, Number(text));
+    });
+  } else if (schema.type === "string") {
+    input = h("input", { type: "text", maxlength: schema.maxLength, placeholder: hasDefault ? String(schema.default) : "" });
+    input.addEventListener("input", () => onSet(path, input.value === "" ? undefined : input.value));
+  } else {
+    return null; // arrays and the like: the JSON editor
+  }
+  input.dataset.path = path;
+  input.name = path;
+  input.id = `f-${path.replace(/\./g, "-")}`;
+  const range = [
+    schema.minimum !== undefined ? `≥ ${schema.minimum}` : schema.exclusiveMinimum !== undefined ? `> ${schema.exclusiveMinimum}` : null,
+    schema.maximum !== undefined ? `≤ ${schema.maximum}` : schema.exclusiveMaximum !== undefined ? `< ${schema.exclusiveMaximum}` : null,
+  ].filter(Boolean);
+  return h(
+    "div",
+    { class: "field", dataset: { field: path } },
+    h("label", { for: input.id, title: schema.description || "" }, labelText),
+    input,
+    h("div", { class: "hint" }, [hasDefault ? `default ${schema.default}` : null, range.join(", ") || null].filter(Boolean).join("; ")),
+    h("div", { class: "field-error", role: "alert" }),
+  );
+}
+
+// Fieldsets for an object schema; collects the numeric leaves (for the sweep form).
+function buildGroup(schema, prefix, resolve, onSet, numeric) {
+  const nodes = [];
+  for (const [name, raw] of Object.entries(schema.properties || {})) {
+    const path = prefix ? `${prefix}.${name}` : name;
+    const s = plain(raw, resolve);
+    if (s.type === "object" || s.properties) {
+      nodes.push(
+        h(
+          "fieldset",
+          { class: prefix ? "nested" : "group", dataset: { group: path } },
+          h("legend", { title: s.description || "" }, fieldLabel(name)),
+          s.description ? h("p", { class: "hint" }, s.description.split("\n")[0]) : null,
+          buildGroup(s, path, resolve, onSet, numeric),
+        ),
+      );
+      continue;
+    }
+    const input = fieldInput(path, name, s, onSet);
+    if (input) nodes.push(input);
+    else nodes.push(h("div", { class: "field hint", dataset: { field: path } }, `${fieldLabel(name)}: in the JSON editor`));
+    if (s.type === "number" || s.type === "integer") numeric.push({ path, unit: unitOf(s.description) });
+  }
+  return nodes;
+}
+
+// The entry of `errors` whose loc best names a form field: the longest dotted prefix match.
+export function fieldOfLoc(loc, paths) {
+  const parts = String(loc).replace(/^body\.?/, "").split(".");
+  for (let n = parts.length; n > 0; n--) {
+    const candidate = parts.slice(0, n).join(".");
+    if (paths.has(candidate)) return candidate;
+  }
+  return null;
+}
+
+export async function submitView(root) {
+  const [doc, presets] = await Promise.all([api.openapi(), fetch(PRESET_URL).then((r) => r.json())]);
+  const resolve = resolver(doc);
+  const body = doc.paths["/jobs"].post.requestBody.content["application/json"].schema;
+  const jobSchema = resolve(body);
+
+  let model = {};
+  const json = h("textarea", { id: "spec-json", rows: 18, spellcheck: "false", "aria-label": "job spec JSON" });
+  const jsonError = h("div", { class: "field-error", id: "json-error", role: "alert" });
+  const formErrors = h("div", { id: "form-errors" });
+  const numeric = [];
+
+  const syncForm = () => {
+    for (const input of form.querySelectorAll("[data-path]")) {
+      const v = getPath(model, input.dataset.path);
+      input.value = v === undefined || v === null ? "" : String(v);
+    }
+  };
+  const syncJson = () => {
+    json.value = JSON.stringify(model, null, 2);
+    jsonError.textContent = "";
+  };
+  const onSet = (path, value) => {
+    setPath(model, path, value);
+    clearErrors();
+    syncJson();
+  };
+  const form = h("form", { id: "job-form", novalidate: true }, buildGroup(jobSchema, "", resolve, onSet, numeric));
+  const paths = new Set([...form.querySelectorAll("[data-path]")].map((i) => i.dataset.path));
+
+  json.addEventListener("input", () => {
+    try {
+      const parsed = JSON.parse(json.value || "{}");
+      if (typeof parsed !== "object" || Array.isArray(parsed) || parsed === null) throw new Error("the spec must be a JSON object");
+      model = parsed;
+      jsonError.textContent = "";
+      syncForm();
+    } catch (err) {
+      jsonError.textContent = `Not valid JSON: ${err.message}`;
+    }
+  });
+
+  const clearErrors = () => {
+    formErrors.replaceChildren();
+    for (const el of root.querySelectorAll(".field-error")) if (el !== jsonError) el.textContent = "";
+    for (const el of root.querySelectorAll(".invalid")) el.classList.remove("invalid");
+  };
+
+  const showProblem = (err, where) => {
+    clearErrors();
+    if (!(err instanceof ProblemError)) {
+      where.append(h("div", { class: "error" }, err.message));
+      return;
+    }
+    const unplaced = [];
+    let first = null;
+    for (const e of err.errors) {
+      const path = fieldOfLoc(e.loc, paths);
+      const value = typeof e.value === "object" ? JSON.stringify(e.value) : e.value;
+      const text = `${e.msg} (got ${value})`;
+      const field = path && form.querySelector(`[data-field="${path}"]`);
+      if (field) {
+        field.querySelector(".field-error").textContent = text;
+        field.querySelector("[data-path]").classList.add("invalid");
+        field.closest("details")?.setAttribute("open", "");
+        first = first || field;
+      } else unplaced.push(`${e.loc}: ${text}`);
+    }
+    where.append(
+      h(
+        "div",
+        { class: "error problem", dataset: { status: err.status } },
+        h("strong", {}, `${err.status} ${err.problem.title || ""}`),
+        " ",
+        err.message,
+        unplaced.length ? h("ul", {}, unplaced.map((t) => h("li", {}, t))) : null,
+      ),
+    );
+    if (first) first.scrollIntoView({ block: "center" });
+  };
+
+  const submit = h("button", { type: "button", id: "submit-job", class: "primary" }, "Submit job");
+  submit.addEventListener("click", async () => {
+    clearErrors();
+    let spec;
+    try {
+      spec = JSON.parse(json.value || "{}");
+    } catch (err) {
+      jsonError.textContent = `Not valid JSON: ${err.message}`;
+      return;
+    }
+    submit.disabled = true;
+    try {
+      const job = await api.submit(spec);
+      navigate(`/ui/jobs/${job.id}`);
+    } catch (err) {
+      showProblem(err, formErrors);
+    } finally {
+      submit.disabled = false;
+    }
+  });
+
+  const presetButtons = Object.entries(presets).map(([key, p]) =>
+    h(
+      "button",
+      {
+        type: "button",
+        class: "preset",
+        dataset: { preset: key },
+        title: p.spec.name || "",
+        onclick: () => {
+          model = structuredClone(p.spec);
+          clearErrors();
+          syncJson();
+          syncForm();
+        },
+      },
+      p.label,
+    ),
+  );
+  const reset = h("button", { type: "button", onclick: () => ((model = {}), clearErrors(), syncJson(), syncForm()) }, "Defaults");
+
+  // -- sweep ---------------------------------------------------------------------------
+  const fieldSelect = (id, withNone) =>
+    h(
+      "select",
+      { id },
+      withNone ? h("option", { value: "" }, "(none)") : null,
+      numeric.map((n) => h("option", { value: n.path }, `${n.path}${n.unit ? ` [${n.unit}]` : ""}`)),
+    );
+  const f1 = fieldSelect("sweep-field-1", false);
+  f1.value = "bearing.radial_clearance_mm";
+  const v1 = h("input", { id: "sweep-values-1", type: "text", value: "0.02, 0.04, 0.08, 0.16" });
+  const f2 = fieldSelect("sweep-field-2", true);
+  f2.value = "bearing.head_diameter_mm";
+  const v2 = h("input", { id: "sweep-values-2", type: "text", value: "22, 28, 36" });
+  const sweepName = h("input", { id: "sweep-name", type: "text", placeholder: "label (optional)" });
+  const sweepErrors = h("div", { id: "sweep-errors" });
+  const parseValues = (text) =>
+    text
+      .split(",")
+      .map((t) => t.trim())
+      .filter((t) => t !== "")
+      .map((t) => (Number.isFinite(Number(t)) ? Number(t) : t));
+  const sweepButton = h("button", { type: "button", id: "submit-sweep" }, "Submit sweep");
+  sweepButton.addEventListener("click", async () => {
+    sweepErrors.replaceChildren();
+    let base;
+    try {
+      base = JSON.parse(json.value || "{}");
+    } catch (err) {
+      jsonError.textContent = `Not valid JSON: ${err.message}`;
+      return;
+    }
+    const grid = { [f1.value]: parseValues(v1.value) };
+    if (f2.value && f2.value !== f1.value) grid[f2.value] = parseValues(v2.value);
+    const req = { base, grid };
+    if (sweepName.value.trim()) req.name = sweepName.value.trim();
+    sweepButton.disabled = true;
+    try {
+      const sweep = await api.submitSweep(req);
+      navigate(`/ui/sweeps/${sweep.id}`);
+    } catch (err) {
+      showProblem(err, sweepErrors);
+    } finally {
+      sweepButton.disabled = false;
+    }
+  });
+
+  root.append(
+    h("h1", {}, "Submit a job"),
+    h("div", { class: "toolbar" }, h("span", {}, "Presets:"), presetButtons, reset),
+    h(
+      "div",
+      { class: "submit-layout" },
+      h("div", { class: "form-col" }, form),
+      h(
+        "div",
+        { class: "json-col" },
+        h("h2", {}, "Request body (JSON)"),
+        h("p", { class: "hint" }, "What is sent: the form writes here, and anything the form lacks (a gait table) can be typed here. Empty fields take the defaults shown."),
+        json,
+        jsonError,
+        h("div", { class: "actions" }, submit),
+        formErrors,
+        h(
+          "section",
+          { class: "sweep-form" },
+          h("h2", {}, "Sweep"),
+          h("p", { class: "hint" }, "One job per combination of the values below, over the body above as the base."),
+          h("div", { class: "field" }, h("label", { for: "sweep-field-1" }, "field 1"), f1, h("label", { for: "sweep-values-1" }, "values"), v1),
+          h("div", { class: "field" }, h("label", { for: "sweep-field-2" }, "field 2"), f2, h("label", { for: "sweep-values-2" }, "values"), v2),
+          h("div", { class: "field" }, h("label", { for: "sweep-name" }, "name"), sweepName),
+          h("div", { class: "actions" }, sweepButton),
+          sweepErrors,
+        ),
+      ),
+    ),
+  );
+  syncJson();
+  syncForm();
+}

@@ -1,0 +1,114 @@
+// A sweep: its points with their metrics (each links to its job) and the paper's Fig. 9
+// chart: the wear rate against the swept numeric field, one line per value of the other.
+import { api } from "../api.js";
+import { navigate } from "../app.js";
+import { Chart } from "../chart.js";
+import { FINAL, fmt, h, poller, statusBadge } from "../util.js";
+
+const POLL_MS = 2000;
+const METRICS = [
+  ["wear_rate_mm3_per_mc", "wear rate [mm³/Mc]"],
+  ["wear_volume_mm3", "wear volume [mm³]"],
+  ["creep_volume_mm3", "creep volume [mm³]"],
+  ["max_linear_penetration_mm", "max penetration [mm]"],
+];
+
+function axisLabel(path) {
+  const name = path.split(".").pop();
+  for (const [suffix, unit] of [["_mm", "mm"], ["_deg", "deg"], ["_mpa", "MPa"], ["_n", "N"]]) {
+    if (name.endsWith(suffix)) return `${name.slice(0, -suffix.length).replace(/_/g, " ")} [${unit}]`;
+  }
+  return `${name.replace(/_/g, " ")} [-]`;
+}
+
+// The swept field on x as GET /sweeps/{id}/plot picks it: the first numeric grid field with more
+// than one value, else the first numeric one; null when none is numeric.
+export function xField(points) {
+  const names = Object.keys(points[0]?.point || {});
+  const numeric = names.filter((n) => points.every((p) => typeof p.point[n] === "number"));
+  if (!numeric.length) return null;
+  return numeric.find((n) => new Set(points.map((p) => p.point[n])).size > 1) || numeric[0];
+}
+
+// Lines of the chart: one per combination of the other fields' values.
+export function sweepLines(points, x, metric = "wear_rate_mm3_per_mc") {
+  const others = Object.keys(points[0]?.point || {}).filter((n) => n !== x);
+  const lines = new Map();
+  for (const p of points) {
+    const label = others.map((n) => `${n.split(".").pop()} = ${p.point[n]}`).join(", ") || "all";
+    if (!lines.has(label)) lines.set(label, []);
+    lines.get(label).push(p);
+  }
+  const xs = [...new Set(points.map((p) => p.point[x]))].sort((a, b) => a - b);
+  const labels = [...lines.keys()];
+  const data = [xs, ...labels.map((l) => xs.map((v) => lines.get(l).find((p) => p.point[x] === v)?.metrics?.[metric] ?? null))];
+  const jobs = labels.map((l) => xs.map((v) => lines.get(l).find((p) => p.point[x] === v)?.job_id ?? null));
+  return { labels, data, jobs };
+}
+
+export async function sweepView(root, id) {
+  const head = h("div");
+  const chartHost = h("div", { class: "charts", id: "sweep-chart" });
+  const tableHost = h("div", { id: "sweep-points" });
+  root.append(head, chartHost, tableHost);
+  let chart = null;
+  let shape = "";
+
+  const tick = async () => {
+    const sweep = await api.sweep(id);
+    const counts = Object.entries(sweep.status_counts).map(([k, v]) => `${v} ${k}`).join(", ");
+    head.replaceChildren(h("h1", {}, sweep.name || `Sweep ${id.slice(0, 8)}`), h("p", { class: "muted" }, `${sweep.n_points} points: ${counts}`));
+    const points = sweep.points;
+    const fields = Object.keys(points[0]?.point || {});
+    tableHost.replaceChildren(
+      h(
+        "table",
+        { class: "jobs" },
+        h("thead", {}, h("tr", {}, [...fields.map(axisLabel), "status", ...METRICS.map(([, l]) => l)].map((t) => h("th", {}, t)))),
+        h(
+          "tbody",
+          {},
+          points.map((p) =>
+            h(
+              "tr",
+              { dataset: { job: p.job_id } },
+              fields.map((f, i) => h("td", { class: "num" }, i === 0 ? h("a", { href: `/ui/jobs/${p.job_id}` }, String(p.point[f])) : String(p.point[f]))),
+              h("td", {}, h("a", { href: `/ui/jobs/${p.job_id}` }, statusBadge(p.status))),
+              METRICS.map(([m]) => h("td", { class: "num" }, fmt(p.metrics?.[m]))),
+            ),
+          ),
+        ),
+      ),
+    );
+    const x = xField(points);
+    if (x) {
+      const { labels, data, jobs } = sweepLines(points, x);
+      const key = `${x}|${labels.join("|")}`;
+      if (key !== shape) {
+        if (chart) chart.destroy();
+        shape = key;
+        chart = new Chart(chartHost, {
+          title: "Wear rate against the swept field (the paper's Fig. 9); click a point for its job",
+          xLabel: axisLabel(x),
+          yLabel: "wear rate [mm³ per million cycles]",
+          points: true,
+          series: labels.map((label) => ({ label })),
+          onClickPoint: (idx, line) => {
+            const job = jobs[line]?.[idx];
+            if (job) navigate(`/ui/jobs/${job}`);
+          },
+        });
+      }
+      chart.jobs = jobs;
+      chart.setData(data);
+    } else if (!chartHost.childNodes.length) {
+      chartHost.append(h("p", { class: "muted" }, "No numeric grid field: no chart."));
+    }
+    return points.every((p) => FINAL.has(p.status)) ? null : POLL_MS;
+  };
+  const stop = poller(tick);
+  return () => {
+    stop();
+    if (chart) chart.destroy();
+  };
+}

@@ -1,0 +1,224 @@
+"""Fixtures of the browser tests: Debian's chromium driven by playwright (never a downloaded
+browser), one real ``hipwear serve`` per module on a free 127.0.0.1 port with a temp data dir,
+and pages whose every request is checked to stay on 127.0.0.1 and whose console errors fail
+the test.
+
+Skipped, with the reason, where chromium or playwright is missing (``.ci/run`` installs
+chromium with apt; playwright comes with the ``test`` extra).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import httpx
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CHROMIUM = os.environ.get("HIPWEAR_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-background-networking",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
+FAST = {
+    "HIPWEAR_LEASE_S": "2.0",
+    "HIPWEAR_HEARTBEAT_S": "0.3",
+    "HIPWEAR_REAPER_INTERVAL_S": "0.3",
+    "HIPWEAR_WORKER_POLL_S": "0.05",
+}
+#: Small jobs: a few hundred nodes and a few updates (well under a second each once compiled).
+SMALL = {
+    "mesh": {"bearing_nodes": 300},
+    "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
+}
+#: A job with many cheap updates, so its page can be watched growing (cancelled by its test).
+SLOW = {
+    "name": "slow job (many updates)",
+    "mesh": {"bearing_nodes": 300},
+    "schedule": {"cycles": 4000000, "update_interval_cycles": 1000, "time_points_per_cycle": 8},
+}
+
+
+def _skip_reason() -> str | None:
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "playwright is not installed (pip install -e '.[test]')"
+    if not (Path(CHROMIUM).exists() or shutil.which(CHROMIUM)):
+        return f"no chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
+    return None
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_until(predicate: Callable[[], object], timeout_s: float, what: str):
+    """Poll ``predicate`` until truthy; fail (a hang guard, not a timing assertion) if never."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    pytest.fail(f"gave up after {timeout_s:.0f} s waiting for {what}")
+
+
+class Service:
+    """``hipwear serve`` (or ``api``) in its own session; killed with its group at the end."""
+
+    def __init__(self, tmp: Path, command: str = "serve", **env: str) -> None:
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.log_path = tmp / f"{command}.log"
+        full = {k: v for k, v in os.environ.items() if not k.startswith("HIPWEAR_")}
+        full.update(FAST, HIPWEAR_DATA_DIR=str(tmp / "data"), PYTHONPATH=str(ROOT), **env)
+        args = [sys.executable, "-m", "hipwear.service.cli", "-v", command, "--port", str(self.port)]
+        with open(self.log_path, "wb") as log:
+            self.proc = subprocess.Popen(
+                args, cwd=ROOT, env=full, stdout=log, stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )  # fmt: skip
+        self.token = env.get("HIPWEAR_AUTH_TOKENS")
+        wait_until(self._up, 90.0, f"{command} to answer /health")
+
+    def _up(self) -> bool:
+        if self.proc.poll() is not None:
+            pytest.fail(f"the service exited: {self.log()}")
+        try:
+            return httpx.get(f"{self.url}/health", timeout=1.0).status_code == 200
+        except httpx.HTTPError:
+            return False
+
+    def client(self) -> httpx.Client:
+        headers = {"Authorization": f"Bearer {self.token}"} if self.token else {}
+        return httpx.Client(base_url=self.url, headers=headers, timeout=30.0)
+
+    def submit(self, spec: dict) -> str:
+        with self.client() as c:
+            resp = c.post("/jobs", json=spec)
+            assert resp.status_code == 202, resp.text
+            return resp.json()["id"]
+
+    def wait_final(self, job_id: str, timeout_s: float = 120.0) -> dict:
+        with self.client() as c:
+
+            def done():
+                job = c.get(f"/jobs/{job_id}").json()
+                return job if job["status"] in ("succeeded", "failed", "cancelled") else None
+
+            return wait_until(done, timeout_s, f"job {job_id} to finish")
+
+    def log(self) -> str:
+        return self.log_path.read_text(errors="replace")[-4000:]
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGTERM)
+                self.proc.wait(timeout=15)
+            except (ProcessLookupError, subprocess.TimeoutExpired):
+                pass
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(timeout=15)
+
+
+@pytest.fixture(scope="session")
+def browser():
+    reason = _skip_reason()
+    if reason:
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+class Watched:
+    """A page whose requests must all go to 127.0.0.1 and which must log no console error.
+
+    ``expect_status`` lists HTTP error statuses a test provokes on purpose (a 422, a 401):
+    chromium logs each failed fetch as a console error, and only those are let through."""
+
+    def __init__(self, browser, base_url: str, expect_status: tuple[int, ...] = ()) -> None:
+        self.base_url = base_url
+        self.context = browser.new_context(viewport={"width": 1280, "height": 800})
+        self.offsite: list[str] = []
+        self.errors: list[str] = []
+        self.bad_responses: list[str] = []
+        self.requests: list[str] = []
+        self.expect = expect_status
+        self.context.route("**/*", self._route)
+        self.page = self.context.new_page()
+        self.page.on("console", self._console)
+        self.page.on("pageerror", lambda err: self.errors.append(f"page error: {err}"))
+        self.page.on("response", self._response)
+
+    def _route(self, route) -> None:
+        url = route.request.url
+        self.requests.append(url)
+        host = urlsplit(url).hostname
+        if url.startswith(("data:", "blob:")) or host == "127.0.0.1":
+            route.continue_()
+        else:
+            self.offsite.append(url)
+            route.abort()
+
+    def _console(self, msg) -> None:
+        if msg.type != "error":
+            return
+        text = msg.text
+        if "Failed to load resource" in text and any(f"status of {s}" in text for s in self.expect):
+            return
+        self.errors.append(f"console error: {text}")
+
+    def _response(self, resp) -> None:
+        if resp.status >= 400 and resp.status not in self.expect:
+            self.bad_responses.append(f"{resp.status} {resp.url}")
+
+    def goto(self, path: str) -> None:
+        self.page.goto(self.base_url + path)
+
+    def check(self) -> None:
+        assert not self.offsite, f"requests left 127.0.0.1: {self.offsite}"
+        assert not self.errors, self.errors
+        assert not self.bad_responses, f"unexpected error responses: {self.bad_responses}"
+
+    def close(self) -> None:
+        self.context.close()
+
+
+@pytest.fixture
+def watched(browser) -> Iterator[Callable[..., Watched]]:
+    """``watched(base_url, expect_status=())``: a fresh context and page; checked at the end."""
+    made: list[Watched] = []
+
+    def make(base_url: str, expect_status: tuple[int, ...] = ()) -> Watched:
+        w = Watched(browser, base_url, expect_status)
+        made.append(w)
+        return w
+
+    yield make
+    try:
+        for w in made:
+            w.check()
+    finally:
+        for w in made:
+            w.close()

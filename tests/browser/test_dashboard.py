@@ -1,0 +1,277 @@
+"""The dashboard in a real browser (chromium, headless, WebGL on SwiftShader) against a real
+``hipwear serve``: list, submit form and its 422s, a running job's live charts, the 3D cup and
+the flat map, compare, the sweep's Fig. 9 chart, /docs offline, and the token prompt.
+
+Every page is watched (conftest.Watched): a request to any host but 127.0.0.1 is aborted and
+fails the test, and so does any console error or page error.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from .conftest import SLOW, SMALL, Service, wait_until
+
+ROOT = Path(__file__).resolve().parents[2]
+SCREENSHOT = ROOT / "docs" / "img" / "dashboard-job.png"
+HEADS = [22, 28, 36]
+
+
+@pytest.fixture(scope="module")
+def service(tmp_path_factory, browser) -> dict:
+    """One serve with two workers; small jobs and a sweep submitted at once, so they are done
+    by the time the tests that read them run."""
+    del browser  # started first: no service is started where the tests skip
+    svc = Service(tmp_path_factory.mktemp("serve"), HIPWEAR_WORKERS="2")
+    try:
+        creep = svc.submit({**SMALL, "name": "creep on"})
+        no_creep = svc.submit(
+            {
+                **SMALL,
+                "name": "creep off, c = 0.1 mm",
+                "bearing": {"radial_clearance_mm": 0.1},
+                "schedule": {**SMALL["schedule"], "creep": False},
+            }
+        )
+        with svc.client() as c:
+            resp = c.post(
+                "/sweeps",
+                json={
+                    "name": "heads and clearances",
+                    "base": {**SMALL, "schedule": {**SMALL["schedule"], "creep": False}},
+                    "grid": {
+                        "bearing.radial_clearance_mm": [0.04, 0.1],
+                        "bearing.head_diameter_mm": HEADS,
+                    },
+                },
+            )
+            assert resp.status_code == 202, resp.text
+            sweep = resp.json()["id"]
+        yield {"svc": svc, "creep": creep, "no_creep": no_creep, "sweep": sweep}
+    finally:
+        svc.close()
+
+
+def _rows(page) -> list[str]:
+    return page.eval_on_selector_all("#jobs tbody tr[data-job]", "rs => rs.map(r => r.dataset.job)")
+
+
+def test_list_shows_submitted_jobs_with_status_and_design(service, watched):
+    w = watched(service["svc"].url)
+    w.goto("/")
+    wait_until(lambda: service["creep"] in _rows(w.page), 20, "the job in the list")
+    row = w.page.locator(f'tr[data-job="{service["creep"]}"]')
+    assert "creep on" in row.inner_text()
+    assert "28 mm / 0.04 mm, EF, prosim_walking, creep" in row.inner_text()
+    # the status filter asks the API for that status only
+    svc = service["svc"]
+    svc.wait_final(service["creep"])
+    w.page.select_option("#status-filter", "failed")
+    wait_until(lambda: service["creep"] not in _rows(w.page), 10, "the filter to drop the job")
+    w.page.select_option("#status-filter", "succeeded")
+    wait_until(lambda: service["creep"] in _rows(w.page), 10, "the succeeded job to come back")
+    assert w.page.locator(f'tr[data-job="{service["creep"]}"] .status').inner_text() == "succeeded"
+    assert any("status=succeeded" in u for u in w.requests)
+
+
+def test_form_shows_a_422_at_its_field_then_creates_a_job(service, watched):
+    w = watched(service["svc"].url, expect_status=(422,))
+    w.goto("/ui/submit")
+    w.page.wait_for_selector('[data-path="mesh.bearing_nodes"]')
+    # grouped, with units and defaults from the schema
+    field = w.page.locator('[data-field="bearing.head_diameter_mm"]')
+    assert "[mm]" in field.inner_text() and "default 28" in field.inner_text()
+    # the paper's preset fills the form and the JSON
+    w.page.click('[data-preset="paper"]')
+    assert w.page.input_value('[data-path="bearing.radial_clearance_mm"]') == "0.04"
+    # a value over the service's limit: 422 shown at that field
+    w.page.fill('[data-path="mesh.bearing_nodes"]', "400000")
+    w.page.click("#submit-job")
+    error = w.page.locator('[data-field="mesh.bearing_nodes"] .field-error')
+    error.wait_for()
+    wait_until(lambda: error.inner_text(), 10, "the field's error text")
+    assert "400000" in error.inner_text()
+    assert "invalid" in w.page.get_attribute('[data-path="mesh.bearing_nodes"]', "class")
+    # a schema violation typed in the JSON editor lands at its field too
+    w.page.fill("#spec-json", json.dumps({"bearing": {"radial_clearance_mm": -1}}))
+    w.page.click("#submit-job")
+    bad = w.page.locator('[data-field="bearing.radial_clearance_mm"] .field-error')
+    wait_until(lambda: "-1" in bad.inner_text(), 10, "the clearance's error")
+    # a valid spec creates a job and opens its page
+    w.page.fill("#spec-json", json.dumps({**SMALL, "name": "from the form"}))
+    w.page.click("#submit-job")
+    w.page.wait_for_url(re.compile(r"/ui/jobs/[0-9a-f]{32}$"))
+    job_id = w.page.url.rsplit("/", 1)[1]
+    with service["svc"].client() as c:
+        assert c.get(f"/jobs/{job_id}/spec").json()["name"] == "from the form"
+
+
+def _axis_labels(page, host: str) -> list[str]:
+    """The axis labels uPlot draws (on its canvas) of every chart under ``host``."""
+    return page.eval_on_selector_all(
+        f"{host} .chart", "cs => cs.flatMap(c => c.uplot.axes.map(a => a.label))"
+    )
+
+
+def _points(page) -> list[int]:
+    return page.eval_on_selector_all("#charts .chart", "cs => cs.map(c => +c.dataset.points)")
+
+
+def test_running_job_page_polls_and_its_charts_grow(service, watched):
+    svc = service["svc"]
+    job_id = svc.submit(SLOW)
+    w = watched(svc.url)
+    w.goto(f"/ui/jobs/{job_id}")
+    first = wait_until(lambda: min(_points(w.page)) >= 2 and _points(w.page), 60, "first points")
+    polls = sum(f"/jobs/{job_id}/series" in u for u in w.requests)
+    later = wait_until(
+        lambda: _points(w.page)[0] > first[0] + 3 and _points(w.page), 60, "the charts to grow"
+    )
+    assert all(b > a for a, b in zip(first, later, strict=True)), (first, later)
+    assert sum(f"/jobs/{job_id}/series" in u for u in w.requests) > polls
+    assert "running" in w.page.inner_text(".job-head")
+    # units on every axis of the live charts
+    labels = _axis_labels(w.page, "#charts")
+    for unit in ("[mm³]", "[mm]", "[mm³ per million cycles]", "[MPa]", "[mm²]", "[million]"):
+        assert any(unit in t for t in labels), (unit, labels)
+    w.page.click("#cancel")
+    wait_until(lambda: "cancelled" in w.page.inner_text(".job-head"), 30, "the cancel to land")
+
+
+def _canvas_png(page) -> bytes:
+    url = page.eval_on_selector("#cup3d canvas", "c => c.toDataURL('image/png')")
+    return base64.b64decode(url.split(",", 1)[1])
+
+
+def _distinct_colours(png: bytes) -> int:
+    from PIL import Image
+
+    return len(Image.open(io.BytesIO(png)).convert("RGB").getcolors(1 << 20) or [])
+
+
+def test_finished_job_shows_3d_cup_map_and_downloads(service, watched):
+    svc = service["svc"]
+    job_id = service["creep"]
+    svc.wait_final(job_id)
+    w = watched(svc.url)
+    w.goto(f"/ui/jobs/{job_id}")
+    w.page.wait_for_selector("#cup3d canvas")
+    w.page.wait_for_selector("#map canvas")
+    # the selector lists the fields the mesh carries, with their units
+    with svc.client() as c:
+        fields = c.get(f"/jobs/{job_id}/mesh").json()["fields"]
+    options = w.page.eval_on_selector_all("#field-select option", "os => os.map(o => o.value)")
+    assert options == list(fields)
+    wear = _canvas_png(w.page)
+    assert _distinct_colours(wear) > 50, "the 3D canvas is blank"
+    w.page.select_option("#field-select", "pressure_at_peak_load_mpa")
+    pressure = _canvas_png(w.page)
+    assert pressure != wear, "the 3D view did not change with the field"
+    bars = w.page.eval_on_selector_all(".colourbar", "bs => bs.map(b => b.textContent)")
+    assert len(bars) == 2 and all("[MPa]" in b and "min" in b and "max" in b for b in bars)
+    lo = min(fields["pressure_at_peak_load_mpa"]["values"])
+    hi = max(fields["pressure_at_peak_load_mpa"]["values"])
+    shown = w.page.inner_text("#map .cb-max")
+    assert f"{float(f'{hi:.3g}'):g}" in shown and "MPa" in shown, (shown, lo, hi)
+    map_png = base64.b64decode(
+        w.page.eval_on_selector("#map canvas", "c => c.toDataURL()").split(",", 1)[1]
+    )
+    assert _distinct_colours(map_png) > 50, "the map is blank"
+    # downloads fetch the existing routes
+    with w.page.expect_download() as dl:
+        w.page.click("text=Mesh VTU")
+    assert dl.value.suggested_filename == f"{job_id}.vtu"
+    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+    w.page.select_option("#field-select", "wear_depth_mm")
+    w.page.screenshot(path=str(SCREENSHOT.with_name("dashboard-job-test.png")), full_page=True)
+
+
+def test_compare_overlays_two_jobs(service, watched):
+    svc = service["svc"]
+    for j in (service["creep"], service["no_creep"]):
+        svc.wait_final(j)
+    w = watched(svc.url)
+    w.goto(f"/ui/compare?ids={service['creep']},{service['no_creep']}")
+    w.page.wait_for_selector("#compare-charts .chart")
+    charts = w.page.eval_on_selector_all("#compare-charts .chart", "cs => cs.map(c => c.dataset)")
+    assert len(charts) == 4 and all(c["series"] == "2" and int(c["points"]) > 0 for c in charts)
+    legend = w.page.inner_text("#compare-charts .chart >> nth=0")
+    assert "no creep" in legend and "0.1 mm" in legend
+
+
+def test_sweep_chart_has_one_line_per_head_diameter(service, watched):
+    svc = service["svc"]
+    with svc.client() as c:
+        ids = [p["job_id"] for p in c.get(f"/sweeps/{service['sweep']}").json()["points"]]
+    for j in ids:
+        svc.wait_final(j)
+    w = watched(svc.url)
+    w.goto(f"/ui/sweeps/{service['sweep']}")
+    w.page.wait_for_selector("#sweep-chart .chart")
+    legend = w.page.eval_on_selector_all(
+        "#sweep-chart .u-legend .u-series", "ss => ss.map(s => s.textContent)"
+    )
+    # the x series, then one line per head diameter
+    assert len(legend) == 1 + len(HEADS), legend
+    for head in HEADS:
+        assert sum(f"head_diameter_mm = {head}" in t for t in legend) == 1, legend
+    labels = _axis_labels(w.page, "#sweep-chart")
+    assert "radial clearance [mm]" in labels and any("[mm³ per million cycles]" in t for t in labels)
+    assert w.page.eval_on_selector("#sweep-chart .chart", "c => +c.dataset.points") == 2
+    # every point links to its job
+    links = w.page.eval_on_selector_all(
+        "#sweep-points a", "as => as.map(a => a.getAttribute('href'))"
+    )
+    assert {f"/ui/jobs/{j}" for j in ids} <= set(links)
+    w.page.click(f'#sweep-points a[href="/ui/jobs/{ids[0]}"] >> nth=0')
+    w.page.wait_for_url(f"**/ui/jobs/{ids[0]}")
+    w.page.wait_for_selector("#cup3d canvas")
+
+
+def test_docs_are_served_offline(service, watched):
+    w = watched(service["svc"].url)
+    w.goto("/docs")
+    w.page.wait_for_selector(".swagger-ui .info .title")
+    assert "hipwear" in w.page.inner_text(".swagger-ui .info .title")
+    assert all(u.startswith(service["svc"].url) or u.startswith("data:") for u in w.requests)
+
+
+@pytest.fixture(scope="module")
+def auth_service(tmp_path_factory, browser):
+    del browser
+    svc = Service(tmp_path_factory.mktemp("auth"), "api", HIPWEAR_AUTH_TOKENS="right-token")
+    try:
+        yield svc
+    finally:
+        svc.close()
+
+
+def test_auth_prompts_for_a_token_and_asks_again_after_a_401(auth_service, watched):
+    job_id = auth_service.submit({**SMALL, "name": "owned job"})  # queued: no worker runs
+    w = watched(auth_service.url, expect_status=(401,))
+    w.goto("/")
+    dialog = w.page.locator("dialog#auth")
+    dialog.wait_for(state="visible")
+    assert "bearer token is required" in w.page.inner_text("#auth-reason")
+    w.page.fill("#auth-token", "wrong-token")
+    w.page.click("#auth-form button")
+    wait_until(lambda: "refused" in w.page.inner_text("#auth-reason"), 10, "the prompt again")
+    assert dialog.is_visible()
+    w.page.fill("#auth-token", "right-token")
+    w.page.click("#auth-form button")
+    wait_until(lambda: job_id in _rows(w.page), 10, "the job with the right token")
+    # the token is in sessionStorage only, and in no URL the page requested
+    assert w.page.evaluate("sessionStorage.getItem('hipwear.token')") == "right-token"
+    assert w.page.evaluate("localStorage.length") == 0
+    assert not any("right-token" in u for u in w.requests)
+    # a deep link in the same tab uses the kept token
+    w.goto(f"/ui/jobs/{job_id}")
+    w.page.wait_for_selector(".job-head h1")
+    assert "owned job" in w.page.inner_text(".job-head")
+    assert not dialog.is_visible()
