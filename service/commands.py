@@ -197,7 +197,7 @@ def cmd_api(args: argparse.Namespace) -> int:
 
     def serve(settings, sock) -> None:
         url = f"http://{settings.host}:{settings.port}"
-        sys.stdout.write(f"hipwear API on {url} (docs at /docs)\n")
+        sys.stdout.write(f"hipwear API on {url} (dashboard at {url}/, API docs at {url}/docs)\n")
         sys.stdout.flush()
         _serve_http(sock)
 
@@ -205,7 +205,8 @@ def cmd_api(args: argparse.Namespace) -> int:
 
 
 def _smoke(base_url: str) -> None:
-    """Submit the default (paper) case once the API answers, and say where to watch it.
+    """Submit the default (paper) case once the API answers, and say where to watch it: the
+    job's API URL and the dashboard (``/``, which lists it, and its page ``/ui/jobs/{id}``).
 
     The socket was bound by this process before it started, so what answers is this server."""
     import httpx
@@ -230,8 +231,10 @@ def _smoke(base_url: str) -> None:
     if resp.status_code != 202:
         logger.error("smoke job refused: %s %s", resp.status_code, resp.text)
         return
+    job_id = resp.json()["id"]
     sys.stdout.write(
         f"smoke job (the paper's 28 mm / 0.04 mm case): {base_url}{resp.headers['location']}\n"
+        f"dashboard: {base_url}/ (watch the smoke job at {base_url}/ui/jobs/{job_id})\n"
     )
     sys.stdout.flush()
 
@@ -251,7 +254,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
         try:
             base_url = f"http://{settings.host}:{settings.port}"
             sys.stdout.write(
-                f"hipwear serving on {base_url} (docs at {base_url}/docs); {settings.workers} "
+                f"hipwear serving on {base_url} (dashboard at {base_url}/, API docs at "
+                f"{base_url}/docs); {settings.workers} "
                 f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}\n"
             )
             sys.stdout.flush()

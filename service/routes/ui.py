@@ -36,7 +36,7 @@ _INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.S)
 def _hashes(html: str) -> str:
     """CSP source expressions of the page's inline scripts (sha256, base64)."""
     return " ".join(
-        "'sha256-{}'".format(base64.b64encode(hashlib.sha256(body.encode()).digest()).decode())
+        f"'sha256-{base64.b64encode(hashlib.sha256(body.encode()).digest()).decode()}'"
         for body in _INLINE_SCRIPT.findall(html)
     )
 

@@ -22,6 +22,9 @@ export function forgetToken() {
 
 let pendingPrompt = null;
 
+// Escape does not close the prompt: without a token there is nothing to show.
+document.getElementById("auth").addEventListener("cancel", (e) => e.preventDefault());
+
 // Show the token dialog (one at a time); resolves once the user has entered a token.
 export function askToken(reason) {
   if (pendingPrompt) return pendingPrompt;
@@ -43,7 +46,6 @@ export function askToken(reason) {
       resolve(value);
     };
     form.addEventListener("submit", done);
-    dialog.addEventListener("cancel", (e) => e.preventDefault()); // no way around it but a token
     dialog.showModal();
   });
   return pendingPrompt;

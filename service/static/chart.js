@@ -34,7 +34,7 @@ export class Chart {
           points: { show: points || undefined, size: 7 },
         })),
       ],
-      legend: { live: true },
+      legend: { live: false },
       cursor: { drag: { x: true, y: false } },
     };
     this.data = [[], ...series.map(() => [])];

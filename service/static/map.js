@@ -74,7 +74,7 @@ export class PolarMap {
       ctx.beginPath();
       ctx.arc(c, c, theta * this.scale, 0, 2 * Math.PI);
       ctx.stroke();
-      ctx.fillText(`${theta}°`, c + theta * this.scale * Math.SQRT1_2 + 3, c - theta * this.scale * Math.SQRT1_2 - 3);
+      this.label(`${theta}°`, c + theta * this.scale * Math.SQRT1_2 + 3, c - theta * this.scale * Math.SQRT1_2 - 3);
     }
     ctx.beginPath();
     ctx.moveTo(c - 90 * this.scale, c);
@@ -82,7 +82,7 @@ export class PolarMap {
     ctx.moveTo(c, c - 90 * this.scale);
     ctx.lineTo(c, c + 90 * this.scale);
     ctx.stroke();
-    ctx.fillText("pole", c + 3, c + 14);
+    this.label("pole", c + 3, c + 14);
     ctx.fillText("x", size - 16, c - 4);
     ctx.fillText("y", c + 4, 14);
     // the load line's point: polar angle = inclination, azimuth 180 deg
@@ -97,6 +97,18 @@ export class PolarMap {
     ctx.stroke();
     ctx.fillStyle = "#e00";
     ctx.fillText(`load line (${this.inclination}° from the pole)`, 6, size - 8);
+  }
+
+  // Text with a white halo, legible on any colour of the map.
+  label(text, x, y, colour = "#111") {
+    const { ctx } = this;
+    ctx.save();
+    ctx.lineWidth = 3;
+    ctx.strokeStyle = "rgba(255,255,255,0.85)";
+    ctx.strokeText(text, x, y);
+    ctx.fillStyle = colour;
+    ctx.fillText(text, x, y);
+    ctx.restore();
   }
 
   destroy() {

@@ -82,7 +82,7 @@ export function fieldUnit(name, given) {
 }
 
 export function fieldLabel(name) {
-  const stripped = name.replace(/_(mm3|mm2|mm|mpa|deg|n|s)$/, "");
+  const stripped = name.replace(/_(mm3_per_nm|mm3_per_mc|per_mpa|mm3|mm2|mm|mpa|deg|n|s)$/, "");
   return stripped.replace(/_/g, " ");
 }
 

@@ -79,22 +79,30 @@ def wait_until(predicate: Callable[[], object], timeout_s: float, what: str):
 
 
 class Service:
-    """``hipwear serve`` (or ``api``) in its own session; killed with its group at the end."""
+    """``hipwear serve`` (or ``api``) in its own session, started by the constructor (call
+    ``wait_up`` before use, so two can start at once); killed with its group at the end."""
 
-    def __init__(self, tmp: Path, command: str = "serve", **env: str) -> None:
+    def __init__(
+        self, tmp: Path, command: str = "serve", extra: tuple[str, ...] = (), **env: str
+    ) -> None:
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.log_path = tmp / f"{command}.log"
         full = {k: v for k, v in os.environ.items() if not k.startswith("HIPWEAR_")}
         full.update(FAST, HIPWEAR_DATA_DIR=str(tmp / "data"), PYTHONPATH=str(ROOT), **env)
-        args = [sys.executable, "-m", "hipwear.service.cli", "-v", command, "--port", str(self.port)]
+        cli = [sys.executable, "-m", "hipwear.service.cli", "-v"]
+        args = [*cli, command, "--port", str(self.port), *extra]
         with open(self.log_path, "wb") as log:
             self.proc = subprocess.Popen(
                 args, cwd=ROOT, env=full, stdout=log, stderr=subprocess.STDOUT,
                 start_new_session=True,
             )  # fmt: skip
         self.token = env.get("HIPWEAR_AUTH_TOKENS")
-        wait_until(self._up, 90.0, f"{command} to answer /health")
+        self.command = command
+
+    def wait_up(self) -> Service:
+        wait_until(self._up, 90.0, f"{self.command} to answer /health")
+        return self
 
     def _up(self) -> bool:
         if self.proc.poll() is not None:

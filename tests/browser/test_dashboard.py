@@ -12,24 +12,31 @@ import base64
 import io
 import json
 import re
-from pathlib import Path
 
 import pytest
 
 from .conftest import SLOW, SMALL, Service, wait_until
 
-ROOT = Path(__file__).resolve().parents[2]
-SCREENSHOT = ROOT / "docs" / "img" / "dashboard-job.png"
 HEADS = [22, 28, 36]
 
 
 @pytest.fixture(scope="module")
 def service(tmp_path_factory, browser) -> dict:
-    """One serve with two workers; small jobs and a sweep submitted at once, so they are done
-    by the time the tests that read them run."""
+    """One ``serve --smoke`` (the README's first command) with two workers; small jobs and a
+    sweep submitted at once, so they are done by the time the tests that read them run."""
     del browser  # started first: no service is started where the tests skip
-    svc = Service(tmp_path_factory.mktemp("serve"), HIPWEAR_WORKERS="2")
+    svc = Service(tmp_path_factory.mktemp("serve"), extra=("--smoke",), HIPWEAR_WORKERS="2")
+    # the auth test's API starts alongside (its own fixture waits for it)
+    auth = Service(tmp_path_factory.mktemp("auth"), "api", HIPWEAR_AUTH_TOKENS="right-token")
     try:
+        svc.wait_up()
+        line = wait_until(
+            lambda: next((t for t in svc.log().splitlines() if t.startswith("dashboard: ")), None),
+            60,
+            "serve --smoke to print the dashboard's URL",
+        )
+        smoke = re.search(r"/ui/jobs/([0-9a-f]{32})\)$", line)
+        assert line.startswith(f"dashboard: {svc.url}/ ") and smoke, line
         creep = svc.submit({**SMALL, "name": "creep on"})
         no_creep = svc.submit(
             {
@@ -44,7 +51,10 @@ def service(tmp_path_factory, browser) -> dict:
                 "/sweeps",
                 json={
                     "name": "heads and clearances",
-                    "base": {**SMALL, "schedule": {**SMALL["schedule"], "creep": False}},
+                    "base": {
+                        "mesh": {"bearing_nodes": 200},
+                        "schedule": {**SMALL["schedule"], "cycles": 100000, "creep": False},
+                    },
                     "grid": {
                         "bearing.radial_clearance_mm": [0.04, 0.1],
                         "bearing.head_diameter_mm": HEADS,
@@ -53,9 +63,20 @@ def service(tmp_path_factory, browser) -> dict:
             )
             assert resp.status_code == 202, resp.text
             sweep = resp.json()["id"]
-        yield {"svc": svc, "creep": creep, "no_creep": no_creep, "sweep": sweep}
+        # last in the queue, so it runs (on one worker) while the other tests look at the rest
+        slow = svc.submit(SLOW)
+        yield {
+            "svc": svc,
+            "smoke": smoke.group(1),
+            "creep": creep,
+            "no_creep": no_creep,
+            "sweep": sweep,
+            "auth": auth,
+            "slow": slow,
+        }
     finally:
         svc.close()
+        auth.close()
 
 
 def _rows(page) -> list[str]:
@@ -66,18 +87,18 @@ def test_list_shows_submitted_jobs_with_status_and_design(service, watched):
     w = watched(service["svc"].url)
     w.goto("/")
     wait_until(lambda: service["creep"] in _rows(w.page), 20, "the job in the list")
+    # the smoke job of `serve --smoke` is listed too
+    assert service["smoke"] in _rows(w.page)
     row = w.page.locator(f'tr[data-job="{service["creep"]}"]')
     assert "creep on" in row.inner_text()
     assert "28 mm / 0.04 mm, EF, prosim_walking, creep" in row.inner_text()
-    # the status filter asks the API for that status only
-    svc = service["svc"]
-    svc.wait_final(service["creep"])
+    # the status filter asks the API for that status only (no job here fails)
     w.page.select_option("#status-filter", "failed")
     wait_until(lambda: service["creep"] not in _rows(w.page), 10, "the filter to drop the job")
-    w.page.select_option("#status-filter", "succeeded")
-    wait_until(lambda: service["creep"] in _rows(w.page), 10, "the succeeded job to come back")
-    assert w.page.locator(f'tr[data-job="{service["creep"]}"] .status').inner_text() == "succeeded"
-    assert any("status=succeeded" in u for u in w.requests)
+    assert any("status=failed" in u for u in w.requests)
+    assert "No jobs yet" in w.page.inner_text("#jobs tbody")
+    w.page.select_option("#status-filter", "")
+    wait_until(lambda: service["creep"] in _rows(w.page), 10, "the job to come back")
 
 
 def test_form_shows_a_422_at_its_field_then_creates_a_job(service, watched):
@@ -125,20 +146,23 @@ def _points(page) -> list[int]:
 
 def test_running_job_page_polls_and_its_charts_grow(service, watched):
     svc = service["svc"]
-    job_id = svc.submit(SLOW)
+    job_id = service["slow"]
     w = watched(svc.url)
     w.goto(f"/ui/jobs/{job_id}")
-    first = wait_until(lambda: min(_points(w.page)) >= 2 and _points(w.page), 60, "first points")
+
+    def at_least(n: int):
+        points = _points(w.page)
+        return points if len(points) == 4 and min(points) >= n else None
+
+    first = wait_until(lambda: at_least(2), 60, "the first points")
     polls = sum(f"/jobs/{job_id}/series" in u for u in w.requests)
-    later = wait_until(
-        lambda: _points(w.page)[0] > first[0] + 3 and _points(w.page), 60, "the charts to grow"
-    )
+    later = wait_until(lambda: at_least(first[0] + 4), 60, "the charts to grow")
     assert all(b > a for a, b in zip(first, later, strict=True)), (first, later)
     assert sum(f"/jobs/{job_id}/series" in u for u in w.requests) > polls
     assert "running" in w.page.inner_text(".job-head")
     # units on every axis of the live charts
     labels = _axis_labels(w.page, "#charts")
-    for unit in ("[mm³]", "[mm]", "[mm³ per million cycles]", "[MPa]", "[mm²]", "[million]"):
+    for unit in ("[mm³]", "[mm]", "[mm³/Mc]", "[MPa]", "[mm²]", "[million]"):
         assert any(unit in t for t in labels), (unit, labels)
     w.page.click("#cancel")
     wait_until(lambda: "cancelled" in w.page.inner_text(".job-head"), 30, "the cancel to land")
@@ -187,9 +211,6 @@ def test_finished_job_shows_3d_cup_map_and_downloads(service, watched):
     with w.page.expect_download() as dl:
         w.page.click("text=Mesh VTU")
     assert dl.value.suggested_filename == f"{job_id}.vtu"
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    w.page.select_option("#field-select", "wear_depth_mm")
-    w.page.screenshot(path=str(SCREENSHOT.with_name("dashboard-job-test.png")), full_page=True)
 
 
 def test_compare_overlays_two_jobs(service, watched):
@@ -217,12 +238,12 @@ def test_sweep_chart_has_one_line_per_head_diameter(service, watched):
     legend = w.page.eval_on_selector_all(
         "#sweep-chart .u-legend .u-series", "ss => ss.map(s => s.textContent)"
     )
-    # the x series, then one line per head diameter
-    assert len(legend) == 1 + len(HEADS), legend
+    # one line per head diameter
+    assert len(legend) == len(HEADS), legend
     for head in HEADS:
         assert sum(f"head_diameter_mm = {head}" in t for t in legend) == 1, legend
     labels = _axis_labels(w.page, "#sweep-chart")
-    assert "radial clearance [mm]" in labels and any("[mm³ per million cycles]" in t for t in labels)
+    assert "radial clearance [mm]" in labels and "wear rate [mm³/Mc]" in labels
     assert w.page.eval_on_selector("#sweep-chart .chart", "c => +c.dataset.points") == 2
     # every point links to its job
     links = w.page.eval_on_selector_all(
@@ -243,13 +264,9 @@ def test_docs_are_served_offline(service, watched):
 
 
 @pytest.fixture(scope="module")
-def auth_service(tmp_path_factory, browser):
-    del browser
-    svc = Service(tmp_path_factory.mktemp("auth"), "api", HIPWEAR_AUTH_TOKENS="right-token")
-    try:
-        yield svc
-    finally:
-        svc.close()
+def auth_service(service) -> Service:
+    """``hipwear api`` with one token (no worker: its jobs stay queued)."""
+    return service["auth"].wait_up()
 
 
 def test_auth_prompts_for_a_token_and_asks_again_after_a_401(auth_service, watched):

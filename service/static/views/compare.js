@@ -8,7 +8,7 @@ const CHARTS = [
   ["Wear volume", "wear volume [mm³]", "wear_volume_mm3"],
   ["Creep volume", "creep volume [mm³]", "creep_volume_mm3"],
   ["Max linear penetration", "max linear penetration [mm]", "max_linear_penetration_mm"],
-  ["Wear rate", "wear rate [mm³ per million cycles]", "wear_rate_mm3_per_mc"],
+  ["Wear rate per million cycles (Mc)", "wear rate [mm³/Mc]", "wear_rate_mm3_per_mc"],
 ];
 
 // Series of several jobs on one x axis: the union of their cycles, null where a job has none.
@@ -43,7 +43,7 @@ export async function compareView(root, _id, params) {
     draw(picked);
   });
   const host = h("div", { class: "charts", id: "compare-charts" });
-  root.append(h("h1", {}, "Compare jobs"), h("details", { open: !ids.length }, h("summary", {}, "Pick jobs"), picker, apply), host);
+  root.append(h("h1", {}, "Compare jobs"), h("details", { open: ids.length < 2 }, h("summary", {}, "Pick jobs"), picker, apply), host);
   let charts = [];
 
   async function draw(picked) {

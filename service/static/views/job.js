@@ -15,7 +15,7 @@ const CYCLES = "cycles [million]";
 export const SERIES_CHARTS = [
   ["Volume change", "volume [mm³]", [["wear_volume_mm3", "wear"], ["creep_volume_mm3", "creep"], ["total_volume_change_mm3", "total"]]],
   ["Maximum penetration", "depth [mm]", [["max_linear_penetration_mm", "max linear penetration"], ["max_wear_depth_mm", "max wear depth"], ["max_creep_mm", "max creep depth"]]],
-  ["Wear rate", "wear rate [mm³ per million cycles]", [["wear_rate_mm3_per_mc", "wear rate"]]],
+  ["Wear rate per million cycles (Mc)", "wear rate [mm³/Mc]", [["wear_rate_mm3_per_mc", "wear rate"]]],
   ["Contact", "peak pressure [MPa]", [["peak_pressure_mpa", "peak pressure"], ["mean_contact_area_mm2", "mean contact area [mm²]", true]], "contact area [mm²]"],
 ];
 
@@ -146,14 +146,15 @@ export async function jobView(root, id) {
     progress.replaceChildren(h("progress", { max: 100, value: Math.round(100 * p.fraction) }), h("span", { id: "progress-text" }, parts.join(" · ")));
     if (job.status !== seenStatus) {
       seenStatus = job.status;
-      actions.replaceChildren(
+      const buttons = [
         FINAL.has(job.status) ? null : cancel,
         dl("Series CSV", `/jobs/${id}/series?format=csv`, `${id}-series.csv`),
         job.result_available ? dl("Mesh OBJ", `/jobs/${id}/mesh?format=obj&field=wear_depth_mm`, `${id}.obj`) : null,
         job.result_available ? dl("Mesh VTU", `/jobs/${id}/mesh?format=vtu`, `${id}.vtu`) : null,
         job.result_available ? dl("Result JSON", `/jobs/${id}/result`, `${id}-result.json`) : null,
         h("a", { class: "button", href: `/ui/compare?ids=${id}` }, "Compare with..."),
-      );
+      ];
+      actions.replaceChildren(...buttons.filter(Boolean));
       if (job.status === "failed") {
         problem.replaceChildren(h("div", { class: "error", id: "job-error" }, h("strong", {}, "The job failed"), job.error_cycle !== null && job.error_cycle !== undefined ? ` at cycle ${job.error_cycle}` : "", ": ", job.error || "no reason recorded"));
       } else if (job.status === "cancelled") {

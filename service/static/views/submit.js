@@ -7,10 +7,10 @@ import { fieldLabel, h } from "../util.js";
 
 const PRESET_URL = "/ui/static/presets.json";
 
-// The unit a schema description ends with: "... [mm]." -> "mm".
+// The unit a schema description names: its last bracketed group ("... [mm]; must be > 0").
 export function unitOf(description) {
-  const m = /\[([^\]]+)\]\.?\s*$/.exec(description || "");
-  return m ? m[1] : null;
+  const all = [...String(description || "").matchAll(/\[([^\]]+)\]/g)];
+  return all.length ? all[all.length - 1][1] : null;
 }
 
 function resolver(doc) {
@@ -119,6 +119,19 @@ function buildGroup(schema, prefix, resolve, onSet, numeric) {
   for (const [name, raw] of Object.entries(schema.properties || {})) {
     const path = prefix ? `${prefix}.${name}` : name;
     const s = plain(raw, resolve);
+    const leaves = Object.values(s.properties || {}).map((p) => plain(p, resolve));
+    if (leaves.some((p) => p.type === "array")) {
+      // a table of equal-length lists: no form for it, the JSON editor takes it
+      nodes.push(
+        h(
+          "div",
+          { class: "field hint wide", dataset: { field: path } },
+          `${fieldLabel(name)} (${Object.keys(s.properties).join(", ")}): type it in the JSON editor.`,
+          h("div", { class: "field-error", role: "alert" }),
+        ),
+      );
+      continue;
+    }
     if (s.type === "object" || s.properties) {
       nodes.push(
         h(
@@ -177,7 +190,7 @@ export async function submitView(root) {
     syncJson();
   };
   const form = h("form", { id: "job-form", novalidate: true }, buildGroup(jobSchema, "", resolve, onSet, numeric));
-  const paths = new Set([...form.querySelectorAll("[data-path]")].map((i) => i.dataset.path));
+  const paths = new Set([...form.querySelectorAll("[data-field]")].map((i) => i.dataset.field));
 
   json.addEventListener("input", () => {
     try {
@@ -212,7 +225,7 @@ export async function submitView(root) {
       const field = path && form.querySelector(`[data-field="${path}"]`);
       if (field) {
         field.querySelector(".field-error").textContent = text;
-        field.querySelector("[data-path]").classList.add("invalid");
+        field.querySelector("[data-path]")?.classList.add("invalid");
         field.closest("details")?.setAttribute("open", "");
         first = first || field;
       } else unplaced.push(`${e.loc}: ${text}`);

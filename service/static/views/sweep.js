@@ -90,7 +90,7 @@ export async function sweepView(root, id) {
         chart = new Chart(chartHost, {
           title: "Wear rate against the swept field (the paper's Fig. 9); click a point for its job",
           xLabel: axisLabel(x),
-          yLabel: "wear rate [mm³ per million cycles]",
+          yLabel: "wear rate [mm³/Mc]",
           points: true,
           series: labels.map((label) => ({ label })),
           onClickPoint: (idx, line) => {
