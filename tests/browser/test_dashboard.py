@@ -203,6 +203,17 @@ def test_finished_job_shows_3d_cup_map_and_downloads(service, watched):
     hi = max(fields["pressure_at_peak_load_mpa"]["values"])
     shown = w.page.inner_text("#map .cb-max")
     assert f"{float(f'{hi:.3g}'):g}" in shown and "MPa" in shown, (shown, lo, hi)
+    # the map's projection against its formula (azimuthal equidistant about +z, in degrees),
+    # evaluated here for three directions: the pole, a rim point, and 45 deg towards +y
+    projected = w.page.evaluate(
+        """async () => {
+            const { project } = await import("/ui/static/map.js");
+            return [[0, 0, 13], [14, 0, 0], [0, 5, 5]].map(project);
+        }"""
+    )
+    expected = [(0.0, 0.0), (90.0, 0.0), (0.0, 45.0)]
+    for got, want in zip(projected, expected, strict=True):
+        assert got == pytest.approx(want, abs=1e-9), projected
     map_png = base64.b64decode(
         w.page.eval_on_selector("#map canvas", "c => c.toDataURL()").split(",", 1)[1]
     )
