@@ -89,6 +89,8 @@ def test_list_shows_submitted_jobs_with_status_and_design(service, watched):
     wait_until(lambda: service["creep"] in _rows(w.page), 20, "the job in the list")
     # the smoke job of `serve --smoke` is listed too
     assert service["smoke"] in _rows(w.page)
+    # jobs are queued or running (the slow one at least): the list polls at its fast rate
+    assert w.page.get_attribute("#list-info", "data-interval") == "2000"
     row = w.page.locator(f'tr[data-job="{service["creep"]}"]')
     assert "creep on" in row.inner_text()
     assert "28 mm / 0.04 mm, EF, prosim_walking, creep" in row.inner_text()
@@ -264,6 +266,19 @@ def test_sweep_chart_has_one_line_per_head_diameter(service, watched):
     w.page.click(f'#sweep-points a[href="/ui/jobs/{ids[0]}"] >> nth=0')
     w.page.wait_for_url(f"**/ui/jobs/{ids[0]}")
     w.page.wait_for_selector("#cup3d canvas")
+
+
+def test_list_backs_off_while_every_job_is_finished(service, watched):
+    svc = service["svc"]
+    with svc.client() as c:
+        for job in c.get("/jobs", params={"limit": 200}).json()["items"]:
+            svc.wait_final(job["id"])
+    w = watched(svc.url)
+    w.goto("/")
+    w.page.wait_for_selector("#jobs tbody tr[data-job]")
+    # a refresh that finds nothing queued or running doubles the interval (2 s -> 4 s, up to 30)
+    interval = w.page.locator("#list-info")
+    wait_until(lambda: interval.get_attribute("data-interval") == "4000", 10, "the back-off")
 
 
 def test_docs_are_served_offline(service, watched):
