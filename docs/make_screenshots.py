@@ -44,7 +44,7 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory() as tmp:
-        svc = Service(Path(tmp), HIPWEAR_WORKERS="2")
+        svc = Service(Path(tmp), HIPWEAR_WORKERS="2").wait_up()
         try:
             job = svc.submit(PAPER_SMALL)
             other = svc.submit(

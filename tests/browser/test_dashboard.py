@@ -133,6 +133,22 @@ def test_form_shows_a_422_at_its_field_then_creates_a_job(service, watched):
     job_id = w.page.url.rsplit("/", 1)[1]
     with service["svc"].client() as c:
         assert c.get(f"/jobs/{job_id}/spec").json()["name"] == "from the form"
+    # the sweep form: a refused grid value is named in its errors, a good grid is created
+    w.goto("/ui/submit")
+    w.page.wait_for_selector("#sweep-field-1")
+    tiny = {"mesh": {"bearing_nodes": 100}, "schedule": {"cycles": 1000, "creep": False}}
+    w.page.fill("#spec-json", json.dumps(tiny))
+    w.page.select_option("#sweep-field-1", "bearing.radial_clearance_mm")
+    w.page.fill("#sweep-values-1", "0.05, -0.02")
+    w.page.select_option("#sweep-field-2", "")
+    w.page.click("#submit-sweep")
+    wait_until(lambda: "-0.02" in w.page.inner_text("#sweep-errors"), 10, "the sweep's 422")
+    w.page.fill("#sweep-values-1", "0.05, 0.08")
+    w.page.click("#submit-sweep")
+    w.page.wait_for_url(re.compile(r"/ui/sweeps/[0-9a-f]{32}$"))
+    with service["svc"].client() as c:
+        points = c.get(f"/sweeps/{w.page.url.rsplit('/', 1)[1]}").json()["points"]
+    assert sorted(p["point"]["bearing.radial_clearance_mm"] for p in points) == [0.05, 0.08]
 
 
 def _axis_labels(page, host: str) -> list[str]:
