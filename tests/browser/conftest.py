@@ -43,11 +43,11 @@ SMALL = {
     "mesh": {"bearing_nodes": 300},
     "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
 }
-#: A job with many cheap updates, so its page can be watched growing (cancelled by its test).
+#: A job with many cheap updates (10,000), so its page can be watched growing (its test cancels it).
 SLOW = {
     "name": "slow job (many updates)",
     "mesh": {"bearing_nodes": 300},
-    "schedule": {"cycles": 4000000, "update_interval_cycles": 1000, "time_points_per_cycle": 8},
+    "schedule": {"cycles": 10000000, "update_interval_cycles": 1000, "time_points_per_cycle": 8},
 }
 
 
