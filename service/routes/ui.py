@@ -95,15 +95,19 @@ class _Static(StaticFiles):
 router = APIRouter(include_in_schema=False)
 
 
-@router.get("/", response_class=HTMLResponse)
+#: HEAD too: link checkers and ``curl -I`` ask for the page that way.
+PAGE_METHODS = ["GET", "HEAD"]
+
+
+@router.api_route("/", methods=PAGE_METHODS, response_class=HTMLResponse)
 async def index() -> HTMLResponse:
     """The dashboard (the job list)."""
     return _page()
 
 
-@router.get("/ui", response_class=HTMLResponse)
-@router.get("/ui/{view}", response_class=HTMLResponse)
-@router.get("/ui/{view}/{item}", response_class=HTMLResponse)
+@router.api_route("/ui", methods=PAGE_METHODS, response_class=HTMLResponse)
+@router.api_route("/ui/{view}", methods=PAGE_METHODS, response_class=HTMLResponse)
+@router.api_route("/ui/{view}/{item}", methods=PAGE_METHODS, response_class=HTMLResponse)
 async def deep_link(view: str = "", item: str = "") -> HTMLResponse:
     """Deep links (``/ui/jobs/{id}``, ``/ui/sweeps/{id}``, ``/ui/submit``, ``/ui/compare``):
     the same page; its router reads the path. An unknown view is shown as such by the page."""

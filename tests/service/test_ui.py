@@ -42,6 +42,8 @@ def test_page_and_deep_links_serve_the_dashboard_with_a_same_origin_policy(clien
     digest = base64.b64encode(hashlib.sha256(inline.encode()).digest()).decode()
     assert directives["script-src"] == f"'self' 'sha256-{digest}'"
     assert resp.headers["cache-control"] == "no-cache"
+    head = client.head(path)
+    assert head.status_code == 200 and head.headers["content-security-policy"] == policy
 
 
 def _module_graph(client) -> dict[str, str]:
