@@ -43,6 +43,14 @@ SMALL = {
     "mesh": {"bearing_nodes": 300},
     "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
 }
+#: A job the solver refuses at its first contact solve: 5 Newton steps cannot balance the load
+#: to 1e-14 (the worker records it as failed, with the solver's message).
+FAILING = {
+    "name": "fails: contact not balanced",
+    "mesh": {"bearing_nodes": 100},
+    "contact": {"max_iterations": 5, "force_tolerance": 1e-14},
+    "schedule": {"cycles": 1000},
+}
 #: A job with many cheap updates (10,000), so its page can be watched growing (its test cancels it).
 SLOW = {
     "name": "slow job (many updates)",

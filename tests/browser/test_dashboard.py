@@ -15,7 +15,7 @@ import re
 
 import pytest
 
-from .conftest import SLOW, SMALL, Service, wait_until
+from .conftest import FAILING, SLOW, SMALL, Service, wait_until
 
 HEADS = [22, 28, 36]
 
@@ -63,6 +63,7 @@ def service(tmp_path_factory, browser) -> dict:
             )
             assert resp.status_code == 202, resp.text
             sweep = resp.json()["id"]
+        failing = svc.submit(FAILING)
         # last in the queue, so it runs (on one worker) while the other tests look at the rest
         slow = svc.submit(SLOW)
         yield {
@@ -73,6 +74,7 @@ def service(tmp_path_factory, browser) -> dict:
             "sweep": sweep,
             "auth": auth,
             "slow": slow,
+            "failing": failing,
         }
     finally:
         svc.close()
@@ -240,6 +242,19 @@ def test_finished_job_shows_3d_cup_map_and_downloads(service, watched):
     with w.page.expect_download() as dl:
         w.page.click("text=Mesh VTU")
     assert dl.value.suggested_filename == f"{job_id}.vtu"
+
+
+def test_failed_job_shows_its_error(service, watched):
+    svc = service["svc"]
+    job = svc.wait_final(service["failing"])
+    assert job["status"] == "failed"
+    w = watched(svc.url)
+    w.goto(f"/ui/jobs/{service['failing']}")
+    error = w.page.locator("#job-error")
+    error.wait_for()
+    assert "did not balance the load" in error.inner_text()
+    assert job["error"] in error.inner_text()
+    assert "No result to map" in w.page.inner_text("#mesh")
 
 
 def test_compare_overlays_two_jobs(service, watched):
