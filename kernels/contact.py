@@ -87,25 +87,29 @@ def compute_contact_area(
     The level is linear on a triangle, so the cut is exact for it; the area converges at second
     order in the mesh size, where counting whole nodal areas would be first order.
 
-    Reads: triangle_area_mm2 (m), triangles (m), contact_level_mm (n_t, n).
-    Writes: contact_area_mm2 (n_t) [mm^2].
+    Reads: triangle_area_mm2 (B m), triangles (B m, batch-wide node indices),
+    contact_level_mm (n_t, B n).
+    Writes: contact_area_mm2 (B n_t) [mm^2]: design d's time point k at d n_t + k.
     """
-    for k in range(contact_area_mm2.shape[0]):
-        contact_area_mm2[k] = 0.0
-    m = triangles.shape[0]
+    for q in range(contact_area_mm2.shape[0]):
+        contact_area_mm2[q] = 0.0
+    n_t = contact_level_mm.shape[0]
+    n_designs = contact_area_mm2.shape[0] // n_t
+    m = triangles.shape[0] // n_designs  # triangles per design
     n_blocks = (m + block - 1) // block
-    for k, b in ti.ndrange(contact_area_mm2.shape[0], n_blocks):
+    for q, b in ti.ndrange(contact_area_mm2.shape[0], n_blocks):
+        k = q % n_t
         acc = 0.0
         for j in range(block):
             t = b * block + j
             if t < m:
-                tri = triangles[t]
+                tri = triangles[(q // n_t) * m + t]
                 acc += triangle_area_mm2[t] * positive_fraction(
                     contact_level_mm[k, tri[0]],
                     contact_level_mm[k, tri[1]],
                     contact_level_mm[k, tri[2]],
                 )
-        contact_area_mm2[k] += acc  # atomic: one add per block
+        contact_area_mm2[q] += acc  # atomic: one add per block
 
 
 def _foundation(inputs: KernelInputs) -> ContactModel:
@@ -125,6 +129,17 @@ CONTACT_MODELS: dict[str, Callable[[KernelInputs], ContactModel]] = {
     "elastic_foundation": _foundation,
     "finite_element": _finite_element,
 }
+
+
+def meshes_of(model: ContactModel) -> list[BearingMesh]:
+    """The meshes of the designs a contact model solves, in batch order.
+
+    The adapter that lets a one-design model (the FE one, which knows only ``mesh``) run as a
+    batch of one: a batch model (``ElasticFoundationContact`` of several designs) lists
+    ``meshes``, any other model is the batch of its one ``mesh``.
+    """
+    meshes = getattr(model, "meshes", None)
+    return list(meshes) if meshes is not None else [model.mesh]
 
 
 def make_contact_model(inputs: KernelInputs) -> ContactModel:

@@ -125,28 +125,45 @@ def compute_mean_pressure(pressure_mpa: ScalarsKN, mean_pressure_mpa: Scalars):
 
 
 @ti.kernel
-def update_creep(
+def update_creep_designs(
     mean_pressure_mpa: Scalars,
     cycles_before: REAL,
     cycles_added: REAL,
     thickness_ref_mm: Scalars,
-    creep_per_mpa: REAL,
+    creep_per_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
     log10_minutes: REAL,
-    creep_on: ti.i32,
+    creep_on: ti.types.ndarray(dtype=ti.i32, ndim=1),
     history_pressure_mpa: Scalars,
     creep_mm: Scalars,
 ):
-    """Fold one interval into the history-mean pressure p' and recompute creep from it.
+    """Fold one interval into the history-mean pressure p' and recompute creep from it, for
+    every design of a batch (one clock: the designs of a batch share the schedule).
 
-    Reads: mean_pressure_mpa (n) [MPa], thickness_ref_mm (n) [mm].
-    Writes: history_pressure_mpa (n) [MPa]; creep_mm (n) [mm] when creep_on (else untouched).
+    Reads: mean_pressure_mpa (B n) [MPa], thickness_ref_mm (B n) [mm]; creep_per_mpa (B)
+    [1/(MPa decade)] and creep_on (B) of each design.
+    Writes: history_pressure_mpa (B n) [MPa]; creep_mm (B n) [mm] of the designs with
+    creep_on (the others' untouched).
     """
     total = cycles_before + cycles_added
     decades = ti.max(log10_minutes, 0.0)
+    n = creep_mm.shape[0] // creep_on.shape[0]  # nodes per design
     for i in range(creep_mm.shape[0]):
+        d = i // n
         if total > 0.0:
             history_pressure_mpa[i] = (
                 mean_pressure_mpa[i] * cycles_added + history_pressure_mpa[i] * cycles_before
             ) / total
-        if creep_on != 0:
-            creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades * thickness_ref_mm[i]
+        if creep_on[d] != 0:
+            creep_mm[i] = creep_per_mpa[d] * history_pressure_mpa[i] * decades * thickness_ref_mm[i]
+
+
+def update_creep(
+    mean_pressure_mpa, cycles_before, cycles_added, thickness_ref_mm, creep_per_mpa,
+    log10_minutes, creep_on, history_pressure_mpa, creep_mm,
+) -> None:  # fmt: skip
+    """``update_creep_designs`` on a batch of one design (scalar constants)."""
+    update_creep_designs(
+        mean_pressure_mpa, float(cycles_before), float(cycles_added), thickness_ref_mm,
+        np.array([creep_per_mpa], dtype=np.float64), float(log10_minutes),
+        np.array([creep_on], dtype=np.int32), history_pressure_mpa, creep_mm,
+    )  # fmt: skip

@@ -20,6 +20,9 @@ Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908; the elastic-foundati
 one of their refs. 9/17. The interface it implements is ``kernels.contact.ContactModel``.
 """
 
+
+from collections.abc import Sequence
+
 import numpy as np
 import taichi as ti
 
@@ -43,37 +46,41 @@ def accumulate_foundation_forces(
     penetration_mm: Scalars,
     head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
     active: ti.types.ndarray(dtype=ti.i32, ndim=1),
-    clearance_mm: REAL,
-    modulus_mpa: REAL,
+    clearance_mm: ti.types.ndarray(dtype=REAL, ndim=1),
+    modulus_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
     block: ti.i32,
     pressure_mpa: ScalarsKN,
     contact_level_mm: ScalarsKN,
     sums: ti.types.ndarray(dtype=REAL, ndim=2),
 ):
-    """Foundation pressure at every (time point, node) and its sums per time point.
+    """Foundation pressure at every (design, time point, node) and its sums per (design,
+    time point): the Newton evaluation of all the problems of a batch in one launch.
 
-    Reads: normal, area_mm2, thickness_mm, penetration_mm (n); head_disp_mm (n_t, 3) [mm];
-    active (n_t): time points still iterating (the others keep their converged fields).
-    Writes: pressure_mpa, contact_level_mm (n_t, n); sums (n_t, 10) = force [N], Hessian
+    Reads: normal, area_mm2, thickness_mm, penetration_mm (B n); head_disp_mm (B n_t, 3) [mm];
+    active (B n_t): problems still iterating (the others keep their converged fields);
+    clearance_mm [mm], modulus_mpa [MPa] (B): each design's own.
+    Writes: pressure_mpa, contact_level_mm (n_t, B n); sums (B n_t, 10) = force [N], Hessian
     sum K A n n^T [N/mm], strain energy [N mm]. The NumPy arrays are passed as ndarray
     arguments, so a Newton step costs one launch and no field copies.
     """
-    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
-        sums[k, c] = 0.0
-    n = normal.shape[0]
+    for q, c in ti.ndrange(sums.shape[0], sums.shape[1]):
+        sums[q, c] = 0.0
+    n_t = pressure_mpa.shape[0]
+    n = normal.shape[0] // clearance_mm.shape[0]  # nodes per design
     n_blocks = (n + block - 1) // block
-    for k, b in ti.ndrange(sums.shape[0], n_blocks):
-        e = ti.Vector([head_disp_mm[k, 0], head_disp_mm[k, 1], head_disp_mm[k, 2]], dt=REAL)
+    for q, b in ti.ndrange(sums.shape[0], n_blocks):
+        d, k = q // n_t, q % n_t
+        e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
         acc = ti.Vector.zero(REAL, N_SUMS)
         for j in range(block):
-            i = b * block + j
-            if i < n and active[k] != 0:
+            i = d * n + b * block + j
+            if b * block + j < n and active[q] != 0:
                 nv = normal[i]
-                overlap = e.dot(nv) - clearance_mm - penetration_mm[i]
+                overlap = e.dot(nv) - clearance_mm[d] - penetration_mm[i]
                 contact_level_mm[k, i] = overlap
                 p = 0.0
                 if overlap > 0.0:
-                    stiff = modulus_mpa / thickness_mm[i]
+                    stiff = modulus_mpa[d] / thickness_mm[i]
                     p = stiff * overlap
                     ka = stiff * area_mm2[i]
                     fa = p * area_mm2[i]
@@ -93,7 +100,7 @@ def accumulate_foundation_forces(
                     )
                 pressure_mpa[k, i] = p
         for c in ti.static(range(N_SUMS)):
-            sums[k, c] += acc[c]  # atomic: one add per block
+            sums[q, c] += acc[c]  # atomic: one add per block
 
 
 @ti.kernel
@@ -104,7 +111,7 @@ def accumulate_penetration_change(
     thickness_mm: Scalars,
     penetration_mm: Scalars,
     previous_mm: Scalars,
-    modulus_mpa: REAL,
+    modulus_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
     block: ti.i32,
     sums: ti.types.ndarray(dtype=REAL, ndim=2),
 ):
@@ -114,58 +121,99 @@ def accumulate_penetration_change(
     load is e + H^-1 sum_active K_i A_i dh_i n_i: a Newton step taken before any evaluation,
     which keeps small-load time points in contact when the cup wears by more than their overlap.
 
-    Reads: pressure_mpa (n_t, n) of the last solve; normal, area_mm2, thickness_mm,
-    penetration_mm, previous_mm (n).
-    Writes: sums (n_t, 3) = sum K A dh n [N].
+    Reads: pressure_mpa (n_t, B n) of the last solve; normal, area_mm2, thickness_mm,
+    penetration_mm, previous_mm (B n); modulus_mpa (B) [MPa].
+    Writes: sums (B n_t, 3) = sum K A dh n [N].
     """
-    for k, c in ti.ndrange(sums.shape[0], sums.shape[1]):
-        sums[k, c] = 0.0
-    n = area_mm2.shape[0]
+    for q, c in ti.ndrange(sums.shape[0], sums.shape[1]):
+        sums[q, c] = 0.0
+    n_t = pressure_mpa.shape[0]
+    n = area_mm2.shape[0] // modulus_mpa.shape[0]  # nodes per design
     n_blocks = (n + block - 1) // block
-    for k, b in ti.ndrange(sums.shape[0], n_blocks):
+    for q, b in ti.ndrange(sums.shape[0], n_blocks):
+        d, k = q // n_t, q % n_t
         acc = ti.Vector.zero(REAL, 3)
         for j in range(block):
-            i = b * block + j
-            if i < n and pressure_mpa[k, i] > 0.0:
-                ka = modulus_mpa / thickness_mm[i] * area_mm2[i]
+            i = d * n + b * block + j
+            if b * block + j < n and pressure_mpa[k, i] > 0.0:
+                ka = modulus_mpa[d] / thickness_mm[i] * area_mm2[i]
                 acc += ka * (penetration_mm[i] - previous_mm[i]) * normal[i]
         for c in ti.static(range(3)):
-            sums[k, c] += acc[c]  # atomic: one add per block
+            sums[q, c] += acc[c]  # atomic: one add per block
 
 
 class ElasticFoundationContact:
-    """Elastic-foundation contact on a quasi-uniform hemisphere mesh.
+    """Elastic-foundation contact of one design, or of a batch of designs solved together.
 
+    A batch is B designs of the same node count (each its own mesh, clearance, modulus and
+    load): every Newton step evaluates all B x n_t (design, time point) problems in one launch,
+    and each problem iterates, accepts and converges on its own, exactly as it would alone.
     It has no state tied to the geometry and no coupled creep solve (``couples_creep`` is
     False, so it is not a ``CreepCoupledContactModel``): the loop iterates the implicit creep
     update on plain solves.
 
     Args:
-        inputs: the job in kernel units.
-        mesh: optional mesh to use instead of building one from ``inputs.bearing_nodes``.
+        inputs: the job in kernel units, or one per design of a batch.
+        mesh: optional mesh (one per design for a batch) to use instead of building one from
+            ``inputs.bearing_nodes``.
     """
 
-    def __init__(self, inputs: KernelInputs, mesh: BearingMesh | None = None):
-        self.mesh = mesh or build_hemisphere_mesh(
-            inputs.cup_radius_mm, inputs.bearing_nodes, inputs.thickness_mm
+    def __init__(
+        self,
+        inputs: KernelInputs | Sequence[KernelInputs],
+        mesh: BearingMesh | Sequence[BearingMesh] | None = None,
+    ):
+        designs = [inputs] if isinstance(inputs, KernelInputs) else list(inputs)
+        if mesh is None:
+            meshes = [
+                build_hemisphere_mesh(i.cup_radius_mm, i.bearing_nodes, i.thickness_mm)
+                for i in designs
+            ]
+        else:
+            meshes = [mesh] if isinstance(mesh, BearingMesh) else list(mesh)
+        if len(meshes) != len(designs):
+            raise ValueError(f"{len(designs)} designs but {len(meshes)} meshes")
+        self.designs = designs
+        self.meshes = meshes
+        self.mesh = meshes[0]  # the mesh of a batch of one (ContactModel.mesh)
+        self.clearance_mm = np.array([i.radial_clearance_mm for i in designs])
+        self.modulus_mpa = np.array(
+            [constrained_modulus_mpa(i.elastic_modulus_mpa, i.poisson_ratio) for i in designs]
         )
-        self.clearance_mm = inputs.radial_clearance_mm
-        self.modulus_mpa = constrained_modulus_mpa(inputs.elastic_modulus_mpa, inputs.poisson_ratio)
-        self.tolerance = inputs.force_tolerance
-        self.max_iterations = inputs.max_iterations
+        self.tolerance = np.array([i.force_tolerance for i in designs])
+        self.max_iterations = max(i.max_iterations for i in designs)
         self.iterations = 0  # Newton evaluations of the last solve
         self._previous_mm = None  # penetration at the last solve (for the warm start)
-        self._hessian = None  # Hessian of the last solve, (n_t, 3, 3)
+        self._hessian = None  # Hessian of the last solve, (B n_t, 3, 3)
 
     couples_creep = False
+
+    def select(self, designs: Sequence[int]) -> "ElasticFoundationContact":
+        """The model of the listed designs, with their warm-start memory (see ``CupState.select``)."""
+        out = ElasticFoundationContact(
+            [self.designs[d] for d in designs], [self.meshes[d] for d in designs]
+        )
+        if self._previous_mm is not None and self._hessian is not None:
+            n, n_t = self.mesh.n_nodes, len(self._hessian) // len(self.designs)
+            idx = np.asarray(designs, dtype=np.int64)
+            nodes = (idx[:, None] * n + np.arange(n)[None, :]).ravel()
+            times = (idx[:, None] * n_t + np.arange(n_t)[None, :]).ravel()
+            out._previous_mm = ti.ndarray(REAL, shape=len(nodes))
+            out._previous_mm.from_numpy(np.ascontiguousarray(self._previous_mm.to_numpy()[nodes]))
+            out._hessian = self._hessian[times].copy()
+        return out
 
     def update_geometry(self, state: CupState) -> None:
         """Nothing to do: the foundation reads the penetration at every solve."""
 
+    def _per_problem(self, state: CupState, values: np.ndarray) -> np.ndarray:
+        """A per-design (B,) array repeated for each of its time points: (B n_t,)."""
+        return np.repeat(values, state.n_t)
+
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
         disp = np.ascontiguousarray(disp, dtype=np.float64)
         active = np.ascontiguousarray(active, dtype=np.int32)
-        sums = np.zeros((state.n_t, N_SUMS))
+        sums = np.zeros((state.n_designs * state.n_t, N_SUMS))
         accumulate_foundation_forces(
             state.normal,
             state.area_mm2,
@@ -186,19 +234,23 @@ class ElasticFoundationContact:
         """Head displacement along the load that surely closes the gap near the load line."""
         mag = np.linalg.norm(load, axis=1)
         unit = load / np.maximum(mag, 1e-300)[:, None]
-        h_max = float(state.penetration_mm.to_numpy().max(initial=0.0))
-        stiff = self.modulus_mpa / float(self.mesh.thickness_mm.mean())
-        depth = self.clearance_mm + h_max + mag / (stiff * np.pi * self.mesh.radius_mm**2)
+        pen = state.penetration_mm.to_numpy().reshape(state.n_designs, state.n_nodes)
+        h_max = np.maximum(pen.max(axis=1), 0.0)
+        thickness = np.array([float(m.thickness_mm.mean()) for m in self.meshes])
+        radius = np.array([m.radius_mm for m in self.meshes])
+        stiff = self._per_problem(state, self.modulus_mpa / thickness)
+        reach = self._per_problem(state, self.clearance_mm + h_max)
+        depth = reach + mag / (stiff * np.pi * self._per_problem(state, radius) ** 2)
         return unit * depth[:, None]
 
     def warm_start(self, state: CupState) -> np.ndarray:
         """Last solution plus the Newton step of its Hessian for the wear since then."""
         warm = state.head_disp_mm.to_numpy()
         if self._previous_mm is None or self._previous_mm.shape != state.penetration_mm.shape:
-            self._previous_mm = ti.ndarray(REAL, shape=state.n_nodes)
+            self._previous_mm = ti.ndarray(REAL, shape=state.penetration_mm.shape[0])
             self._hessian = None
         elif self._hessian is not None:
-            lost = np.zeros((state.n_t, 3))
+            lost = np.zeros((len(warm), 3))
             accumulate_penetration_change(
                 state.pressure_mpa,
                 state.normal,
@@ -218,15 +270,21 @@ class ElasticFoundationContact:
         return warm
 
     def solve(self, state: CupState) -> None:
-        """Solve every time point of the cycle; see the module docstring.
+        """Solve every (design, time point) of the cycle; see the module docstring.
 
         Raises:
             ContactSolveError: the load is not balanced to ``force_tolerance`` within
-                ``max_iterations`` Newton evaluations.
+                ``max_iterations`` Newton evaluations; ``designs`` lists the batch's designs
+                that did not balance.
         """
+        if state.n_designs != len(self.designs):
+            raise ValueError(
+                f"the state holds {state.n_designs} designs, the contact model {len(self.designs)}"
+            )
         load = state.load_n.to_numpy()
         mag = np.linalg.norm(load, axis=1)
         loaded = mag > 0.0
+        tolerance = self._per_problem(state, self.tolerance)
         warm = self.warm_start(state)
         guess = self.initial_guess(state, load)
         cand = np.where((np.linalg.norm(warm, axis=1) > 0.0)[:, None], warm, guess)
@@ -257,7 +315,7 @@ class ElasticFoundationContact:
             grad_acc[accept] = grad[accept]
             hess_acc[accept] = hess[accept]
             residual_acc[accept] = residual[accept]
-            done |= accept & (residual <= self.tolerance * mag)
+            done |= accept & (residual <= tolerance * mag)
             if done.all():
                 self.iterations = it
                 state.force_residual_n.from_numpy(grad_acc)
@@ -275,9 +333,13 @@ class ElasticFoundationContact:
             nxt = np.where((trace <= 0.0)[:, None], guess + acc, newton)
             nxt = np.where(accept[:, None], nxt, halved)
             cand = np.where(done[:, None], acc, nxt)
-        worst = float(np.max(residual_acc[loaded] / mag[loaded]))
-        raise ContactSolveError(
+        rel = np.where(loaded, residual_acc / np.maximum(mag, 1e-300), 0.0)
+        worst = float(np.max(rel[loaded]))
+        failed = sorted({int(q) // state.n_t for q in np.flatnonzero(~done)})
+        err = ContactSolveError(
             f"elastic-foundation contact did not balance the load within "
             f"{self.max_iterations} iterations: relative force residual {worst:.3g} > "
-            f"{self.tolerance:.3g}"
+            f"{float(np.max(self.tolerance)):.3g}"
         )
+        err.designs = failed  # type: ignore[attr-defined]
+        raise err

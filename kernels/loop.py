@@ -12,6 +12,12 @@ For every geometry update of the schedule (``kernels.schedule``):
 
 Python loops over updates (about 30 for 5 Mc) and over Newton iterations of the 3-unknown head
 displacement; data crosses between NumPy and Taichi once per update.
+
+One code path for one design and for many: ``_Loop`` runs a batch of B designs that share the
+array shapes and the schedule (``kernels.batch`` groups them), every kernel launch covering all
+of them (``kernels.state`` lays them end to end); ``run_simulation`` is a batch of one. Each
+design keeps its own series, callbacks, stop and checkpoints; a design whose stop is asked
+leaves the batch (rolled back to its last completed update), the others go on.
 """
 
 from __future__ import annotations
@@ -20,7 +26,8 @@ import functools
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import cast
 
 import numpy as np
@@ -34,8 +41,9 @@ from .contact import (
     CreepCoupledContactModel,
     compute_contact_area,
     make_contact_model,
+    meshes_of,
 )
-from .creep import compute_mean_pressure, solve_creep_fixed_point, update_creep
+from .creep import compute_mean_pressure, solve_creep_fixed_point, update_creep_designs
 from .cross_shear import INTERVAL_RULES, compute_cross_shear
 from .errors import SimulationDivergedError, SimulationError, StopRequested
 from .gait import interval_rotations, sample_cycle
@@ -46,42 +54,71 @@ from .runtime import active_arch
 from .schedule import Update, schedule_for
 from .sliding import compute_sliding
 from .state import CupState
-from .wear import accumulate_wear, wear_law
+from .wear import accumulate_wear, compute_wear_rate, wear_law, wear_parameters
 
 logger = logging.getLogger(__name__)
 
 MILLION = 1.0e6
 
 
+Stop = Callable[[], bool] | None
+OnUpdate = Callable[[UpdateReport], None] | None
+
+
 class _Loop:
-    """State and kernel launches of one run; ``run_simulation`` is its public face."""
+    """State and kernel launches of one batch of designs; ``run_batch`` is its public face."""
 
     def __init__(
         self,
-        inputs: KernelInputs,
+        designs: Sequence[KernelInputs],
         model: ContactModel,
-        should_stop: Callable[[], bool] | None = None,
+        should_stop: Sequence[Stop] | None = None,
     ):
-        self.inputs = inputs
+        self.designs = list(designs)
+        first = self.designs[0]
+        self.inputs = first  # what the designs of a batch share (schedule, time points)
         self.model = model
-        self.should_stop = should_stop
-        self.cycle = sample_cycle(inputs.gait, inputs.time_points_per_cycle, inputs.inclination_rad)
-        self.state = CupState(model.mesh, self.cycle.n_t)
-        self.state.load_n.from_numpy(self.cycle.load_cup_n)
-        axis, angle = interval_rotations(self.cycle)
+        self.should_stop = list(should_stop) if should_stop else [None] * len(self.designs)
+        self.cycles = [
+            sample_cycle(i.gait, first.time_points_per_cycle, i.inclination_rad)
+            for i in self.designs
+        ]
+        self.cycle = self.cycles[0]
+        self.state = CupState(meshes_of(model), first.time_points_per_cycle)
+        self.state.load_n.from_numpy(np.concatenate([c.load_cup_n for c in self.cycles]))
+        rotations = [interval_rotations(c) for c in self.cycles]
+        axis = np.concatenate([r[0] for r in rotations])
+        angle = np.concatenate([r[1] for r in rotations])
         s = self.state
         compute_sliding(s.point_ref_mm, s.normal, axis, angle, s.slide_mm, s.slide_dir)
-        self.rule = INTERVAL_RULES[inputs.interval_pressure]
-        self.law = wear_law(inputs.wear_law)
-        self.implicit_creep = inputs.creep and inputs.creep_update == "implicit"
+        self.rule = INTERVAL_RULES[first.interval_pressure]
+        self.law = np.array([wear_law(i.wear_law) for i in self.designs], dtype=np.int32)
+        self.wear_params = np.stack([wear_parameters(i) for i in self.designs])
+        self.creep_on = np.array([int(i.creep) for i in self.designs], dtype=np.int32)
+        self.creep_per_mpa = np.array([i.creep_coefficient_per_mpa for i in self.designs])
+        self.implicit_creep = first.creep and first.creep_update == "implicit"
+        if self.implicit_creep and len(self.designs) > 1:
+            raise ValueError("implicit creep iterates each design alone: batch it as one")
         #: True while state's contact fields belong to the current geometry (the implicit creep
         #: solve ends on it), so the next update need not solve it again.
         self.contact_current = False
         self.contact_solves = 0
+        #: designs whose stop was asked inside the current update
+        self.stopped: set[int] = set()
+        self._snap: dict[str, np.ndarray] | None = None
+
+    @property
+    def n_designs(self) -> int:
+        return len(self.designs)
 
     def check_stop(self) -> None:
-        """Between the stages of an update: a stop asked for lands within one stage."""
-        if self.should_stop is not None and self.should_stop():
+        """Between the stages of an update: a stop asked for lands within one stage. A design
+        asked to stop is noted (it leaves the batch after this update, rolled back); when every
+        design of the batch is, the update is abandoned."""
+        for d, stop in enumerate(self.should_stop):
+            if stop is not None and d not in self.stopped and stop():
+                self.stopped.add(d)
+        if len(self.stopped) == self.n_designs:
             raise StopRequested
 
     # -- one step of the paper's loop each -------------------------------------------------
@@ -94,7 +131,15 @@ class _Loop:
         """Step 2: the cross-shear ratio and the wear depth of one cycle of this contact."""
         s = self.state
         compute_cross_shear(s.pressure_mpa, s.slide_mm, s.slide_dir, self.rule, s.cross_shear)
-        self.law(s, self.inputs, self.rule)
+        compute_wear_rate(
+            s.pressure_mpa,
+            s.slide_mm,
+            self.rule,
+            s.cross_shear,
+            self.law,
+            self.wear_params,
+            s.wear_per_cycle_mm,
+        )
 
     def wear(self, cycles_added: int) -> None:
         """Steps 2-3: the wear rate of this contact, and ``cycles_added`` cycles of it."""
@@ -107,15 +152,15 @@ class _Loop:
 
     def creep(self, cycles_before: int, cycles_added: int) -> None:
         """Step 4: history-mean pressure and the creep depth after ``cycles_added`` more."""
-        s, i = self.state, self.inputs
-        update_creep(
+        s = self.state
+        update_creep_designs(
             s.mean_pressure_mpa,
             float(cycles_before),
             float(cycles_added),
             s.thickness_ref_mm,
-            i.creep_coefficient_per_mpa,
+            self.creep_per_mpa,
             self.log10_minutes(cycles_before + cycles_added),
-            int(i.creep),
+            self.creep_on,
             s.history_pressure_mpa,
             s.creep_mm,
         )
@@ -184,50 +229,74 @@ class _Loop:
         )
         self.model.update_geometry(s)
 
-    def measure(self) -> tuple[np.ndarray, float]:
+    def measure(self) -> tuple[np.ndarray, np.ndarray]:
+        """(B, 6) measures (``kernels.measures``) and (B,) cycle-mean contact areas [mm^2]."""
         s = self.state
-        area = np.zeros(s.n_t)
+        area = np.zeros(s.n_designs * s.n_t)
         compute_contact_area(s.triangle_area_mm2, s.triangles, s.contact_level_mm, BLOCK, area)
-        out = np.zeros(N_MEASURES)
+        out = np.zeros(s.n_designs * N_MEASURES)
         reduce_measures(s.area_mm2, s.wear_mm, s.creep_mm, s.pressure_mpa, BLOCK, out)
-        return out, float(area.mean())
+        return out.reshape(s.n_designs, N_MEASURES), area.reshape(s.n_designs, s.n_t).mean(axis=1)
 
     def log10_minutes(self, cycles: int) -> float:
         minutes = cycles / self.inputs.cycles_per_minute
         return math.log10(minutes) if minutes > 0.0 else 0.0
 
     # -- state in and out ------------------------------------------------------------------
-    def restore(self, cp: Checkpoint) -> None:
+    def restore(self, cps: Sequence[Checkpoint]) -> None:
+        """Every design's state from its checkpoint (one per design, in batch order)."""
         s = self.state
         n = s.n_nodes
-        for name in ("wear_mm", "creep_mm", "history_pressure_mpa"):
-            arr = getattr(cp, name)
-            if arr.shape != (n,):
-                raise ValueError(f"checkpoint field {name} has shape {arr.shape}, expected ({n},)")
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"checkpoint field {name} holds non-finite values")
-        if cp.head_displacement_mm.shape != (s.n_t, 3):
-            raise ValueError(
-                f"checkpoint head_displacement_mm has shape {cp.head_displacement_mm.shape}, "
-                f"expected ({s.n_t}, 3)"
-            )
-        s.wear_mm.from_numpy(cp.wear_mm)
-        s.creep_mm.from_numpy(cp.creep_mm)
-        s.history_pressure_mpa.from_numpy(cp.history_pressure_mpa)
-        s.head_disp_mm.from_numpy(cp.head_displacement_mm)
+        for cp in cps:
+            for name in ("wear_mm", "creep_mm", "history_pressure_mpa"):
+                arr = getattr(cp, name)
+                if arr.shape != (n,):
+                    raise ValueError(
+                        f"checkpoint field {name} has shape {arr.shape}, expected ({n},)"
+                    )
+                if not np.all(np.isfinite(arr)):
+                    raise ValueError(f"checkpoint field {name} holds non-finite values")
+            if cp.head_displacement_mm.shape != (s.n_t, 3):
+                raise ValueError(
+                    f"checkpoint head_displacement_mm has shape {cp.head_displacement_mm.shape}, "
+                    f"expected ({s.n_t}, 3)"
+                )
+        s.wear_mm.from_numpy(np.concatenate([cp.wear_mm for cp in cps]))
+        s.creep_mm.from_numpy(np.concatenate([cp.creep_mm for cp in cps]))
+        s.history_pressure_mpa.from_numpy(np.concatenate([cp.history_pressure_mpa for cp in cps]))
+        s.head_disp_mm.from_numpy(np.concatenate([cp.head_displacement_mm for cp in cps]))
+        self._snap = None
         self.update_geometry()
 
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """The batch's checkpointed arrays in NumPy, copied once per update however many
+        designs ask for their checkpoint."""
+        if self._snap is None:
+            s = self.state
+            self._snap = {
+                name: getattr(s, name).to_numpy()
+                for name in ("wear_mm", "creep_mm", "history_pressure_mpa", "head_disp_mm")
+            }
+        return self._snap
+
     def checkpoint(
-        self, updates_done: int, cycles_done: int, series: dict, with_series: bool = True
+        self,
+        design: int,
+        updates_done: int,
+        cycles_done: int,
+        series: dict,
+        with_series: bool = True,
+        snap: dict[str, np.ndarray] | None = None,
     ) -> Checkpoint:
         s = self.state
+        snap = self.snapshot() if snap is None else snap
         return Checkpoint(
             updates_done=updates_done,
             cycles_done=cycles_done,
-            wear_mm=s.wear_mm.to_numpy(),
-            creep_mm=s.creep_mm.to_numpy(),
-            history_pressure_mpa=s.history_pressure_mpa.to_numpy(),
-            head_displacement_mm=s.head_disp_mm.to_numpy(),
+            wear_mm=s.nodes_of(snap["wear_mm"], design).copy(),
+            creep_mm=s.nodes_of(snap["creep_mm"], design).copy(),
+            history_pressure_mpa=s.nodes_of(snap["history_pressure_mpa"], design).copy(),
+            head_displacement_mm=s.times_of(snap["head_disp_mm"], design).copy(),
             series={k: list(v) for k, v in series.items()} if with_series else {},
         )
 
@@ -244,8 +313,9 @@ class _Loop:
         self.update_geometry()
         s.head_disp_mm.from_numpy(warm)
 
-    def final_fields(self) -> dict[str, np.ndarray]:
-        """Contact, CSR and pressures on the final geometry, with the accumulated depths."""
+    def final_fields(self) -> list[dict[str, np.ndarray]]:
+        """Contact, CSR and pressures on the final geometry, with the accumulated depths, of
+        every design."""
         s = self.state
         if not self.contact_current:  # the implicit creep solve ends on the final geometry
             self.solve_contact()
@@ -253,14 +323,55 @@ class _Loop:
         self.mean_pressure()
         wear = s.wear_mm.to_numpy()
         creep = s.creep_mm.to_numpy()
-        return {
-            "wear_depth_mm": wear,
-            "creep_depth_mm": creep,
-            "total_penetration_mm": wear + creep,
-            "pressure_at_peak_load_mpa": s.pressure_mpa.to_numpy()[self.cycle.peak_index],
-            "cycle_mean_pressure_mpa": s.mean_pressure_mpa.to_numpy(),
-            "cross_shear_ratio": s.cross_shear.to_numpy(),
-        }
+        pressure = s.pressure_mpa.to_numpy()
+        mean_p = s.mean_pressure_mpa.to_numpy()
+        csr = s.cross_shear.to_numpy()
+        out = []
+        for d, cycle in enumerate(self.cycles):
+            w, c = s.nodes_of(wear, d), s.nodes_of(creep, d)
+            out.append(
+                {
+                    "wear_depth_mm": w.copy(),
+                    "creep_depth_mm": c.copy(),
+                    "total_penetration_mm": w + c,
+                    "pressure_at_peak_load_mpa": s.nodes_of(pressure, d)[cycle.peak_index].copy(),
+                    "cycle_mean_pressure_mpa": s.nodes_of(mean_p, d).copy(),
+                    "cross_shear_ratio": s.nodes_of(csr, d).copy(),
+                }
+            )
+        return out
+
+    def take(self, designs: Sequence[int]) -> _Loop:
+        """A loop of the listed designs only, their state and warm start carried over."""
+        if list(designs) == list(range(self.n_designs)):
+            return self
+        select = getattr(self.model, "select", None)
+        if select is None:
+            raise TypeError(f"{type(self.model).__name__} runs one design at a time")
+        out = object.__new__(_Loop)
+        out.__dict__.update(self.__dict__)
+        out.designs = [self.designs[d] for d in designs]
+        out.model = select(designs)
+        out.should_stop = [self.should_stop[d] for d in designs]
+        out.cycles = [self.cycles[d] for d in designs]
+        out.cycle = out.cycles[0]
+        out.state = self.state.select(designs, meshes_of(out.model))
+        out.law, out.creep_on = self.law[list(designs)], self.creep_on[list(designs)]
+        out.wear_params = self.wear_params[list(designs)]
+        out.creep_per_mpa = self.creep_per_mpa[list(designs)]
+        out.stopped = {j for j, d in enumerate(designs) if d in self.stopped}
+        out._snap = None
+        return out
+
+
+@dataclass
+class _Design:
+    """The bookkeeping of one design of a batch: its callbacks, series and outcome."""
+
+    on_update: OnUpdate
+    resume: Checkpoint | None
+    series: dict[str, list[float]]
+    outcome: SimulationResult | BaseException | None = None
 
 
 def run_simulation(
@@ -271,7 +382,7 @@ def run_simulation(
     should_stop: Callable[[], bool] | None = None,
     contact_model: ContactModel | None = None,
 ) -> SimulationResult:
-    """Run the wear and creep simulation of one bearing.
+    """Run the wear and creep simulation of one bearing (a batch of one, ``run_batch``).
 
     Args:
         inputs: the job in kernel units (``JobSpec.to_kernel_inputs()``).
@@ -291,84 +402,213 @@ def run_simulation(
         RuntimeError: ``init_runtime`` was not called.
         StopRequested: ``should_stop`` was True before the first update completed.
     """
+    (outcome,) = run_batch(
+        [inputs],
+        on_update=[on_update],
+        resume=[resume],
+        should_stop=[should_stop],
+        contact_model=contact_model,
+    )
+    if isinstance(outcome, BaseException):
+        raise outcome
+    return outcome
+
+
+def run_batch(
+    designs: Sequence[KernelInputs],
+    *,
+    on_update: Sequence[OnUpdate] | None = None,
+    resume: Sequence[Checkpoint | None] | None = None,
+    should_stop: Sequence[Stop] | None = None,
+    contact_model: ContactModel | None = None,
+) -> list[SimulationResult | BaseException]:
+    """Run designs that share array shapes and schedule in the same kernel launches.
+
+    The designs must agree in what ``kernels.batch.group_key`` groups on (node count, time
+    points, schedule, contact model, ...); ``kernels.batch.run_designs`` groups any list. Each
+    argument list is per design (``run_simulation``'s arguments); resumed designs must all
+    resume from the same update.
+
+    Returns:
+        Per design, its ``SimulationResult``, or the ``StopRequested`` of a design stopped
+        before its first update completed. A ``SimulationError`` of any design, or an
+        exception of a callback, is raised for the batch (``run_designs`` then runs its
+        designs one by one, so that only the failing one fails).
+    """
     arch = active_arch()
     if arch is None:
         raise RuntimeError("call kernels.init_runtime() before run_simulation()")
-    model = contact_model or make_contact_model(inputs)
-    loop = _Loop(inputs, model, should_stop)
-    schedule = schedule_for(inputs)
-    series: dict[str, list[float]] = {name: [] for name in SERIES_UNITS}
+    designs = list(designs)
+    b = len(designs)
+    resumes = list(resume) if resume is not None else [None] * b
+    callbacks = list(on_update) if on_update is not None else [None] * b
+    stops = list(should_stop) if should_stop is not None else [None] * b
+    if not (len(resumes) == len(callbacks) == len(stops) == b):
+        raise ValueError("run_batch takes one on_update, resume and should_stop per design")
+    if len({None if r is None else r.updates_done for r in resumes}) > 1:
+        raise ValueError("the designs of a batch resume from the same update (or none)")
+    model = contact_model or make_contact_model_for(designs)
+    loop = _Loop(designs, model, stops)
+    schedule = schedule_for(designs[0])
+    book = [
+        _Design(on_update=cb, resume=r, series={name: [] for name in SERIES_UNITS})
+        for cb, r in zip(callbacks, resumes, strict=True)
+    ]
     start_index, cycles_done = 0, 0
-    if resume is not None:
-        if resume.updates_done > len(schedule):
+    if resumes[0] is not None:
+        first = resumes[0]
+        if first.updates_done > len(schedule):
             raise ValueError(
-                f"checkpoint has {resume.updates_done} updates but the schedule has {len(schedule)}"
+                f"checkpoint has {first.updates_done} updates but the schedule has {len(schedule)}"
             )
-        loop.restore(resume)
-        start_index, cycles_done = resume.updates_done, resume.cycles_done
-        series = {name: list(resume.series.get(name, [])) for name in SERIES_UNITS}
+        loop.restore([r for r in resumes if r is not None])
+        start_index, cycles_done = first.updates_done, first.cycles_done
+        for entry, r in zip(book, resumes, strict=True):
+            assert r is not None
+            entry.series = {name: list(r.series.get(name, [])) for name in SERIES_UNITS}
 
+    running = list(range(b))  # batch position -> index into ``book``
     loop.compile_kernels(cycles_done)
-    completed = True
+    loop.stopped.clear()  # a stop asked while compiling lands in the first update
     t0 = time.perf_counter()
     for index in range(start_index, len(schedule)):
         upd = schedule[index]
-        before = loop.checkpoint(index, cycles_done, {}, False) if should_stop else None
+        watched = any(stop is not None for stop in loop.should_stop)
+        before = loop.snapshot() if watched else None
         try:
-            row = _advance(loop, upd, cycles_done, series)
+            rows = _advance(loop, upd, cycles_done, [book[j].series for j in running])
         except SimulationError as err:
             err.cycle = cycles_done if err.cycle is None else err.cycle
             raise
         except StopRequested:
-            if index == start_index and resume is None:
-                raise
-            assert before is not None  # only a should_stop raises it
-            loop.restore(before)  # the interrupted update leaves no trace
-            loop.contact_current = False
-            completed = False
-            break
+            rows = None  # every design of the batch asked to stop inside this update
         cycles_done = upd.cycles_end
-        if on_update is not None:
-            on_update(
-                UpdateReport(
-                    updates_done=index + 1,
-                    updates_total=len(schedule),
-                    cycles_done=cycles_done,
-                    cycles_total=inputs.cycles,
-                    phase=upd.phase,
-                    elapsed_s=time.perf_counter() - t0,
-                    latest=row,
-                    make_checkpoint=functools.partial(
-                        loop.checkpoint, index + 1, cycles_done, series
-                    ),
-                )
-            )
-        if should_stop is not None and index + 1 < len(schedule) and should_stop():
-            completed = False
-            break
+        leaving: dict[int, bool] = {}  # batch position -> rolled back
+        for pos in range(loop.n_designs):
+            if rows is None or pos in loop.stopped:
+                leaving[pos] = True
+        if rows is not None:
+            for pos, j in enumerate(running):
+                if pos in leaving:
+                    continue
+                entry = book[j]
+                if entry.on_update is not None:
+                    entry.on_update(
+                        UpdateReport(
+                            updates_done=index + 1,
+                            updates_total=len(schedule),
+                            cycles_done=cycles_done,
+                            cycles_total=designs[j].cycles,
+                            phase=upd.phase,
+                            elapsed_s=time.perf_counter() - t0,
+                            latest=rows[pos],
+                            make_checkpoint=functools.partial(
+                                loop.checkpoint, pos, index + 1, cycles_done, entry.series
+                            ),
+                        )
+                    )
+                stop = loop.should_stop[pos]
+                if stop is not None and index + 1 < len(schedule) and stop():
+                    leaving[pos] = False
+        if not leaving:
+            continue
+        for pos, rolled_back in leaving.items():
+            j = running[pos]
+            entry = book[j]
+            if rolled_back and index == start_index and entry.resume is None:
+                entry.outcome = StopRequested()
+                continue
+            alone = loop.take([pos]) if loop.n_designs > 1 else loop
+            if rolled_back:
+                assert before is not None  # only a should_stop rolls back
+                # the interrupted update leaves no trace
+                alone.restore([loop.checkpoint(pos, index, 0, {}, False, snap=before)])
+                alone.contact_current = False
+                if rows is not None:  # its rows of the abandoned update were appended
+                    for values in entry.series.values():
+                        del values[len(entry.series["cycles"]) - 1 :]
+                cycles = upd.cycles_end - upd.cycles_added
+            else:
+                cycles = cycles_done
+            entry.outcome = _finish(alone, entry, cycles, start_index, arch, time.perf_counter() - t0)
+        keep = [pos for pos in range(loop.n_designs) if pos not in leaving]
+        if not keep:
+            return [entry.outcome for entry in book]  # type: ignore[misc]
+        running = [running[pos] for pos in keep]
+        loop = loop.take(keep)
+        loop.stopped.clear()
     loop_wall_s = time.perf_counter() - t0
-    loop.should_stop = None  # the final fields are computed whatever was asked
+    for pos, result in enumerate(_finish_all(loop, [book[j] for j in running], cycles_done,
+                                             start_index, arch, loop_wall_s)):  # fmt: skip
+        book[running[pos]].outcome = result
+    return [entry.outcome for entry in book]  # type: ignore[misc]
+
+
+def make_contact_model_for(designs: Sequence[KernelInputs]) -> ContactModel:
+    """The contact model of a batch: the foundation takes the whole batch, any other model
+    (the FE one) one design."""
+    if len(designs) == 1:
+        return make_contact_model(designs[0])
+    if designs[0].contact_model != "elastic_foundation":
+        raise ValueError(
+            f"contact model {designs[0].contact_model!r} runs one design at a time, "
+            f"not a batch of {len(designs)}"
+        )
+    from .foundation import ElasticFoundationContact
+
+    return ElasticFoundationContact(designs)
+
+
+def _finish(
+    loop: _Loop, entry: _Design, cycles_done: int, start_index: int, arch: str, wall_s: float
+) -> SimulationResult:
+    """The result of a design leaving the batch alone (``loop`` holds only it)."""
+    return _finish_all(loop, [entry], cycles_done, start_index, arch, wall_s, completed=False)[0]
+
+
+def _finish_all(
+    loop: _Loop,
+    entries: Sequence[_Design],
+    cycles_done: int,
+    start_index: int,
+    arch: str,
+    wall_s: float,
+    completed: bool = True,
+) -> list[SimulationResult]:
+    """The results of every design of ``loop`` (``entries`` in batch order)."""
+    loop.should_stop = [None] * loop.n_designs  # the final fields are computed whatever was asked
+    loop.stopped.clear()
     fields = loop.final_fields()
-    final_cp = loop.checkpoint(
-        start_index if not series["cycles"] else len(series["cycles"]), cycles_done, series
-    )
-    arrays = {k: np.asarray(v, dtype=np.float64) for k, v in series.items()}
-    return SimulationResult(
-        series=arrays,
-        fields=fields,
-        points_mm=loop.state.point_mm.to_numpy(),
-        triangles=model.mesh.triangles.copy(),
-        summary=summarise(arrays, model.mesh.n_nodes, loop.cycle.n_t),
-        completed=completed,
-        arch=arch,
-        loop_wall_s=loop_wall_s,
-        checkpoint=final_cp,
-        contact_solves=loop.contact_solves,
-    )
+    points = loop.state.point_mm.to_numpy()
+    meshes = meshes_of(loop.model)
+    out = []
+    for d, entry in enumerate(entries):
+        series = entry.series
+        updates = start_index if not series["cycles"] else len(series["cycles"])
+        arrays = {k: np.asarray(v, dtype=np.float64) for k, v in series.items()}
+        out.append(
+            SimulationResult(
+                series=arrays,
+                fields=fields[d],
+                points_mm=loop.state.nodes_of(points, d).copy(),
+                triangles=meshes[d].triangles.copy(),
+                summary=summarise(arrays, meshes[d].n_nodes, loop.cycles[d].n_t),
+                completed=completed,
+                arch=arch,
+                loop_wall_s=wall_s,
+                checkpoint=loop.checkpoint(d, updates, cycles_done, series),
+                contact_solves=loop.contact_solves,
+            )
+        )
+    return out
 
 
-def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict[str, float]:
-    """One geometry update: contact, wear, creep, geometry; appends and returns the series row."""
+def _advance(
+    loop: _Loop, upd: Update, cycles_before: int, series: Sequence[dict]
+) -> list[dict[str, float]]:
+    """One geometry update of every design: contact, wear, creep, geometry; appends and returns
+    each design's series row."""
+    loop._snap = None
     if not loop.contact_current:
         loop.solve_contact()  # a ContactSolveError gets its cycle in run_simulation
     loop.contact_current = False
@@ -378,26 +618,32 @@ def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict
         loop.creep_implicit(cycles_before, upd.cycles_added)
     else:
         loop.creep(cycles_before, upd.cycles_added)
-    (v_w, v_c, m_h, m_w, m_c, p_max), area = loop.measure()
+    measures, areas = loop.measure()
     loop.update_geometry()
-    if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):
-        raise SimulationDivergedError("wear or creep became non-finite", cycle=upd.cycles_end)
-    prev_w = series["wear_volume_mm3"][-1] if series["wear_volume_mm3"] else 0.0
-    row = {
-        "cycles": float(upd.cycles_end),
-        "wear_volume_mm3": v_w,
-        "creep_volume_mm3": v_c,
-        "total_volume_change_mm3": v_w + v_c,
-        "max_linear_penetration_mm": m_h,
-        "max_wear_depth_mm": m_w,
-        "max_creep_mm": m_c,
-        "peak_pressure_mpa": p_max,
-        "mean_contact_area_mm2": area,
-        "wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION,
-    }
-    for name, value in row.items():
-        series[name].append(float(value))
-    return row
+    loop._snap = None
+    rows = []
+    for d, ((v_w, v_c, m_h, m_w, m_c, p_max), area) in enumerate(zip(measures, areas)):
+        if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):
+            err = SimulationDivergedError("wear or creep became non-finite", cycle=upd.cycles_end)
+            err.designs = [d]  # type: ignore[attr-defined]
+            raise err
+        prev_w = series[d]["wear_volume_mm3"][-1] if series[d]["wear_volume_mm3"] else 0.0
+        row = {
+            "cycles": float(upd.cycles_end),
+            "wear_volume_mm3": v_w,
+            "creep_volume_mm3": v_c,
+            "total_volume_change_mm3": v_w + v_c,
+            "max_linear_penetration_mm": m_h,
+            "max_wear_depth_mm": m_w,
+            "max_creep_mm": m_c,
+            "peak_pressure_mpa": p_max,
+            "mean_contact_area_mm2": area,
+            "wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION,
+        }
+        for name, value in row.items():
+            series[d][name].append(float(value))
+        rows.append(row)
+    return rows
 
 
 def summarise(series: dict[str, np.ndarray], n_nodes: int, n_t: int) -> dict:

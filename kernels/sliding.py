@@ -41,17 +41,21 @@ def compute_sliding(
 ):
     """Sliding distance and direction of every node over every interval.
 
-    Reads: point_mm, normal (n) [mm], [-]; axis (n_t, 3) [-]; angle_rad (n_t) [rad].
-    Writes: slide_mm (n, n_t) [mm]; slide_dir (n, n_t): the unit direction's components on the
-    node's tangent basis (t1, t2) [-].
+    Reads: point_mm, normal (B n) [mm], [-]; axis (B n_t, 3) [-]; angle_rad (B n_t) [rad]:
+    each design's own kinematics, design d's interval k at d n_t + k.
+    Writes: slide_mm (B n, n_t) [mm]; slide_dir (B n, n_t): the unit direction's components on
+    the node's tangent basis (t1, t2) [-].
     """
-    for i, k in ti.ndrange(slide_mm.shape[0], slide_mm.shape[1]):
+    n_t = slide_mm.shape[1]
+    n = slide_mm.shape[0] // (angle_rad.shape[0] // n_t)  # nodes per design
+    for i, k in ti.ndrange(slide_mm.shape[0], n_t):
         x = point_mm[i]
         t1, t2 = tangent_basis(normal[i])
-        w = ti.Vector([axis[k, 0], axis[k, 1], axis[k, 2]], dt=REAL)
+        q = (i // n) * n_t + k
+        w = ti.Vector([axis[q, 0], axis[q, 1], axis[q, 2]], dt=REAL)
         velocity = w.cross(x)
         speed = velocity.norm()
-        arc = angle_rad[k] * speed
+        arc = angle_rad[q] * speed
         direction = ti.Vector.zero(REAL, 2)
         if speed > 1e-14 * x.norm():
             direction = ti.Vector([velocity.dot(t1), velocity.dot(t2)], dt=REAL) / speed

@@ -1,11 +1,22 @@
 """``CupState``: one Taichi ndarray per nodal or per-time-point quantity; no physics here.
 
-Shapes: ``n`` bearing-surface nodes, ``n_t`` time points of one gait cycle, ``m`` triangles.
-Per-(time point, node) arrays written by the contact models are (n_t, n); the sliding, read only
-per node, is (n, n_t). Sliding directions are stored in each node's tangent basis
-(``kernels.sliding.tangent_basis``).
+A state holds a batch of B designs (B = 1 for a single run) that share the node count ``n``,
+the triangle count ``m`` and the time points ``n_t``. Designs are laid end to end along the
+node axis: node i of design d is entry d n + i of every nodal array, triangle t of design d is
+entry d m + t (its corners hold batch-wide node indices) and time point k of design d is entry
+d n_t + k of the per-time-point arrays (load, head displacement, force residual). So a kernel
+that works node by node needs no design index at all, and one with per-design data reads the
+design from the index (d = i // n). With B = 1 the layout is the single-design one.
+
+Shapes (N = B n): nodal (N,); per-(time point, node) arrays written by the contact models are
+(n_t, N); the sliding, read only per node, is (N, n_t); per-(design, time point) (B n_t,).
+Sliding directions are stored in each node's tangent basis (``kernels.sliding.tangent_basis``).
 Interval k runs from time point k to time point (k+1) mod n_t (the cycle is periodic).
 """
+
+from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 import taichi as ti
@@ -13,53 +24,117 @@ import taichi as ti
 from .mesh import BearingMesh, triangle_areas
 from .runtime import IVEC3, REAL, VEC2, VEC3
 
+#: Arrays whose leading axis is the batch-wide node axis, (N, ...).
+NODE_MAJOR = (
+    "normal", "point_ref_mm", "point_mm", "area_mm2", "thickness_ref_mm", "thickness_mm",
+    "wear_mm", "creep_mm", "penetration_mm", "history_pressure_mpa", "slide_mm", "slide_dir",
+    "cross_shear", "wear_per_cycle_mm", "mean_pressure_mpa",
+)  # fmt: skip
+#: Arrays (B n_t, ...) of one entry per (design, time point).
+TIME_MAJOR = ("load_n", "head_disp_mm", "force_residual_n")
+#: Arrays (n_t, N): time point first, then the batch-wide node axis.
+TIME_BY_NODE = ("pressure_mpa", "contact_level_mm")
+
 
 class CupState:
-    """Arrays of the wear loop. Make it after ``init_runtime``.
+    """Arrays of the wear loop for one design or a batch of them. Make it after ``init_runtime``.
 
     Ndarrays rather than fields, so that kernels compile once per process and not once per run
     (see ``kernels.runtime``); they have the same ``to_numpy``/``from_numpy`` bridges.
+
+    Args:
+        mesh: the design's mesh, or one mesh per design of the batch (same node and triangle
+            counts).
+        n_t: time points of one gait cycle [-].
     """
 
-    def __init__(self, mesh: BearingMesh, n_t: int):
-        n, m = mesh.n_nodes, mesh.n_triangles
-        self.n_nodes, self.n_t, self.n_triangles = n, n_t, m
+    def __init__(self, mesh: BearingMesh | Sequence[BearingMesh], n_t: int):
+        meshes = [mesh] if isinstance(mesh, BearingMesh) else list(mesh)
+        if not meshes:
+            raise ValueError("a CupState needs at least one mesh")
+        n, m = meshes[0].n_nodes, meshes[0].n_triangles
+        for j, other in enumerate(meshes):
+            if (other.n_nodes, other.n_triangles) != (n, m):
+                raise ValueError(
+                    f"design {j} of the batch has {other.n_nodes} nodes and {other.n_triangles} "
+                    f"triangles, design 0 has {n} and {m}: a batch shares the mesh size"
+                )
+        b = len(meshes)
+        #: designs in the batch; nodes, time points and triangles of each design
+        self.n_designs, self.n_nodes, self.n_t, self.n_triangles = b, n, n_t, m
+        big = b * n
         # geometry (unworn reference and current)
-        self.normal = ti.ndarray(VEC3, shape=n)  # unit outward normal, unworn [-]
-        self.point_ref_mm = ti.ndarray(VEC3, shape=n)  # unworn position [mm]
-        self.point_mm = ti.ndarray(VEC3, shape=n)  # worn position [mm]
-        self.area_mm2 = ti.ndarray(REAL, shape=n)  # nodal area, unworn [mm^2]
-        self.thickness_ref_mm = ti.ndarray(REAL, shape=n)  # unworn PE thickness [mm]
-        self.thickness_mm = ti.ndarray(REAL, shape=n)  # current PE thickness [mm]
-        self.triangles = ti.ndarray(IVEC3, shape=m)
-        self.triangle_area_mm2 = ti.ndarray(REAL, shape=m)  # unworn triangle area [mm^2]
+        self.normal = ti.ndarray(VEC3, shape=big)  # unit outward normal, unworn [-]
+        self.point_ref_mm = ti.ndarray(VEC3, shape=big)  # unworn position [mm]
+        self.point_mm = ti.ndarray(VEC3, shape=big)  # worn position [mm]
+        self.area_mm2 = ti.ndarray(REAL, shape=big)  # nodal area, unworn [mm^2]
+        self.thickness_ref_mm = ti.ndarray(REAL, shape=big)  # unworn PE thickness [mm]
+        self.thickness_mm = ti.ndarray(REAL, shape=big)  # current PE thickness [mm]
+        self.triangles = ti.ndarray(IVEC3, shape=b * m)  # batch-wide node indices
+        self.triangle_area_mm2 = ti.ndarray(REAL, shape=b * m)  # unworn triangle area [mm^2]
         # accumulated state
-        self.wear_mm = ti.ndarray(REAL, shape=n)  # accumulated wear depth [mm]
-        self.creep_mm = ti.ndarray(REAL, shape=n)  # creep depth [mm]
-        self.penetration_mm = ti.ndarray(REAL, shape=n)  # wear + creep [mm]
-        self.history_pressure_mpa = ti.ndarray(REAL, shape=n)  # p', history-mean pressure [MPa]
-        # one gait cycle
-        self.load_n = ti.ndarray(VEC3, shape=n_t)  # load on the head, cup frame [N]
-        self.head_disp_mm = ti.ndarray(VEC3, shape=n_t)  # head-centre displacement, cup frame [mm]
-        self.force_residual_n = ti.ndarray(VEC3, shape=n_t)  # sum p A n - F [N]
-        self.pressure_mpa = ti.ndarray(REAL, shape=(n_t, n))  # contact pressure [MPa]
-        self.contact_level_mm = ti.ndarray(REAL, shape=(n_t, n))  # >0 in contact, <0 open [mm]
-        # sliding of interval k, node-major (n, n_t): the per-node wear kernel reads a node's
+        self.wear_mm = ti.ndarray(REAL, shape=big)  # accumulated wear depth [mm]
+        self.creep_mm = ti.ndarray(REAL, shape=big)  # creep depth [mm]
+        self.penetration_mm = ti.ndarray(REAL, shape=big)  # wear + creep [mm]
+        self.history_pressure_mpa = ti.ndarray(REAL, shape=big)  # p', history-mean [MPa]
+        # one gait cycle, per (design, time point)
+        self.load_n = ti.ndarray(VEC3, shape=b * n_t)  # load on the head, cup frame [N]
+        self.head_disp_mm = ti.ndarray(VEC3, shape=b * n_t)  # head-centre displacement [mm]
+        self.force_residual_n = ti.ndarray(VEC3, shape=b * n_t)  # sum p A n - F [N]
+        self.pressure_mpa = ti.ndarray(REAL, shape=(n_t, big))  # contact pressure [MPa]
+        self.contact_level_mm = ti.ndarray(REAL, shape=(n_t, big))  # >0 in contact [mm]
+        # sliding of interval k, node-major (N, n_t): the per-node wear kernel reads a node's
         # whole cycle contiguously
-        self.slide_mm = ti.ndarray(REAL, shape=(n, n_t))  # sliding distance [mm]
-        self.slide_dir = ti.ndarray(VEC2, shape=(n, n_t))  # unit direction, tangent basis [-]
+        self.slide_mm = ti.ndarray(REAL, shape=(big, n_t))  # sliding distance [mm]
+        self.slide_dir = ti.ndarray(VEC2, shape=(big, n_t))  # unit direction, tangent basis
         # per-cycle results
-        self.cross_shear = ti.ndarray(REAL, shape=n)  # CSR [-]
-        self.wear_per_cycle_mm = ti.ndarray(REAL, shape=n)  # wear depth per cycle [mm]
-        self.mean_pressure_mpa = ti.ndarray(REAL, shape=n)  # cycle-mean pressure [MPa]
-        self._load_mesh(mesh)
+        self.cross_shear = ti.ndarray(REAL, shape=big)  # CSR [-]
+        self.wear_per_cycle_mm = ti.ndarray(REAL, shape=big)  # wear depth per cycle [mm]
+        self.mean_pressure_mpa = ti.ndarray(REAL, shape=big)  # cycle-mean pressure [MPa]
+        self._load_meshes(meshes)
 
-    def _load_mesh(self, mesh: BearingMesh) -> None:
-        self.normal.from_numpy(mesh.normals.astype(np.float64))
-        self.point_ref_mm.from_numpy(mesh.points_mm.astype(np.float64))
-        self.point_mm.from_numpy(mesh.points_mm.astype(np.float64))
-        self.area_mm2.from_numpy(mesh.node_area_mm2.astype(np.float64))
-        self.thickness_ref_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
-        self.thickness_mm.from_numpy(mesh.thickness_mm.astype(np.float64))
-        self.triangles.from_numpy(mesh.triangles.astype(np.int32))
-        self.triangle_area_mm2.from_numpy(triangle_areas(mesh.points_mm, mesh.triangles))
+    def _load_meshes(self, meshes: list[BearingMesh]) -> None:
+        def cat(name: str) -> np.ndarray:
+            return np.concatenate([getattr(mesh, name) for mesh in meshes]).astype(np.float64)
+
+        points = cat("points_mm")
+        self.normal.from_numpy(cat("normals"))
+        self.point_ref_mm.from_numpy(points)
+        self.point_mm.from_numpy(points)
+        self.area_mm2.from_numpy(cat("node_area_mm2"))
+        self.thickness_ref_mm.from_numpy(cat("thickness_mm"))
+        self.thickness_mm.from_numpy(cat("thickness_mm"))
+        offset = self.n_nodes * np.arange(len(meshes))
+        tris = np.concatenate([mesh.triangles + off for mesh, off in zip(meshes, offset)])
+        self.triangles.from_numpy(tris.astype(np.int32))
+        self.triangle_area_mm2.from_numpy(
+            np.concatenate([triangle_areas(mesh.points_mm, mesh.triangles) for mesh in meshes])
+        )
+
+    # -- the NumPy view of one design ----------------------------------------------------------
+    def nodes_of(self, array: np.ndarray, design: int) -> np.ndarray:
+        """Design ``design``'s part of a nodal (N, ...) or (n_t, N) NumPy copy of an array."""
+        n = self.n_nodes
+        if array.shape[0] == self.n_designs * n:
+            return array[design * n : (design + 1) * n]
+        return array[:, design * n : (design + 1) * n]
+
+    def times_of(self, array: np.ndarray, design: int) -> np.ndarray:
+        """Design ``design``'s part of a (B n_t, ...) NumPy copy of an array."""
+        return array[design * self.n_t : (design + 1) * self.n_t]
+
+    def select(self, designs: Sequence[int], meshes: Sequence[BearingMesh]) -> CupState:
+        """A new state of the listed designs (``meshes`` are theirs), every array copied over:
+        how a design leaves a batch, or the batch shrinks to the designs still running."""
+        out = CupState(list(meshes), self.n_t)
+        idx = np.asarray(designs, dtype=np.int64)
+        nodes = (idx[:, None] * self.n_nodes + np.arange(self.n_nodes)[None, :]).ravel()
+        times = (idx[:, None] * self.n_t + np.arange(self.n_t)[None, :]).ravel()
+        for name in NODE_MAJOR:
+            getattr(out, name).from_numpy(np.ascontiguousarray(getattr(self, name).to_numpy()[nodes]))
+        for name in TIME_MAJOR:
+            getattr(out, name).from_numpy(np.ascontiguousarray(getattr(self, name).to_numpy()[times]))
+        for name in TIME_BY_NODE:
+            full = getattr(self, name).to_numpy()
+            getattr(out, name).from_numpy(np.ascontiguousarray(full[:, nodes]))
+        return out

@@ -17,21 +17,19 @@ The depth of one representative cycle is multiplied by the cycles of the update 
 5 Mc run adds ~30 increments, never 5e6: in float32, 5e6 adds of 1e-7 mm give 0.4765 mm, not
 0.5 mm (docs/model.md §4.5).
 
-One kernel per step: each law's ``compute_wear_rate_*`` writes the depth of one cycle, and
-``accumulate_wear`` adds an interval's cycles of it. ``WEAR_LAWS`` maps ``wear_law.kind`` to the
-function that launches a law; to add a law, write its kernel and register it there (and add the
-name to ``schemas.material.WearLaw.kind``).
+One kernel per step: ``compute_wear_rate`` writes the depth of one cycle of every design of a
+batch, each by its own law and constants (``WEAR_LAWS`` maps ``wear_law.kind`` to its code), and
+``accumulate_wear`` adds an interval's cycles of it. ``compute_wear_rate_contact_area`` and
+``compute_wear_rate_archard`` launch it on a batch of one.
 """
 
-from collections.abc import Callable
-
+import numpy as np
 import taichi as ti
 
 from hipwear.schemas.kernel_inputs import KernelInputs
 
 from .cross_shear import interval_value
 from .runtime import REAL, Scalars, ScalarsKN, ScalarsNK
-from .state import CupState
 
 
 @ti.func
@@ -55,45 +53,80 @@ def interval_sums(i: ti.i32, pressure_mpa: ti.template(), slide_mm: ti.template(
     return sliding_in_contact, work
 
 
+#: ``wear_law.kind`` -> its code inside ``compute_wear_rate``; to add a law, give it a code,
+#: a branch there and its constants in ``wear_parameters`` (and add the name to
+#: ``schemas.material.WearLaw.kind``).
+WEAR_LAWS: dict[str, int] = {"contact_area": 0, "archard": 1}
+#: Columns of the per-design wear constants: C(CSR)'s offset, slope, exponent and scale [-],
+#: then Archard's k [mm^3/(N mm)].
+N_WEAR_PARAMS = 5
+
+
 @ti.kernel
-def compute_wear_rate_contact_area(
+def compute_wear_rate(
     pressure_mpa: ScalarsKN,
     slide_mm: ScalarsNK,
     rule: ti.i32,
     cross_shear: Scalars,
-    csr_offset: REAL,
-    csr_slope: REAL,
-    csr_exponent: REAL,
-    csr_scale: REAL,
+    law: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    params: ti.types.ndarray(dtype=REAL, ndim=2),
     wear_per_cycle_mm: Scalars,
 ):
-    """Contact-area law: C(CSR) times the sliding in contact, per cycle.
+    """Wear depth of one cycle at every node, by each design's own law and constants.
 
-    Reads: pressure_mpa (n_t, n); slide_mm (n, n_t); cross_shear (n) [-].
-    Writes: wear_per_cycle_mm (n) [mm/cycle].
+    Contact-area law (code 0): C(CSR) times the sliding in contact; Archard (code 1): k times
+    the work sum p~ L.
+
+    Reads: pressure_mpa (n_t, B n); slide_mm (B n, n_t); cross_shear (B n) [-]; law (B);
+    params (B, 5): offset, slope, exponent, scale [-], k [mm^3/(N mm)] of each design.
+    Writes: wear_per_cycle_mm (B n) [mm/cycle].
     """
+    n = wear_per_cycle_mm.shape[0] // law.shape[0]  # nodes per design
     for i in range(wear_per_cycle_mm.shape[0]):
-        sliding_in_contact, _ = interval_sums(i, pressure_mpa, slide_mm, rule)
-        c = wear_coefficient(cross_shear[i], csr_offset, csr_slope, csr_exponent, csr_scale)
-        wear_per_cycle_mm[i] = c * sliding_in_contact
+        d = i // n
+        sliding_in_contact, work = interval_sums(i, pressure_mpa, slide_mm, rule)
+        rate = 0.0
+        if law[d] == 0:
+            c = wear_coefficient(
+                cross_shear[i], params[d, 0], params[d, 1], params[d, 2], params[d, 3]
+            )
+            rate = c * sliding_in_contact
+        else:
+            rate = params[d, 4] * work
+        wear_per_cycle_mm[i] = rate
 
 
-@ti.kernel
+def wear_parameters(inputs: KernelInputs) -> np.ndarray:
+    """The (5,) wear constants of one design, in ``compute_wear_rate``'s column order."""
+    return np.array(
+        [
+            inputs.csr_offset,
+            inputs.csr_slope,
+            inputs.csr_exponent,
+            inputs.csr_scale,
+            inputs.archard_factor_mm3_per_nmm,
+        ]
+    )
+
+
+def compute_wear_rate_contact_area(
+    pressure_mpa, slide_mm, rule, cross_shear, csr_offset, csr_slope, csr_exponent, csr_scale,
+    wear_per_cycle_mm,
+) -> None:  # fmt: skip
+    """Contact-area law on a batch of one: ``compute_wear_rate`` with code 0."""
+    params = np.array([[csr_offset, csr_slope, csr_exponent, csr_scale, 0.0]])
+    law = np.zeros(1, dtype=np.int32)
+    compute_wear_rate(pressure_mpa, slide_mm, rule, cross_shear, law, params, wear_per_cycle_mm)
+
+
 def compute_wear_rate_archard(
-    pressure_mpa: ScalarsKN,
-    slide_mm: ScalarsNK,
-    rule: ti.i32,
-    archard_mm3_per_nmm: REAL,
-    wear_per_cycle_mm: Scalars,
-):
-    """Archard law: k times the work sum p~ L, per cycle.
-
-    Reads: pressure_mpa (n_t, n); slide_mm (n, n_t).
-    Writes: wear_per_cycle_mm (n) [mm/cycle].
-    """
-    for i in range(wear_per_cycle_mm.shape[0]):
-        _, work = interval_sums(i, pressure_mpa, slide_mm, rule)
-        wear_per_cycle_mm[i] = archard_mm3_per_nmm * work
+    pressure_mpa, slide_mm, rule, archard_mm3_per_nmm, wear_per_cycle_mm
+) -> None:
+    """Archard law on a batch of one: ``compute_wear_rate`` with code 1."""
+    params = np.array([[0.0, 0.0, 0.0, 0.0, archard_mm3_per_nmm]])
+    law = np.ones(1, dtype=np.int32)
+    unused_csr = np.zeros(wear_per_cycle_mm.shape[0])  # the Archard branch reads no CSR
+    compute_wear_rate(pressure_mpa, slide_mm, rule, unused_csr, law, params, wear_per_cycle_mm)
 
 
 @ti.kernel
@@ -107,40 +140,8 @@ def accumulate_wear(wear_per_cycle_mm: Scalars, cycles: REAL, wear_mm: Scalars):
         wear_mm[i] += depth * cycles
 
 
-def _contact_area(state: CupState, inputs: KernelInputs, rule: int) -> None:
-    compute_wear_rate_contact_area(
-        state.pressure_mpa,
-        state.slide_mm,
-        rule,
-        state.cross_shear,
-        inputs.csr_offset,
-        inputs.csr_slope,
-        inputs.csr_exponent,
-        inputs.csr_scale,
-        state.wear_per_cycle_mm,
-    )
-
-
-def _archard(state: CupState, inputs: KernelInputs, rule: int) -> None:
-    compute_wear_rate_archard(
-        state.pressure_mpa,
-        state.slide_mm,
-        rule,
-        inputs.archard_factor_mm3_per_nmm,
-        state.wear_per_cycle_mm,
-    )
-
-
-#: ``wear_law.kind`` -> the function that writes ``state.wear_per_cycle_mm`` from the state's
-#: pressure, sliding and cross-shear ratio.
-WEAR_LAWS: dict[str, Callable[[CupState, KernelInputs, int], None]] = {
-    "contact_area": _contact_area,
-    "archard": _archard,
-}
-
-
-def wear_law(kind: str) -> Callable[[CupState, KernelInputs, int], None]:
-    """The law ``kind`` names; a name without a law is an error, never another law."""
+def wear_law(kind: str) -> int:
+    """The code of the law ``kind`` names; a name without a law is an error, never another law."""
     try:
         return WEAR_LAWS[kind]
     except KeyError:
