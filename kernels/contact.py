@@ -103,8 +103,9 @@ def compute_contact_area(
         for j in range(block):
             t = b * block + j
             if t < m:
-                tri = triangles[(q // n_t) * m + t]
-                acc += triangle_area_mm2[t] * positive_fraction(
+                g = (q // n_t) * m + t  # design q // n_t's triangle t
+                tri = triangles[g]
+                acc += triangle_area_mm2[g] * positive_fraction(
                     contact_level_mm[k, tri[0]],
                     contact_level_mm[k, tri[1]],
                     contact_level_mm[k, tri[2]],

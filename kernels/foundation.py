@@ -20,7 +20,6 @@ Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908; the elastic-foundati
 one of their refs. 9/17. The interface it implements is ``kernels.contact.ContactModel``.
 """
 
-
 from collections.abc import Sequence
 
 import numpy as np
@@ -189,7 +188,7 @@ class ElasticFoundationContact:
     couples_creep = False
 
     def select(self, designs: Sequence[int]) -> "ElasticFoundationContact":
-        """The model of the listed designs, with their warm-start memory (see ``CupState.select``)."""
+        """The model of the listed designs, with their warm-start memory (``CupState.select``)."""
         out = ElasticFoundationContact(
             [self.designs[d] for d in designs], [self.meshes[d] for d in designs]
         )

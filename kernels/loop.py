@@ -525,12 +525,14 @@ def run_batch(
                 alone.restore([loop.checkpoint(pos, index, 0, {}, False, snap=before)])
                 alone.contact_current = False
                 if rows is not None:  # its rows of the abandoned update were appended
+                    kept = len(entry.series["cycles"]) - 1
                     for values in entry.series.values():
-                        del values[len(entry.series["cycles"]) - 1 :]
+                        del values[kept:]
                 cycles = upd.cycles_end - upd.cycles_added
             else:
                 cycles = cycles_done
-            entry.outcome = _finish(alone, entry, cycles, start_index, arch, time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            entry.outcome = _finish(alone, entry, cycles, start_index, arch, wall)
         keep = [pos for pos in range(loop.n_designs) if pos not in leaving]
         if not keep:
             return [entry.outcome for entry in book]  # type: ignore[misc]
@@ -622,7 +624,7 @@ def _advance(
     loop.update_geometry()
     loop._snap = None
     rows = []
-    for d, ((v_w, v_c, m_h, m_w, m_c, p_max), area) in enumerate(zip(measures, areas)):
+    for d, ((v_w, v_c, m_h, m_w, m_c, p_max), area) in enumerate(zip(measures, areas, strict=True)):
         if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):
             err = SimulationDivergedError("wear or creep became non-finite", cycle=upd.cycles_end)
             err.designs = [d]  # type: ignore[attr-defined]

@@ -104,8 +104,7 @@ class CupState:
         self.area_mm2.from_numpy(cat("node_area_mm2"))
         self.thickness_ref_mm.from_numpy(cat("thickness_mm"))
         self.thickness_mm.from_numpy(cat("thickness_mm"))
-        offset = self.n_nodes * np.arange(len(meshes))
-        tris = np.concatenate([mesh.triangles + off for mesh, off in zip(meshes, offset)])
+        tris = np.concatenate([mesh.triangles + d * self.n_nodes for d, mesh in enumerate(meshes)])
         self.triangles.from_numpy(tris.astype(np.int32))
         self.triangle_area_mm2.from_numpy(
             np.concatenate([triangle_areas(mesh.points_mm, mesh.triangles) for mesh in meshes])
@@ -130,11 +129,11 @@ class CupState:
         idx = np.asarray(designs, dtype=np.int64)
         nodes = (idx[:, None] * self.n_nodes + np.arange(self.n_nodes)[None, :]).ravel()
         times = (idx[:, None] * self.n_t + np.arange(self.n_t)[None, :]).ravel()
-        for name in NODE_MAJOR:
-            getattr(out, name).from_numpy(np.ascontiguousarray(getattr(self, name).to_numpy()[nodes]))
-        for name in TIME_MAJOR:
-            getattr(out, name).from_numpy(np.ascontiguousarray(getattr(self, name).to_numpy()[times]))
+        for names, pick in ((NODE_MAJOR, nodes), (TIME_MAJOR, times)):
+            for name in names:
+                part = getattr(self, name).to_numpy()[pick]
+                getattr(out, name).from_numpy(np.ascontiguousarray(part))
         for name in TIME_BY_NODE:
-            full = getattr(self, name).to_numpy()
-            getattr(out, name).from_numpy(np.ascontiguousarray(full[:, nodes]))
+            part = getattr(self, name).to_numpy()[:, nodes]
+            getattr(out, name).from_numpy(np.ascontiguousarray(part))
         return out

@@ -452,6 +452,36 @@ def estimate_cost(spec: JobSpec) -> JobCost:
 
 
 # -------------------------------------------------------------------------- admission
+#: A batch of elastic-foundation designs (``kernels.batch``) holds every design's arrays at
+#: once, and when one design leaves it early (a cancel) the others' state is copied into a new,
+#: smaller batch while the old one is still alive: up to twice the designs' arrays at the peak.
+BATCH_COPY_FACTOR = 2
+
+
+def batch_memory_bytes(spec: JobSpec, batch_size: int) -> int:
+    """Estimated peak memory of ``batch_size`` designs of ``spec``'s size run as one batch [B].
+
+    Only the elastic foundation batches (the FE runs one design at a time: its estimate is the
+    single job's). One job allowance (``JOB_FIXED_BYTES``) for the batch, and
+    ``BATCH_COPY_FACTOR`` times the designs' counted arrays.
+    """
+    cost = estimate_cost(spec)
+    if cost.model != "elastic_foundation" or batch_size <= 1:
+        return cost.memory_bytes
+    per_design = cost.memory_bytes - JOB_FIXED_BYTES
+    return int(JOB_FIXED_BYTES + BATCH_COPY_FACTOR * batch_size * per_design)
+
+
+def max_batch_size(spec: JobSpec, max_memory_bytes: int) -> int:
+    """The most designs of ``spec``'s size one batch may hold within ``max_memory_bytes``
+    (at least 1: a single design is admitted, or refused, by ``check_cost``)."""
+    cost = estimate_cost(spec)
+    if cost.model != "elastic_foundation":
+        return 1
+    per_design = BATCH_COPY_FACTOR * (cost.memory_bytes - JOB_FIXED_BYTES)
+    return max(1, int((max_memory_bytes - JOB_FIXED_BYTES) // per_design))
+
+
 def format_bytes(n: float) -> str:
     """Bytes in decimal units: '14.2 GB', '512.0 MB'."""
     for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
