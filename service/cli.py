@@ -1,7 +1,9 @@
 """``hipwear`` command line: ``run`` simulates one job locally and writes its result files.
 
-``plot`` redraws the figures (service/plots.py) of a saved ``result.json``. ``reproduce``
-runs the paper's cases and writes an offline report (service/reproduce.py).
+``sweep`` runs every point of a grid over a base spec locally, batched (kernels/batch.py:
+designs that share array shapes run in the same kernel launches), and writes DIR/sweep.csv and
+DIR/sweep.json. ``plot`` redraws the figures (service/plots.py) of a saved ``result.json``.
+``reproduce`` runs the paper's cases and writes an offline report (service/reproduce.py).
 
 ``run`` is ``hipwear.run`` (the Python API) plus the files; bad input (an invalid spec, an
 unreadable file, a job over the cost limits) exits with status 2 and the message, never a
@@ -125,6 +127,187 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The columns of sweep.csv after the grid's field paths (see ``_sweep_metrics``).
+SWEEP_METRICS = (
+    "wear_volume_mm3",
+    "wear_rate_mm3_per_mc",
+    "creep_volume_mm3",
+    "max_linear_penetration_mm",
+    "peak_pressure_mpa",
+    "mean_contact_area_mm2",
+)
+#: Most points one local sweep may expand to (the service's limit is ``max_sweep_points``).
+MAX_LOCAL_SWEEP_POINTS = 100_000
+
+
+def _grid_value(text: str):
+    """A grid value as the JSON scalar it spells (1, 0.04, true), else the string itself."""
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError:
+        return text
+    return value if isinstance(value, int | float | str | bool) else text
+
+
+def parse_grid(items: list[str]) -> dict[str, list]:
+    """``PATH=V1,V2,...`` arguments -> {path: [values]}; a malformed one is a ``BadInput``."""
+    grid: dict[str, list] = {}
+    for item in items:
+        path, sep, values = item.partition("=")
+        path = path.strip()
+        if not sep or not path:
+            raise BadInput(
+                f"--grid {item!r} is not PATH=V1,V2,... (like bearing.head_diameter_mm=28,32)"
+            )
+        if path in grid:
+            raise BadInput(f"--grid {path} is given twice")
+        grid[path] = [_grid_value(v.strip()) for v in values.split(",") if v.strip() != ""]
+    return grid
+
+
+def _sweep_metrics(series: dict) -> dict[str, float]:
+    """Wear volume, creep volume and max linear penetration at the end; the mean wear rate
+    over the run (volume / cycles); the peak pressure over the run and the contact area
+    averaged over its updates."""
+    import numpy as np
+
+    wear = series["wear_volume_mm3"]
+    return {
+        "wear_volume_mm3": float(wear[-1]),
+        "wear_rate_mm3_per_mc": float(wear[-1]) / float(series["cycles"][-1]) * 1.0e6,
+        "creep_volume_mm3": float(series["creep_volume_mm3"][-1]),
+        "max_linear_penetration_mm": float(series["max_linear_penetration_mm"][-1]),
+        "peak_pressure_mpa": float(np.max(series["peak_pressure_mpa"])),
+        "mean_contact_area_mm2": float(np.mean(series["mean_contact_area_mm2"])),
+    }
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Every point of ``--grid`` over the base spec, batched; DIR/sweep.csv and sweep.json."""
+    from pydantic import ValidationError
+
+    from hipwear.schemas.api import SweepCreate
+    from hipwear.schemas.cost import batch_memory_bytes, format_bytes, max_batch_size
+
+    from .config import Settings
+    from .errors import SpecRejectedError
+    from .routes.sweeps import _points
+
+    base = load_spec(args.spec, {})
+    grid = parse_grid(args.grid)
+    try:
+        body = SweepCreate(base=base, grid=grid)
+    except ValidationError as err:
+        first = err.errors()[0]
+        loc = ".".join(str(p) for p in first["loc"])
+        raise BadInput(f"--grid {loc}: {first['msg']} (got {first.get('input')!r})") from err
+    try:
+        points = _points(body, MAX_LOCAL_SWEEP_POINTS)
+    except SpecRejectedError as err:
+        raise BadInput(f"--grid: {err}") from err
+    settings = Settings()
+    limit_bytes = int(settings.max_job_memory_mb * 1e6)
+    if not args.no_limits:
+        from hipwear.api import SpecError, check_limits
+
+        for point, spec in points:
+            try:
+                check_limits(
+                    spec, max_memory_mb=settings.max_job_memory_mb, max_cpu_s=settings.max_job_cpu_s
+                )
+            except SpecError as err:
+                raise BadInput(f"grid point {point}: {err} (or pass --no-limits)") from err
+    fits = min(max_batch_size(spec, limit_bytes) for _, spec in points)
+    if args.batch is None:
+        batch = fits
+    elif args.batch < 1:
+        raise BadInput(f"--batch must be at least 1, got {args.batch}")
+    elif args.batch > fits and not args.no_limits:
+        worst = max(points, key=lambda p: batch_memory_bytes(p[1], args.batch))[1]
+        raise BadInput(
+            f"--batch {args.batch} needs an estimated "
+            f"{format_bytes(batch_memory_bytes(worst, args.batch))} per batch; "
+            f"max_job_memory_mb allows {format_bytes(limit_bytes)}: at most --batch {fits} "
+            "(or raise HIPWEAR_MAX_JOB_MEMORY_MB, or pass --no-limits)"
+        )
+    else:
+        batch = args.batch
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BadInput(f"cannot create output directory {out}: {err.strerror}") from err
+
+    from hipwear.kernels.batch import run_designs
+    from hipwear.kernels.runtime import RuntimeConfigError, init_runtime
+    from hipwear.kernels.schedule import schedule_for
+
+    try:
+        arch = init_runtime(args.arch)
+    except RuntimeConfigError as err:
+        sys.stderr.write(f"hipwear: {err}\n")
+        return EXIT_FAILED
+    designs = [spec.to_kernel_inputs() for _, spec in points]
+    total = sum(len(schedule_for(d)) for d in designs)
+    bar = None
+    if not args.quiet:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, unit="update", dynamic_ncols=True, desc=f"{len(points)} designs")
+
+    def tick(report) -> None:
+        if bar is not None:
+            bar.update(1)
+
+    runs = run_designs(designs, batch_size=batch, on_update=[tick] * len(designs))
+    if bar is not None:
+        bar.close()
+    rows, docs, failed = [], [], 0
+    for (point, spec), run in zip(points, runs, strict=True):
+        row: dict = dict(point)
+        doc: dict = {"grid": dict(point), "spec": spec.model_dump(mode="json")}
+        doc["timing"] = {"wall_s": run.wall_s, "batch_wall_s": run.batch_wall_s,
+                         "batch_size": run.batch_size}  # fmt: skip
+        if isinstance(run.outcome, BaseException):
+            failed += 1
+            row.update({name: "" for name in SWEEP_METRICS})
+            row["status"] = f"failed: {run.outcome}"
+            doc.update(status="failed", error=str(run.outcome))
+        else:
+            series = run.outcome.series_json()
+            row.update(_sweep_metrics(series))
+            row["status"] = "completed"
+            doc.update(status="completed", metrics=_sweep_metrics(series), series=series,
+                       summary=run.outcome.summary)  # fmt: skip
+        rows.append(row)
+        docs.append(doc)
+    import csv
+
+    with open(out / "sweep.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=[*grid, *SWEEP_METRICS, "status"])
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / "sweep.json").write_text(
+        json.dumps(
+            {
+                "base": base.model_dump(mode="json"),
+                "grid": grid,
+                "arch": arch,
+                "batch_size": batch,
+                "designs": docs,
+            },
+            indent=1,
+        )
+        + "\n"  # fmt: skip
+    )
+    sys.stdout.write(
+        f"hipwear sweep: {len(points)} designs in batches of at most {batch}, "
+        f"{len(points) - failed} completed, {failed} failed; "
+        f"files in {out}/: sweep.csv sweep.json\n"
+    )
+    return EXIT_FAILED if failed else 0
+
+
 def cmd_plot(args: argparse.Namespace) -> int:
     """Redraw the figures of a saved ``result.json`` (no Taichi)."""
     from . import plots
@@ -209,6 +392,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-plots", action="store_true", help="do not write DIR/plots/*.png")
     run.set_defaults(func=cmd_run)
+    sweep = sub.add_parser(
+        "sweep", help="run every point of a grid over a base spec, batched, and tabulate them"
+    )
+    sweep.add_argument("spec", nargs="?", help="base job spec JSON file (default: the paper's)")
+    sweep.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="PATH=V1,V2,...",
+        help="a JobSpec field path and its values (repeatable: the Cartesian product), "
+        "e.g. bearing.radial_clearance_mm=0.02,0.04",
+    )
+    sweep.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    sweep.add_argument(
+        "--batch",
+        type=int,
+        metavar="N",
+        help="most designs per batch (default: as many as max_job_memory_mb allows, from the "
+        "node count: schemas.cost.max_batch_size)",
+    )
+    sweep.add_argument("--arch", choices=["cpu", "cuda"], default="cpu", help="Taichi backend")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.add_argument(
+        "--no-limits",
+        action="store_true",
+        help="run even if a point's or a batch's estimated memory or work exceeds the limits",
+    )
+    sweep.set_defaults(func=cmd_sweep)
     plot = sub.add_parser("plot", help="draw the figures of a saved result.json")
     plot.add_argument("result", metavar="RESULT.json", help="a result.json of hipwear run")
     plot.add_argument("--out", required=True, metavar="DIR", help="output directory")
