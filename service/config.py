@@ -107,6 +107,15 @@ class Settings(BaseSettings):
         100_000_000, ge=1, description="Largest schedule.cycles a job may ask for [cycles]."
     )
     max_sweep_points: int = Field(100, ge=1, description="Most jobs one sweep may create [-].")
+    sweep_batch_size: int = Field(
+        16,
+        ge=1,
+        description=(
+            "Most queued points of one sweep a worker claims together and runs as one batch "
+            "(kernels/batch.py), further bounded by max_job_memory_mb (schemas.cost."
+            "max_batch_size); 1 runs every point alone [-]."
+        ),
+    )
     max_job_memory_mb: float = Field(
         4000.0,
         gt=0.0,

@@ -7,6 +7,14 @@ hangs); it also ties the process to its parent, so a worker never outlives its c
 there is one, renews the lease and watches for a cancel from a thread, stores progress,
 checkpoint and one series row after every geometry update, and writes the result.
 
+A point of a sweep takes further queued, never-started points of the same sweep with it that
+batch with it (``kernels.batch``: same array shapes and schedule), up to ``sweep_batch_size``
+and the memory limit, each claimed with the same atomic update as a single job (so no point
+runs twice at once), and runs them in the same kernel launches. Each keeps its own lease and
+heartbeat, cancel flag, progress, checkpoints and result; a cancelled point leaves the batch,
+the others go on; the queue messages of the points taken along find them claimed and do
+nothing. A point whose run is interrupted resumes alone from its checkpoint, as any job.
+
 Faults, and what each does to the job:
 
 - a solver error or an unreadable spec: the job is ``failed`` with a plain message (never SQL,
@@ -22,18 +30,24 @@ Faults, and what each does to the job:
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 import socket
 import threading
 import time
+from contextlib import ExitStack
+from dataclasses import dataclass
 
 from sqlalchemy.exc import SQLAlchemyError
 
-from hipwear.kernels import init_runtime, run_simulation
+from hipwear.kernels import init_runtime
+from hipwear.kernels.batch import group_key, run_designs
 from hipwear.kernels.errors import SimulationError, StopRequested
 from hipwear.kernels.results import Checkpoint, SimulationResult, UpdateReport
 from hipwear.schemas import JobSpec, JobStatus
+from hipwear.schemas.cost import max_batch_size
+from hipwear.schemas.kernel_inputs import KernelInputs
 
 from .config import Settings, get_settings
 from .errors import LeaseLostError, StoreUnavailableError
@@ -206,6 +220,18 @@ def execute_job(job_id: str) -> None:
         _busy.clear()
 
 
+@dataclass
+class _Point:
+    """One claimed job of the run: its claim, inputs, checkpoint, watch and fate."""
+
+    claim: Claim
+    inputs: KernelInputs
+    resume: Checkpoint | None
+    watch: _JobWatch | None = None
+    #: why this attempt walked away from the job (lease lost, store down); nothing is written
+    abandoned: str | None = None
+
+
 def _execute(job_id: str) -> None:
     settings = get_settings()
     store = store_of(settings)
@@ -225,13 +251,23 @@ def _execute(job_id: str) -> None:
     if claim is None:
         logger.info("job %s: not claimable (taken, finished or cancelled); skipping", job_id)
         return
+    first = _prepare(store, claim, retry_s)
+    if first is None:
+        return
+    points = [first, *_claim_companions(store, settings, first, name, arch)]
+    _run_points(store, settings, points)
+
+
+def _prepare(store: Store, claim: Claim, retry_s: float) -> _Point | None:
+    """The claimed job's inputs and checkpoint; None when the attempt ends here (recorded)."""
+    job_id = claim.job_id
     try:
         stored = store.retrying(
             lambda: store.load_checkpoint(job_id), what="checkpoint read", deadline_s=retry_s
         )
     except StoreUnavailableError:
         logger.error("job %s: store unavailable; attempt abandoned to its lease", job_id)
-        return
+        return None
     try:
         spec = JobSpec.from_stored_json(claim.spec_json)
         inputs = spec.to_kernel_inputs()
@@ -244,7 +280,7 @@ def _execute(job_id: str) -> None:
     except Exception as exc:  # job level: a stored spec or checkpoint that cannot be read
         logger.exception("job %s: cannot prepare the run", job_id)
         _record_failure(store, claim, exc, retry_s)
-        return
+        return None
     if resume is not None:
         _write_or_abandon(
             store, claim, retry_s, "resume mark", resumed_from_cycle=resume.cycles_done
@@ -252,72 +288,167 @@ def _execute(job_id: str) -> None:
         logger.info(
             "job %s: resuming from cycle %d (attempt %d)", job_id, resume.cycles_done, claim.attempt
         )
-    start_updates = resume.updates_done if resume is not None else 0
-    start_cycles = resume.cycles_done if resume is not None else 0
+    return _Point(claim, inputs, resume)
+
+
+def _claim_companions(
+    store: Store, settings: Settings, first: _Point, name: str, arch: str
+) -> list[_Point]:
+    """Further queued points of the job's sweep that batch with it (``kernels.batch``: the
+    same array shapes and schedule), each claimed atomically with its own lease; at most
+    ``sweep_batch_size`` in all, and no more than ``max_job_memory_mb`` holds."""
+    if first.resume is not None or settings.sweep_batch_size <= 1:
+        return []  # a resumed point resumes alone, as any job
+    spec = JobSpec.from_stored_json(first.claim.spec_json)
+    limit = min(
+        settings.sweep_batch_size,
+        max_batch_size(spec, int(settings.max_job_memory_mb * 1e6)),
+    )
+    key = group_key(first.inputs)
+    try:
+        candidates = store.sweep_companions(first.claim.job_id, 4 * (limit - 1))
+    except SQLAlchemyError as exc:  # the job runs alone; its companions run on their own
+        logger.warning("job %s: sweep companions not read (%s)", first.claim.job_id, exc)
+        return []
+    out: list[_Point] = []
+    for job_id, spec_json in candidates:
+        if len(out) + 1 >= limit:
+            break
+        try:
+            inputs = JobSpec.from_stored_json(spec_json).to_kernel_inputs()
+        except Exception:  # left to its own message, which records the failure
+            continue
+        if group_key(inputs) != key:
+            continue
+        try:
+            claim = store.claim(job_id, name, settings.lease_s, arch)
+        except SQLAlchemyError:
+            break
+        if claim is None:  # another worker took it meanwhile
+            continue
+        out.append(_Point(claim, inputs, None))
+    if out:
+        logger.info(
+            "job %s: running with %d more points of its sweep in one batch: %s",
+            first.claim.job_id,
+            len(out),
+            ", ".join(p.claim.job_id for p in out),
+        )
+    return out
+
+
+def _run_points(store: Store, settings: Settings, points: list[_Point]) -> None:
+    """Run the claimed points as one batch (one point: a batch of one), each with its own
+    lease, cancel flag, progress, checkpoints and result."""
+    retry_s = settings.store_retry_s
     delay = settings.test_update_delay_s
 
-    with _JobWatch(store, claim, settings) as watch:
+    def on_update_of(point: _Point):
+        start_updates = point.resume.updates_done if point.resume is not None else 0
+        start_cycles = point.resume.cycles_done if point.resume is not None else 0
+        claim = point.claim
+        watch = point.watch
+        assert watch is not None
 
         def on_update(report: UpdateReport) -> None:
+            if point.abandoned:
+                return
             progress = _progress(report, start_updates, start_cycles)
             checkpoint = report.state_checkpoint().to_bytes()
-            store.retrying(
-                lambda: store.record_update(
-                    claim,
-                    settings.lease_s,
-                    progress=progress,
-                    checkpoint=checkpoint,
-                    index=report.updates_done - 1,
-                    row=report.latest,
-                ),
-                what="progress write",
-                deadline_s=retry_s,
-                should_give_up=watch.lost.is_set,
-            )
+            try:
+                store.retrying(
+                    lambda: store.record_update(
+                        claim,
+                        settings.lease_s,
+                        progress=progress,
+                        checkpoint=checkpoint,
+                        index=report.updates_done - 1,
+                        row=report.latest,
+                    ),
+                    what="progress write",
+                    deadline_s=retry_s,
+                    should_give_up=watch.lost.is_set,
+                )
+            except (LeaseLostError, StoreUnavailableError) as exc:
+                # this point walks away (it leaves the batch at its next stop poll); the
+                # others go on
+                point.abandoned = type(exc).__name__
+                watch.lost.set()
             if delay:
                 time.sleep(delay)
 
+        return on_update
+
+    with ExitStack() as stack:
+        for point in points:
+            point.watch = stack.enter_context(_JobWatch(store, point.claim, settings))
         t_run = time.perf_counter()
         try:
-            result = run_simulation(
-                inputs, on_update=on_update, resume=resume, should_stop=watch.should_stop
+            runs = run_designs(
+                [p.inputs for p in points],
+                batch_size=len(points),
+                on_update=[on_update_of(p) for p in points],
+                resume=[p.resume for p in points],
+                should_stop=[p.watch.should_stop for p in points if p.watch is not None],
             )
-        except LeaseLostError:
-            logger.warning("job %s: lease lost to another worker; abandoning this attempt", job_id)
-            return
-        except StoreUnavailableError:
-            logger.error(
-                "job %s: store unavailable for %.0f s; attempt abandoned, it resumes from its "
-                "checkpoint when the lease runs out",
-                job_id,
-                retry_s,
-            )
-            return
-        except StopRequested:
-            # cancelled before the first update completed: nothing to keep
-            if watch.lost.is_set():
-                return
-            _finish_or_abandon(store, claim, retry_s, JobStatus.cancelled)
-            logger.info("job %s cancelled before its first update", job_id)
-            return
         except KeyboardInterrupt:
             # huey's stop (SIGTERM/SIGINT) or the consumer's death interrupts the worker: hand
-            # the job back at once instead of waiting for the lease to go stale.
-            logger.warning("job %s: worker stopping; job released to the queue", job_id)
-            try:
-                store.retrying(lambda: store.release(claim), what="release", deadline_s=5.0)
-            except StoreUnavailableError:
-                logger.error("job %s: could not release it; its lease will run out", job_id)
+            # the jobs back at once instead of waiting for the leases to go stale.
+            for point in points:
+                logger.warning(
+                    "job %s: worker stopping; job released to the queue", point.claim.job_id
+                )
+                try:
+                    store.retrying(
+                        functools.partial(store.release, point.claim),
+                        what="release",
+                        deadline_s=5.0,
+                    )
+                except StoreUnavailableError:
+                    logger.error(
+                        "job %s: could not release it; its lease will run out", point.claim.job_id
+                    )
             raise
         except Exception as exc:  # job level: record it, keep the worker alive
-            logger.exception("job %s failed", job_id)
-            _record_failure(store, claim, exc, retry_s)
+            for point in points:
+                logger.exception("job %s failed", point.claim.job_id)
+                _record_failure(store, point.claim, exc, retry_s)
             return
-
     run_wall_s = time.perf_counter() - t_run
-    if watch.lost.is_set():
-        logger.warning("job %s: lease lost to another worker; result discarded", job_id)
+    for point, run in zip(points, runs, strict=True):
+        _finish_point(store, retry_s, point, run.outcome, run_wall_s)
+
+
+def _finish_point(
+    store: Store,
+    retry_s: float,
+    point: _Point,
+    outcome: SimulationResult | BaseException,
+    run_wall_s: float,
+) -> None:
+    claim, job_id = point.claim, point.claim.job_id
+    assert point.watch is not None
+    if point.abandoned == "StoreUnavailableError":
+        logger.error(
+            "job %s: store unavailable for %.0f s; attempt abandoned, it resumes from its "
+            "checkpoint when the lease runs out",
+            job_id,
+            retry_s,
+        )
         return
+    if point.abandoned or point.watch.lost.is_set():
+        logger.warning("job %s: lease lost to another worker; abandoning this attempt", job_id)
+        return
+    if isinstance(outcome, StopRequested):
+        # cancelled before the first update completed: nothing to keep
+        _finish_or_abandon(store, claim, retry_s, JobStatus.cancelled)
+        logger.info("job %s cancelled before its first update", job_id)
+        return
+    if isinstance(outcome, BaseException):
+        logger.error("job %s failed: %s", job_id, outcome)
+        _record_failure(store, claim, outcome, retry_s)  # type: ignore[arg-type]
+        return
+    result = outcome
     status = JobStatus.succeeded if result.completed else JobStatus.cancelled
     extra = {
         "loop_wall_s": result.loop_wall_s,

@@ -67,6 +67,33 @@ class LeasesMixin(StoreBase):
             ).one()
         return Claim(job_id, token, row.spec, int(row.attempts))
 
+    def sweep_companions(self, job_id: str, limit: int) -> list[tuple[str, str]]:
+        """(id, spec JSON) of up to ``limit`` other points of ``job_id``'s sweep that could run
+        in one batch with it: queued, never started (so without a checkpoint: a resumed point
+        resumes alone, as any job) and not asked to cancel; oldest first. A read only: each
+        is then taken with ``claim``, whose atomic update lets only one worker win it."""
+        if limit <= 0:
+            return []
+        with self._read() as conn:
+            sweep_id = conn.execute(
+                select(jobs.c.sweep_id).where(jobs.c.id == job_id)
+            ).scalar_one_or_none()
+            if sweep_id is None:
+                return []
+            rows = conn.execute(
+                select(jobs.c.id, jobs.c.spec)
+                .where(
+                    jobs.c.sweep_id == sweep_id,
+                    jobs.c.id != job_id,
+                    jobs.c.status == JobStatus.queued,
+                    jobs.c.attempts == 0,
+                    jobs.c.cancel_requested.is_(False),
+                )
+                .order_by(jobs.c.created_at, jobs.c.id)
+                .limit(limit)
+            ).all()
+        return [(row.id, row.spec) for row in rows]
+
     def heartbeat(self, claim: Claim, lease_s: float) -> bool:
         """Renew the lease; False when it was lost (the job is no longer this worker's)."""
         now = time.time()

@@ -1,0 +1,63 @@
+"""A worker runs a sweep's queued points in batches: each point claimed once (two workers
+competing), its own lease, progress and result; cancelling one point stops only that point.
+
+Checked against the same specs submitted as plain jobs (not in a sweep, so each runs alone):
+every batched point's result equals its single run to 1e-9. On SQLite + SqliteHuey and on
+Redis + PostgreSQL.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from conftest import SMALL_JOB, wait_final, wait_until
+
+CLEARANCES = [0.03, 0.04, 0.05, 0.06, 0.07, 0.08]
+
+
+def _spec(clearance):
+    return {**SMALL_JOB, "bearing": {"radial_clearance_mm": clearance}}
+
+
+def test_sweep_points_run_in_batches_once_each_and_a_cancel_stops_one(backend, procs, make_client):
+    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.05)
+    client = make_client(backend.settings())
+    sweep = client.post(
+        "/sweeps",
+        json={"base": SMALL_JOB, "grid": {"bearing.radial_clearance_mm": CLEARANCES}},
+    ).json()
+    ids = [p["job_id"] for p in sweep["points"]]
+
+    def a_running_point():
+        for job_id in ids:
+            job = client.get(f"/jobs/{job_id}").json()
+            if job["status"] == "running" and job["progress"]["updates_done"] >= 2:
+                return job
+        return None
+
+    victim = wait_until(a_running_point, 120, "a point part-way through")["id"]
+    assert client.delete(f"/jobs/{victim}").status_code in (200, 202)
+    references = {c: client.post("/jobs", json=_spec(c)).json()["id"] for c in CLEARANCES}
+    finals = {job_id: wait_final(client, job_id) for job_id in ids}
+    logs = procs.logs()
+    assert "more points of its sweep in one batch" in logs, logs
+    assert finals[victim]["status"] == "cancelled", logs
+    for job_id, job in finals.items():
+        assert job["attempts"] == 1, (job_id, logs)  # no point claimed twice
+        if job_id != victim:
+            assert job["status"] == "succeeded", (job_id, logs)
+    by_clearance = dict(zip(CLEARANCES, ids, strict=True))
+    for clearance, ref_id in references.items():
+        job_id = by_clearance[clearance]
+        if job_id == victim:
+            continue
+        assert wait_final(client, ref_id)["status"] == "succeeded"
+        got = client.get(f"/jobs/{job_id}/result").json()
+        want = client.get(f"/jobs/{ref_id}/result").json()
+        for name, values in want["series"].items():
+            np.testing.assert_allclose(got["series"][name], values, rtol=1e-9, err_msg=name)
+        for name, values in want["fields"].items():
+            scale = float(np.max(np.abs(values), initial=0.0))
+            np.testing.assert_allclose(
+                got["fields"][name], values, rtol=1e-9, atol=1e-9 * scale, err_msg=name
+            )
+    assert client.get("/jobs", params={"status": "running"}).json()["total"] == 0
