@@ -37,6 +37,19 @@ from .state import CupState
 N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)
 
 
+@ti.func
+def foundation_overlap_pressure(
+    e: ti.template(), nv: ti.template(), clearance_mm: REAL, penetration_mm: REAL,
+    modulus_mpa: REAL, thickness_mm: REAL,
+):  # fmt: skip
+    """(overlap -g [mm], pressure K max(0, -g) [MPa]) of one node at head displacement e."""
+    overlap = e.dot(nv) - clearance_mm - penetration_mm
+    p = 0.0
+    if overlap > 0.0:
+        p = modulus_mpa / thickness_mm * overlap
+    return overlap, p
+
+
 @ti.kernel
 def accumulate_foundation_forces(
     normal: Vectors,
@@ -48,58 +61,86 @@ def accumulate_foundation_forces(
     clearance_mm: ti.types.ndarray(dtype=REAL, ndim=1),
     modulus_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
     block: ti.i32,
-    pressure_mpa: ScalarsKN,
-    contact_level_mm: ScalarsKN,
     sums: ti.types.ndarray(dtype=REAL, ndim=2),
 ):
-    """Foundation pressure at every (design, time point, node) and its sums per (design,
-    time point): the Newton evaluation of all the problems of a batch in one launch.
+    """Sums of the foundation pressure per (design, time point): the Newton evaluation of all
+    the problems of a batch in one launch. It writes no nodal field (``write_foundation_fields``
+    does, once, at the solution): a batch's (n_t, B n) fields do not fit a cache, and writing
+    them at every evaluation made the evaluation memory-bound.
 
     Reads: normal, area_mm2, thickness_mm, penetration_mm (B n); head_disp_mm (B n_t, 3) [mm];
-    active (B n_t): problems still iterating (the others keep their converged fields);
+    active (B n_t): problems still iterating (the others are skipped);
     clearance_mm [mm], modulus_mpa [MPa] (B): each design's own.
-    Writes: pressure_mpa, contact_level_mm (n_t, B n); sums (B n_t, 10) = force [N], Hessian
-    sum K A n n^T [N/mm], strain energy [N mm]. The NumPy arrays are passed as ndarray
-    arguments, so a Newton step costs one launch and no field copies.
+    Writes: sums (B n_t, 10) = force [N], Hessian sum K A n n^T [N/mm], strain energy [N mm].
+    The NumPy arrays are passed as ndarray arguments, so a Newton step costs one launch and no
+    field copies.
     """
     for q, c in ti.ndrange(sums.shape[0], sums.shape[1]):
         sums[q, c] = 0.0
-    n_t = pressure_mpa.shape[0]
+    n_t = sums.shape[0] // clearance_mm.shape[0]
     n = normal.shape[0] // clearance_mm.shape[0]  # nodes per design
     n_blocks = (n + block - 1) // block
     for q, b in ti.ndrange(sums.shape[0], n_blocks):
-        d, k = q // n_t, q % n_t
-        e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
-        acc = ti.Vector.zero(REAL, N_SUMS)
-        for j in range(block):
-            i = d * n + b * block + j
-            if b * block + j < n and active[q] != 0:
-                nv = normal[i]
-                overlap = e.dot(nv) - clearance_mm[d] - penetration_mm[i]
-                contact_level_mm[k, i] = overlap
-                p = 0.0
-                if overlap > 0.0:
-                    stiff = modulus_mpa[d] / thickness_mm[i]
-                    p = stiff * overlap
-                    ka = stiff * area_mm2[i]
-                    fa = p * area_mm2[i]
-                    acc += ti.Vector(
-                        [
-                            fa * nv[0],
-                            fa * nv[1],
-                            fa * nv[2],
-                            ka * nv[0] * nv[0],
-                            ka * nv[1] * nv[1],
-                            ka * nv[2] * nv[2],
-                            ka * nv[0] * nv[1],
-                            ka * nv[0] * nv[2],
-                            ka * nv[1] * nv[2],
-                            0.5 * fa * overlap,
-                        ]
+        if active[q] != 0:
+            d = q // n_t
+            e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
+            acc = ti.Vector.zero(REAL, N_SUMS)
+            for j in range(block):
+                i = d * n + b * block + j
+                if b * block + j < n:
+                    nv = normal[i]
+                    overlap, p = foundation_overlap_pressure(
+                        e, nv, clearance_mm[d], penetration_mm[i], modulus_mpa[d], thickness_mm[i]
                     )
-                pressure_mpa[k, i] = p
-        for c in ti.static(range(N_SUMS)):
-            sums[q, c] += acc[c]  # atomic: one add per block
+                    if overlap > 0.0:
+                        ka = modulus_mpa[d] / thickness_mm[i] * area_mm2[i]
+                        fa = p * area_mm2[i]
+                        acc += ti.Vector(
+                            [
+                                fa * nv[0],
+                                fa * nv[1],
+                                fa * nv[2],
+                                ka * nv[0] * nv[0],
+                                ka * nv[1] * nv[1],
+                                ka * nv[2] * nv[2],
+                                ka * nv[0] * nv[1],
+                                ka * nv[0] * nv[2],
+                                ka * nv[1] * nv[2],
+                                0.5 * fa * overlap,
+                            ]
+                        )
+            for c in ti.static(range(N_SUMS)):
+                sums[q, c] += acc[c]  # atomic: one add per block
+
+
+@ti.kernel
+def write_foundation_fields(
+    normal: Vectors,
+    thickness_mm: Scalars,
+    penetration_mm: Scalars,
+    head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
+    clearance_mm: ti.types.ndarray(dtype=REAL, ndim=1),
+    modulus_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
+    pressure_mpa: ScalarsKN,
+    contact_level_mm: ScalarsKN,
+):
+    """Pressure and contact level of every (time point, node) at the solved displacements.
+
+    Reads: normal, thickness_mm, penetration_mm (B n); head_disp_mm (B n_t, 3) [mm];
+    clearance_mm [mm], modulus_mpa [MPa] (B).
+    Writes: pressure_mpa [MPa], contact_level_mm [mm] (n_t, B n).
+    """
+    n_t = pressure_mpa.shape[0]
+    n = normal.shape[0] // clearance_mm.shape[0]  # nodes per design
+    for k, i in ti.ndrange(n_t, normal.shape[0]):
+        d = i // n
+        q = d * n_t + k
+        e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
+        overlap, p = foundation_overlap_pressure(
+            e, normal[i], clearance_mm[d], penetration_mm[i], modulus_mpa[d], thickness_mm[i]
+        )
+        contact_level_mm[k, i] = overlap
+        pressure_mpa[k, i] = p
 
 
 @ti.kernel
@@ -223,8 +264,6 @@ class ElasticFoundationContact:
             self.clearance_mm,
             self.modulus_mpa,
             BLOCK,
-            state.pressure_mpa,
-            state.contact_level_mm,
             sums,
         )
         return sums
@@ -317,6 +356,16 @@ class ElasticFoundationContact:
             done |= accept & (residual <= tolerance * mag)
             if done.all():
                 self.iterations = it
+                write_foundation_fields(
+                    state.normal,
+                    state.thickness_mm,
+                    state.penetration_mm,
+                    np.ascontiguousarray(acc),
+                    self.clearance_mm,
+                    self.modulus_mpa,
+                    state.pressure_mpa,
+                    state.contact_level_mm,
+                )
                 state.force_residual_n.from_numpy(grad_acc)
                 state.head_disp_mm.from_numpy(acc)
                 self._previous_mm.copy_from(state.penetration_mm)
