@@ -10,8 +10,8 @@ Checked against two things computed without the batch:
   tests/reference/golden_short_job.json, made before batching existed.
 
 The grid mixes heads (28, 36 mm), clearances (0.04, 0.1 mm), creep on and off, both wear laws,
-both gait presets, inclinations and moduli, in two node counts (600 and 300: two groups, so the
-driver splits them).
+both gait presets, inclinations, moduli, creep and wear constants, in two node counts (600 and
+300: two groups, so the driver splits them).
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ SCHEDULE = {"cycles": 10_000, "update_interval_cycles": 2_500}
 
 
 def _spec(nodes=600, head=28.0, clearance=0.04, creep=True, law="contact_area",
-          gait="prosim_walking", inclination=35.0, modulus=500.0):  # fmt: skip
+          gait="prosim_walking", inclination=35.0, modulus=500.0, creep_b=0.000797,
+          archard=2e-6, csr_scale=1e-9):  # fmt: skip
     return JobSpec.model_validate(
         {
             "bearing": {
@@ -50,8 +51,12 @@ def _spec(nodes=600, head=28.0, clearance=0.04, creep=True, law="contact_area",
                 "radial_clearance_mm": clearance,
                 "inclination_deg": inclination,
             },
-            "material": {"elastic_modulus_mpa": modulus},
-            "wear_law": {"kind": law, "archard_factor_mm3_per_nm": 2e-6},
+            "material": {"elastic_modulus_mpa": modulus, "creep_coefficient_per_mpa": creep_b},
+            "wear_law": {
+                "kind": law,
+                "archard_factor_mm3_per_nm": archard,
+                "csr_scale": csr_scale,
+            },
             "gait": {"preset": gait},
             "mesh": {"bearing_nodes": nodes},
             "schedule": {**SCHEDULE, "creep": creep},
@@ -62,8 +67,10 @@ def _spec(nodes=600, head=28.0, clearance=0.04, creep=True, law="contact_area",
 GRID = [
     _spec(),  # the golden spec: first design of the 600-node group
     _spec(head=36.0, clearance=0.1, creep=False, law="archard", gait="iso14242_1"),
-    _spec(head=36.0, clearance=0.04, law="archard", inclination=45.0),
-    _spec(head=28.0, clearance=0.1, creep=False, gait="iso14242_1", modulus=800.0),
+    _spec(head=36.0, clearance=0.04, law="archard", inclination=45.0, creep_b=0.0012, archard=3e-6),
+    _spec(
+        head=28.0, clearance=0.1, creep=False, gait="iso14242_1", modulus=800.0, csr_scale=1.5e-9
+    ),
     _spec(nodes=300, head=36.0, gait="iso14242_1", inclination=30.0),
     _spec(nodes=300, clearance=0.1, creep=False, law="archard"),
 ]

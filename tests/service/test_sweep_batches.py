@@ -1,12 +1,16 @@
 """A worker runs a sweep's queued points in batches: each point claimed once (two workers
-competing), its own lease, progress and result; cancelling one point stops only that point.
+competing), its own lease, progress and result; cancelling one point stops only that point;
+a worker killed mid-batch leaves every point of its batch to resume from its own checkpoint.
 
 Checked against the same specs submitted as plain jobs (not in a sweep, so each runs alone):
-every batched point's result equals its single run to 1e-9. On SQLite + SqliteHuey and on
-Redis + PostgreSQL.
+every batched or resumed point's result equals its single run to 1e-9. On SQLite + SqliteHuey
+and on Redis + PostgreSQL.
 """
 
 from __future__ import annotations
+
+import os
+import signal
 
 import numpy as np
 from conftest import SMALL_JOB, wait_final, wait_until
@@ -27,22 +31,32 @@ def test_sweep_points_run_in_batches_once_each_and_a_cancel_stops_one(backend, p
     ).json()
     ids = [p["job_id"] for p in sweep["points"]]
 
-    def a_running_point():
-        for job_id in ids:
-            job = client.get(f"/jobs/{job_id}").json()
-            if job["status"] == "running" and job["progress"]["updates_done"] >= 2:
-                return job
+    def both_batches_part_way():
+        jobs = [client.get(f"/jobs/{job_id}").json() for job_id in ids]
+        running = [j for j in jobs if j["status"] == "running"]
+        if len({j["worker"] for j in running}) == 2 and all(
+            j["progress"]["updates_done"] >= 2 for j in running
+        ):
+            return running
         return None
 
-    victim = wait_until(a_running_point, 120, "a point part-way through")["id"]
+    running = wait_until(both_batches_part_way, 120, "two batches part-way through")
+    victim = running[0]["id"]
     assert client.delete(f"/jobs/{victim}").status_code in (200, 202)
+    killed_worker = next(j["worker"] for j in running if j["worker"] != running[0]["worker"])
+    killed = {j["id"] for j in running if j["worker"] == killed_worker}
+    assert len(killed) >= 2  # a batch
+    os.kill(int(killed_worker.rsplit(":", 1)[1]), signal.SIGKILL)
     references = {c: client.post("/jobs", json=_spec(c)).json()["id"] for c in CLEARANCES}
     finals = {job_id: wait_final(client, job_id) for job_id in ids}
     logs = procs.logs()
     assert "more points of its sweep in one batch" in logs, logs
     assert finals[victim]["status"] == "cancelled", logs
     for job_id, job in finals.items():
-        assert job["attempts"] == 1, (job_id, logs)  # no point claimed twice
+        if job_id in killed:  # resumed once from its own checkpoint
+            assert job["attempts"] == 2 and job["resumed_from_cycle"], (job_id, logs)
+        else:
+            assert job["attempts"] == 1, (job_id, logs)  # no point claimed twice
         if job_id != victim:
             assert job["status"] == "succeeded", (job_id, logs)
     by_clearance = dict(zip(CLEARANCES, ids, strict=True))
