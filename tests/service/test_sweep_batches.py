@@ -22,8 +22,10 @@ def _spec(clearance):
     return {**SMALL_JOB, "bearing": {"radial_clearance_mm": clearance}}
 
 
-def test_sweep_points_run_in_batches_once_each_and_a_cancel_stops_one(backend, procs, make_client):
-    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.05)
+def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_resumes_them(
+    backend, procs, make_client
+):
+    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.1)
     client = make_client(backend.settings())
     sweep = client.post(
         "/sweeps",
@@ -50,7 +52,8 @@ def test_sweep_points_run_in_batches_once_each_and_a_cancel_stops_one(backend, p
     references = {c: client.post("/jobs", json=_spec(c)).json()["id"] for c in CLEARANCES}
     finals = {job_id: wait_final(client, job_id) for job_id in ids}
     logs = procs.logs()
-    assert "more points of its sweep in one batch" in logs, logs
+    whole = "".join(p.read_text(errors="replace") for p in procs.tmp_path.glob("*.log"))
+    assert whole.count("more points of its sweep in one batch") >= 2, logs
     assert finals[victim]["status"] == "cancelled", logs
     for job_id, job in finals.items():
         if job_id in killed:  # resumed once from its own checkpoint
