@@ -180,3 +180,37 @@ def test_a_design_whose_contact_fails_fails_alone():
 def test_a_batch_size_below_one_is_refused():
     with pytest.raises(ValueError, match="batch_size must be at least 1, got 0"):
         plan_batches([GRID[0].to_kernel_inputs()], 0)
+
+
+def test_the_batch_memory_estimate_covers_the_batch_state_and_bounds_the_batch_size():
+    """Checked against the arrays a batch really holds: the bytes of every ndarray of a
+    CupState of B designs (shape x element size, counted here) fit in the estimate's share
+    for B designs, and ``max_batch_size`` is the largest B whose estimate fits the limit."""
+    import math
+
+    from hipwear.kernels.mesh import build_hemisphere_mesh
+    from hipwear.kernels.state import CupState
+    from hipwear.schemas.cost import (
+        JOB_FIXED_BYTES,
+        batch_memory_bytes,
+        estimate_cost,
+        max_batch_size,
+    )
+
+    spec = _spec(nodes=300)
+    inputs = spec.to_kernel_inputs()
+    mesh = build_hemisphere_mesh(inputs.cup_radius_mm, inputs.bearing_nodes, inputs.thickness_mm)
+    b = 4
+    state = CupState([mesh] * b, inputs.time_points_per_cycle)
+    held = sum(  # the NumPy copy of an ndarray has its element type and full shape
+        value.to_numpy().nbytes for value in vars(state).values() if hasattr(value, "to_numpy")
+    )
+    per_design = estimate_cost(spec).memory_bytes - JOB_FIXED_BYTES
+    assert held <= b * per_design
+    assert batch_memory_bytes(spec, b) == JOB_FIXED_BYTES + 2 * b * per_design
+    limit = 100_000_000
+    fits = max_batch_size(spec, limit)
+    assert batch_memory_bytes(spec, fits) <= limit < batch_memory_bytes(spec, fits + 1)
+    assert fits == math.floor((limit - JOB_FIXED_BYTES) / (2 * per_design))
+    fe = JobSpec.model_validate({"contact": {"model": "finite_element"}})
+    assert max_batch_size(fe, 10**12) == 1
