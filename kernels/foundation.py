@@ -131,9 +131,12 @@ def write_foundation_fields(
     Writes: pressure_mpa [MPa], contact_level_mm [mm] (n_t, B n).
     """
     n_t = pressure_mpa.shape[0]
-    n = normal.shape[0] // clearance_mm.shape[0]  # nodes per design
-    for k, i in ti.ndrange(n_t, normal.shape[0]):
-        d = i // n
+    n_designs = clearance_mm.shape[0]
+    n = normal.shape[0] // n_designs  # nodes per design
+    # design-major: one design's node data is read for all its time points while it is in
+    # cache (time-point-major would stream every design's nodes n_t times)
+    for d, k, j in ti.ndrange(n_designs, n_t, n):
+        i = d * n + j
         q = d * n_t + k
         e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
         overlap, p = foundation_overlap_pressure(
