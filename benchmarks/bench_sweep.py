@@ -117,6 +117,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--alone", type=int, default=10, help="designs run one by one per size")
     parser.add_argument("--memory-mb", type=float, default=4000.0)
     parser.add_argument("--arch", default="cpu", choices=["cpu", "cuda"])
+    parser.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="batched and one-by-one runs alternated this many times per size; the table "
+        "gives the median of each and of the per-pair ratios (a shared machine's load drifts)",
+    )
+    parser.add_argument("--no-profile", action="store_true")
     args = parser.parse_args(argv)
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
     from hipwear.kernels import init_runtime, run_simulation
@@ -129,9 +137,11 @@ def main(argv: list[str] | None = None) -> int:
     warm = _designs(2)
     run_designs(warm, batch_size=2)  # compile
     run_simulation(warm[0])
-    lines = ["### Profile of one update at 5k nodes", ""]
-    lines += _profile(warm[0])
-    lines += ["", _launch_overhead(), ""]
+    lines = []
+    if not args.no_profile:
+        lines += ["### Profile of one update at 5k nodes", ""]
+        lines += _profile(warm[0])
+        lines += ["", _launch_overhead(), ""]
     lines += [
         "### Throughput",
         "",
@@ -139,27 +149,38 @@ def main(argv: list[str] | None = None) -> int:
         f"{os.getloadavg()[0]:.1f}; memory budget {args.memory_mb:.0f} MB -> at most {fits} "
         "designs per batch.",
         "",
+        f"Each row: {args.repeat} alternated pair(s) of a batched run and a one-by-one run; "
+        "medians.",
+        "",
         "| B | batches | batched wall [s] | batched designs/s | one by one: designs | "
-        "one by one designs/s | ratio |",
+        "one by one designs/s | ratio (median of pairs) |",
         "|---|---|---|---|---|---|---|",
     ]
+    import statistics
+
     for b in (int(x) for x in args.sizes.split(",")):
         designs = _designs(b)
         chunk = min(b, fits)
-        t0 = time.perf_counter()
-        runs = run_designs(designs, batch_size=chunk)
-        batched = time.perf_counter() - t0
-        assert all(not isinstance(r.outcome, BaseException) for r in runs)
         k = min(b, args.alone)
-        t0 = time.perf_counter()
-        for inputs in designs[:k]:
-            run_simulation(inputs)
-        alone = time.perf_counter() - t0
+        walls, rates_b, rates_a, ratios = [], [], [], []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            runs = run_designs(designs, batch_size=chunk)
+            batched = time.perf_counter() - t0
+            assert all(not isinstance(r.outcome, BaseException) for r in runs)
+            t0 = time.perf_counter()
+            for inputs in designs[:k]:
+                run_simulation(inputs)
+            alone = time.perf_counter() - t0
+            walls.append(batched)
+            rates_b.append(b / batched)
+            rates_a.append(k / alone)
+            ratios.append(rates_b[-1] / rates_a[-1])
         n_batches = -(-b // chunk)
-        rate_b, rate_a = b / batched, k / alone
+        med = statistics.median
         lines.append(
-            f"| {b} | {n_batches} of <= {chunk} | {batched:.2f} | {rate_b:.2f} | {k} | "
-            f"{rate_a:.2f} | {rate_b / rate_a:.2f} |"
+            f"| {b} | {n_batches} of <= {chunk} | {med(walls):.2f} | {med(rates_b):.2f} | {k} | "
+            f"{med(rates_a):.2f} | {med(ratios):.2f} ({', '.join(f'{r:.2f}' for r in ratios)}) |"
         )
         sys.stderr.write(lines[-1] + "\n")
     lines.append("")
