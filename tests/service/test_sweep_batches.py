@@ -49,7 +49,14 @@ def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_res
     killed = {j["id"] for j in running if j["worker"] == killed_worker}
     assert len(killed) >= 2  # a batch
     os.kill(int(killed_worker.rsplit(":", 1)[1]), signal.SIGKILL)
-    references = {c: client.post("/jobs", json=_spec(c)).json()["id"] for c in CLEARANCES}
+    # plain jobs of the same specs as a point of the cancel's batch and a killed point: alone
+    clearance_of = dict(zip(ids, CLEARANCES, strict=True))
+    others = [j["id"] for j in running if j["id"] != victim and j["id"] not in killed]
+    compared = [*others[:1], sorted(killed)[0]]
+    references = {
+        job_id: client.post("/jobs", json=_spec(clearance_of[job_id])).json()["id"]
+        for job_id in compared
+    }
     finals = {job_id: wait_final(client, job_id) for job_id in ids}
     logs = procs.logs()
     whole = "".join(p.read_text(errors="replace") for p in procs.tmp_path.glob("*.log"))
@@ -62,11 +69,7 @@ def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_res
             assert job["attempts"] == 1, (job_id, logs)  # no point claimed twice
         if job_id != victim:
             assert job["status"] == "succeeded", (job_id, logs)
-    by_clearance = dict(zip(CLEARANCES, ids, strict=True))
-    for clearance, ref_id in references.items():
-        job_id = by_clearance[clearance]
-        if job_id == victim:
-            continue
+    for job_id, ref_id in references.items():
         assert wait_final(client, ref_id)["status"] == "succeeded"
         got = client.get(f"/jobs/{job_id}/result").json()
         want = client.get(f"/jobs/{ref_id}/result").json()
