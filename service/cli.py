@@ -191,7 +191,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     from .config import Settings
     from .errors import SpecRejectedError
-    from .routes.sweeps import _points
+    from .routes.sweeps import expand_grid
 
     base = load_spec(args.spec, {})
     grid = parse_grid(args.grid)
@@ -202,7 +202,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         loc = ".".join(str(p) for p in first["loc"])
         raise BadInput(f"--grid {loc}: {first['msg']} (got {first.get('input')!r})") from err
     try:
-        points = _points(body, MAX_LOCAL_SWEEP_POINTS)
+        points = expand_grid(body, MAX_LOCAL_SWEEP_POINTS)
     except SpecRejectedError as err:
         raise BadInput(f"--grid: {err}") from err
     settings = Settings()

@@ -39,7 +39,10 @@ def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
     node[keys[-1]] = value
 
 
-def _points(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
+def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
+    """The sweep's points as (grid values, JobSpec), refused (SpecRejectedError, naming the path and
+    value) before anything is expanded when the grid is too large or a path or value is bad; used by
+    POST /sweeps and `hipwear sweep`."""
     names = list(body.grid)
     # Python ints: a product of 16 lengths of 16 overflows int64 (np.prod gave 0 and let
     # itertools.product walk 2^64 points). Counted and refused before anything is expanded.
@@ -131,7 +134,7 @@ def create_sweep(
     sweep_id = admission.replayed_target(store, owner, key, "sweep", digest)
     replayed = sweep_id is not None
     if sweep_id is None:
-        points = _points(body, settings.max_sweep_points)
+        points = expand_grid(body, settings.max_sweep_points)
         errors = []
         for point, spec in points:
             errors += admission.spec_errors(spec, settings, prefix=f"body.grid {point}")
