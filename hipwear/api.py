@@ -242,10 +242,10 @@ def run(
     from .kernels import active_arch, init_runtime, run_simulation
 
     used = init_runtime(arch or active_arch() or "cpu")
-    callback, close = _progress_callback(progress)
+    callback, close, on_setup = _progress_callback(progress)
     t0 = time.perf_counter()
     try:
-        sim = run_simulation(job.to_kernel_inputs(), on_update=callback)
+        sim = run_simulation(job.to_kernel_inputs(), on_update=callback, on_setup=on_setup)
     finally:
         close()
     total_s = time.perf_counter() - t0
@@ -261,18 +261,30 @@ def run(
     )
 
 
-def _progress_callback(progress) -> tuple[Callable | None, Callable[[], None]]:
+def _progress_callback(
+    progress,
+) -> tuple[Callable | None, Callable[[], None], Callable | None]:
+    """(on_update, close, on_setup) for ``run_simulation``: a user's callable gets the updates
+    only; True draws a tqdm bar that also shows the FE set-up (phase, columns, ETA)."""
     if callable(progress):
-        return progress, lambda: None
+        return progress, lambda: None, None
     if not progress:
-        return None, lambda: None
+        return None, lambda: None, None
     from tqdm.auto import tqdm
 
     # Geometry updates, not cycles: each costs about the same, while the early creep phase
     # covers few cycles in many updates (a cycle-based ETA read hours on a one-second run).
     bar = tqdm(unit="update", dynamic_ncols=True)
 
+    def on_setup(report) -> None:
+        eta = "ETA unknown" if report.eta_s is None else f"ETA {report.eta_s:.0f} s"
+        work = f" {report.done}/{report.total} columns," if report.phase == "compliance" else ""
+        bar.set_description_str(f"set-up: {report.phase}", refresh=False)
+        bar.set_postfix_str(f"{work} {report.elapsed_s:.1f} s, {eta}".strip())
+
     def on_update(report) -> None:
+        if bar.desc:
+            bar.set_description_str("", refresh=False)
         if bar.total != report.updates_total:
             bar.total = report.updates_total
         bar.update(report.updates_done - bar.n)
@@ -281,7 +293,7 @@ def _progress_callback(progress) -> tuple[Callable | None, Callable[[], None]]:
             f"wear {report.latest['wear_volume_mm3']:.3g} mm^3"
         )
 
-    return on_update, bar.close
+    return on_update, bar.close, on_setup
 
 
 def _plain(value: Any) -> Any:

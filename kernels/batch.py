@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from hipwear.schemas.kernel_inputs import KernelInputs
 
 from .errors import SimulationError, StopRequested
-from .loop import OnUpdate, Stop, run_batch
+from .loop import OnUpdate, SetupReport, Stop, run_batch
 from .results import Checkpoint, SimulationResult
 
 logger = logging.getLogger(__name__)
@@ -99,6 +99,7 @@ def run_designs(
     resume: Sequence[Checkpoint | None] | None = None,
     should_stop: Sequence[Stop] | None = None,
     on_batch_done: Callable[[list[int], list[DesignRun]], None] | None = None,
+    on_setup: Sequence[Callable[[SetupReport], None] | None] | None = None,
 ) -> list[DesignRun]:
     """Run every design, batched (see the module docstring); outcomes in ``designs`` order.
 
@@ -107,14 +108,17 @@ def run_designs(
         batch_size: most designs per batch (bounds the memory; ``schemas.cost.max_batch_size``).
         on_update, resume, should_stop: per design, as ``run_simulation``'s.
         on_batch_done: called after each batch with its design indices and their runs.
+        on_setup: per design, as ``run_simulation``'s (the FE model's set-up, which runs one
+            design per batch).
     """
     n = len(designs)
     callbacks = list(on_update) if on_update is not None else [None] * n
     resumes = list(resume) if resume is not None else [None] * n
     stops = list(should_stop) if should_stop is not None else [None] * n
+    setups = list(on_setup) if on_setup is not None else [None] * n
     out: list[DesignRun | None] = [None] * n
     for members in plan_batches(designs, batch_size, resumes):
-        runs = _run_members(designs, members, callbacks, resumes, stops)
+        runs = _run_members(designs, members, callbacks, resumes, stops, setups)
         for j, run in zip(members, runs, strict=True):
             out[j] = run
         if on_batch_done is not None:
@@ -122,7 +126,7 @@ def run_designs(
     return [run for run in out if run is not None]
 
 
-def _run_members(designs, members, callbacks, resumes, stops) -> list[DesignRun]:
+def _run_members(designs, members, callbacks, resumes, stops, setups=None) -> list[DesignRun]:
     t0 = time.perf_counter()
     try:
         outcomes = run_batch(
@@ -130,6 +134,7 @@ def _run_members(designs, members, callbacks, resumes, stops) -> list[DesignRun]
             on_update=[callbacks[j] for j in members],
             resume=[resumes[j] for j in members],
             should_stop=[stops[j] for j in members],
+            on_setup=setups[members[0]] if setups is not None and len(members) == 1 else None,
         )
     except (SimulationError, StopRequested) as err:
         if len(members) == 1:
@@ -138,7 +143,9 @@ def _run_members(designs, members, callbacks, resumes, stops) -> list[DesignRun]
             "a batch of %d designs failed (%s); running them one at a time", len(members), err
         )
         return [
-            run for j in members for run in _run_members(designs, [j], callbacks, resumes, stops)
+            run
+            for j in members
+            for run in _run_members(designs, [j], callbacks, resumes, stops, setups)
         ]
     wall = time.perf_counter() - t0
     return [DesignRun(outcome, len(members), wall) for outcome in outcomes]

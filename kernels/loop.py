@@ -65,6 +65,35 @@ Stop = Callable[[], bool] | None
 OnUpdate = Callable[[UpdateReport], None] | None
 
 
+@dataclass(frozen=True)
+class SetupReport:
+    """Passed to ``run_simulation``'s ``on_setup`` while a contact model is set up (the
+    finite-element model: "assembly", "factorization", "compliance"; the elastic foundation
+    has no set-up to report).
+
+    ``done`` of ``total`` work units of the phase (compliance: solved columns), the phase's wall
+    time so far and its remaining time estimated from the rate so far [s] (None before there
+    is a rate: assembly and factorisation report only their start and end).
+    """
+
+    phase: str
+    done: int
+    total: int
+    elapsed_s: float
+    eta_s: float | None
+
+
+def _make_model(inputs: KernelInputs, on_setup: Callable[[SetupReport], None] | None):
+    if on_setup is None or inputs.contact_model != "finite_element":
+        return make_contact_model(inputs)
+    from .fe.contact import FiniteElementContact
+
+    def relay(phase: str, done: int, total: int, elapsed_s: float, eta_s: float | None) -> None:
+        on_setup(SetupReport(phase, done, total, elapsed_s, eta_s))
+
+    return FiniteElementContact(inputs, on_setup=relay)
+
+
 class _Loop:
     """State and kernel launches of one batch of designs; ``run_batch`` is its public face."""
 
@@ -381,6 +410,7 @@ def run_simulation(
     resume: Checkpoint | None = None,
     should_stop: Callable[[], bool] | None = None,
     contact_model: ContactModel | None = None,
+    on_setup: Callable[[SetupReport], None] | None = None,
 ) -> SimulationResult:
     """Run the wear and creep simulation of one bearing (a batch of one, ``run_batch``).
 
@@ -393,6 +423,9 @@ def run_simulation(
             solve, each implicit-creep iteration); True stops the run early
             (``completed=False``) with the state of the last completed update.
         contact_model: a prepared contact model (default: the one ``inputs`` asks for).
+        on_setup: called with a ``SetupReport`` during the set-up of the contact model that
+            ``inputs`` asks for (not of a prepared ``contact_model``): the FE model's assembly,
+            factorisation and compliance, before the first update.
 
     Returns:
         The time series, the nodal fields and the summary.
@@ -408,6 +441,7 @@ def run_simulation(
         resume=[resume],
         should_stop=[should_stop],
         contact_model=contact_model,
+        on_setup=on_setup,
     )
     if isinstance(outcome, BaseException):
         raise outcome
@@ -421,13 +455,15 @@ def run_batch(
     resume: Sequence[Checkpoint | None] | None = None,
     should_stop: Sequence[Stop] | None = None,
     contact_model: ContactModel | None = None,
+    on_setup: Callable[[SetupReport], None] | None = None,
 ) -> list[SimulationResult | BaseException]:
     """Run designs that share array shapes and schedule in the same kernel launches.
 
     The designs must agree in what ``kernels.batch.group_key`` groups on (node count, time
     points, schedule, contact model, ...); ``kernels.batch.run_designs`` groups any list. Each
     argument list is per design (``run_simulation``'s arguments); resumed designs must all
-    resume from the same update.
+    resume from the same update. ``on_setup`` reports the set-up of a one-design batch's FE
+    model (``run_simulation``).
 
     Returns:
         Per design, its ``SimulationResult``, or the ``StopRequested`` of a design stopped
@@ -447,7 +483,12 @@ def run_batch(
         raise ValueError("run_batch takes one on_update, resume and should_stop per design")
     if len({None if r is None else r.updates_done for r in resumes}) > 1:
         raise ValueError("the designs of a batch resume from the same update (or none)")
-    model = contact_model or make_contact_model_for(designs)
+    if contact_model is not None:
+        model = contact_model
+    elif len(designs) == 1:
+        model = _make_model(designs[0], on_setup)
+    else:
+        model = make_contact_model_for(designs)
     loop = _Loop(designs, model, stops)
     schedule = schedule_for(designs[0])
     book = [

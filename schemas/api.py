@@ -25,11 +25,22 @@ class Progress(BaseModel):
     updates_done: int = Field(description="Geometry updates completed [-].")
     updates_total: int | None = Field(None, description="Geometry updates in the run [-].")
     phase: str | None = Field(
-        None, description="Current phase: 'initial' (log-time creep phase) or 'steady'."
+        None,
+        description=(
+            "Current phase: 'initial' (log-time creep phase) or 'steady'; before the first "
+            "update of a finite-element job its set-up: 'assembly', 'factorization' or "
+            "'compliance'."
+        ),
     )
     elapsed_s: float | None = Field(None, description="Loop wall time of this attempt [s].")
     cycles_per_s: float | None = Field(None, description="Simulation speed [cycles/s].")
-    eta_s: float | None = Field(None, description="Estimated time to completion [s].")
+    eta_s: float | None = Field(
+        None,
+        description=(
+            "Estimated time to completion [s]; during a finite-element set-up phase, the "
+            "estimated rest of that phase (null while it cannot be estimated)."
+        ),
+    )
 
 
 class JobPublic(BaseModel):

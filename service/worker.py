@@ -44,6 +44,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from hipwear.kernels import init_runtime
 from hipwear.kernels.batch import group_key, run_designs
 from hipwear.kernels.errors import SimulationError, StopRequested
+from hipwear.kernels.loop import SetupReport
 from hipwear.kernels.results import Checkpoint, SimulationResult, UpdateReport
 from hipwear.schemas import JobSpec, JobStatus
 from hipwear.schemas.cost import max_batch_size
@@ -379,6 +380,22 @@ def _run_points(store: Store, settings: Settings, points: list[_Point]) -> None:
 
         return on_update
 
+    def on_setup_of(point: _Point):
+        last: dict[str, float | str] = {"at": -1.0, "phase": ""}
+
+        def on_setup(report: SetupReport) -> None:
+            # the FE set-up (minutes on fine meshes) shows as the job's phase with its ETA;
+            # at most one write a second, and always at a phase change
+            now = time.perf_counter()
+            if point.abandoned or (report.phase == last["phase"] and now - float(last["at"]) < 1.0):
+                return
+            last.update(at=now, phase=report.phase)
+            _write_or_abandon(
+                store, point.claim, retry_s, "set-up progress", **_setup_progress(report)
+            )
+
+        return on_setup
+
     with ExitStack() as stack:
         for point in points:
             point.watch = stack.enter_context(_JobWatch(store, point.claim, settings))
@@ -390,6 +407,7 @@ def _run_points(store: Store, settings: Settings, points: list[_Point]) -> None:
                 on_update=[on_update_of(p) for p in points],
                 resume=[p.resume for p in points],
                 should_stop=[p.watch.should_stop for p in points if p.watch is not None],
+                on_setup=[on_setup_of(p) for p in points],
             )
         except KeyboardInterrupt:
             # huey's stop (SIGTERM/SIGINT) or the consumer's death interrupts the worker: hand
@@ -491,6 +509,16 @@ def _progress(report: UpdateReport, start_updates: int, start_cycles: int) -> di
         "elapsed_s": float(elapsed),
         "cycles_per_s": (report.cycles_done - start_cycles) / elapsed if elapsed > 0 else None,
         "eta_s": per_update * left if per_update is not None else None,
+    }
+
+
+def _setup_progress(report: SetupReport) -> dict:
+    """Job columns during the contact model's set-up: its phase and the phase's remaining
+    time (None while unknown: assembly, factorisation; from the solved-column rate in the
+    compliance). ``elapsed_s`` stays the loop's time, which has not started."""
+    return {
+        "phase": str(report.phase),
+        "eta_s": None if report.eta_s is None else float(report.eta_s),
     }
 
 

@@ -40,6 +40,7 @@ Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/13506501
 
 import logging
 import time
+from collections.abc import Callable
 
 import numpy as np
 import taichi as ti
@@ -58,6 +59,9 @@ from .projected_cg import balance_multiplicative, polonsky_keer
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
+
+#: ``on_setup(phase, done, total, elapsed_s, eta_s)``: see ``FiniteElementContact``
+SetupCallback = Callable[[str, int, int, float, float | None], None]
 
 
 _VEC3 = ti.types.vector(3, REAL)
@@ -167,6 +171,11 @@ class FiniteElementContact:
         use_symmetry: compute one compliance column per orbit of the mesh's 8 symmetries and
             the others by permuting its rows (exact for the unworn mesh; ``hexmesh.
             symmetry_permutations``), else one triangular solve per candidate column.
+        on_setup: called as ``on_setup(phase, done, total, elapsed_s, eta_s)`` while the model
+            is set up (up to the end of its first solve): phase "assembly", "factorization" or
+            "compliance", ``done`` of ``total`` work units (compliance: solved columns), the
+            phase's wall time so far and its estimated remaining time [s] (None where it cannot
+            be estimated yet).
 
     Attributes:
         mesh: the bearing-surface nodes (``BearingMesh``) of the hex mesh.
@@ -188,6 +197,7 @@ class FiniteElementContact:
         candidate_margin_deg: float = 12.0,
         backend: str | None = None,
         use_symmetry: bool = True,
+        on_setup: SetupCallback | None = None,
     ):
         self.clearance_mm = float(inputs.radial_clearance_mm)
         self.shell: HexShellMesh = build_hex_shell(
@@ -219,6 +229,8 @@ class FiniteElementContact:
         }
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
         self._backend = backend
+        self._on_setup = on_setup  # set-up progress; dropped after the first solve
+        self._setup_columns = (0, 0.0)  # compliance columns solved in the set-up, their time [s]
         self._build_stiffness(self.shell)
         self._symmetry = symmetry_permutations(self.mesh.normals) if use_symmetry else None
         self._orbit_columns: dict[int, np.ndarray] = {}
@@ -236,7 +248,9 @@ class FiniteElementContact:
     def _build_stiffness(self, shell: HexShellMesh) -> None:
         fixed = np.zeros(3 * shell.n_nodes, dtype=bool)
         fixed[(3 * shell.layer_nodes(shell.layers)[:, None] + np.arange(3)).ravel()] = True
-        self.stiffness = ShellStiffness(shell, *self._elastic, fixed, backend=self._backend)
+        self.stiffness = ShellStiffness(
+            shell, *self._elastic, fixed, backend=self._backend, on_setup=self._on_setup
+        )
         for key in ("assembly", "factorization"):
             self.timings_s[key] += self.stiffness.timings_s[key]
 
@@ -270,17 +284,14 @@ class FiniteElementContact:
         G[i, j] = G[perm[q, i], perm[q, j]] = G[perm[q, i], r]: column j is column r with its
         rows gathered through perm[q]. Only representatives not computed before are solved for.
         """
-        normals = self.mesh.normals
-        all_nodes = np.arange(self.mesh.n_nodes)
         if self._symmetry is None:
-            return self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+            return self._solve_columns(nodes)
         images = self._symmetry[:, nodes]  # (8, m)
         q = np.argmin(images, axis=0)
         reps = images[q, np.arange(len(nodes))]
         new = np.array(sorted(set(reps.tolist()) - self._orbit_columns.keys()), dtype=np.int64)
         if len(new):
-            g = self.stiffness.normal_compliance(all_nodes, normals, new, normals[new])
-            self._orbit_columns.update(zip(new.tolist(), g.T, strict=True))
+            self._orbit_columns.update(zip(new.tolist(), self._solve_columns(new).T, strict=True))
         known = np.array(list(self._orbit_columns), dtype=np.int64)
         stack = np.stack([self._orbit_columns[r] for r in known.tolist()], axis=1)
         slot = np.searchsorted(known, reps, sorter=np.argsort(known))
@@ -289,6 +300,31 @@ class FiniteElementContact:
         for qk in np.unique(q).tolist():  # 8 symmetries at most
             sel = np.flatnonzero(q == qk)
             out[:, sel] = stack[np.ix_(self._symmetry[qk], slot[sel])]
+        return out
+
+    def _solve_columns(self, nodes: np.ndarray, block: int = 128) -> np.ndarray:
+        """G[:, nodes] by triangular solves in blocks of ``block`` right-hand sides, reporting
+        the "compliance" phase to ``on_setup`` (columns done, ETA from the rate so far)."""
+        normals = self.mesh.normals
+        all_nodes = np.arange(self.mesh.n_nodes)
+        report = self._on_setup
+        if report is None:
+            return self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+        # counted over the set-up: a candidate enlargement in the first solve adds columns
+        base, base_s = self._setup_columns
+        total = base + len(nodes)
+        out = np.empty((self.mesh.n_nodes, len(nodes)))
+        t0 = time.perf_counter()
+        report("compliance", base, total, base_s, None if base == 0 else base_s / base * len(nodes))
+        for s in range(0, len(nodes), block):
+            part = nodes[s : s + block]
+            out[:, s : s + len(part)] = self.stiffness.normal_compliance(
+                all_nodes, normals, part, normals[part], block=block
+            )
+            done = base + s + len(part)
+            el = base_s + time.perf_counter() - t0
+            report("compliance", done, total, el, el / done * (total - done))
+        self._setup_columns = (total, base_s + time.perf_counter() - t0)
         return out
 
     def _initial_candidates(self, gap0: np.ndarray, load: np.ndarray) -> np.ndarray:
@@ -357,6 +393,7 @@ class FiniteElementContact:
             if not (np.all(np.isfinite(kappa)) and np.all(kappa >= 0.0)):
                 raise ValueError("the creep compliance must be finite and >= 0")
         force, e, gap = self.solve_arrays(h, load, creep_mm_per_n=kappa)
+        self._on_setup = None  # the set-up ends with the first solve; later columns are the run's
         self._write_state(state, force, e, gap)
         self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
 

@@ -85,6 +85,9 @@ class ShellStiffness:
         poisson_ratio: nu [-].
         fixed_dofs: boolean mask (3 * n_nodes) of constrained dofs (zero displacement).
         backend: "pardiso" or "superlu"; default ``default_backend()``.
+        on_setup: progress callback ``(phase, done, total, elapsed_s, eta_s)`` told when the
+            "assembly" and the "factorization" start (0 of 1) and end (1 of 1); neither has a
+            known remaining time while it runs (``eta_s`` None).
 
     Attributes:
         backend: the linear solver used.
@@ -98,6 +101,7 @@ class ShellStiffness:
         poisson_ratio: float,
         fixed_dofs: np.ndarray,
         backend: str | None = None,
+        on_setup=None,
     ):
         backend = default_backend() if backend is None else backend
         if backend not in BACKENDS:
@@ -105,6 +109,8 @@ class ShellStiffness:
         self.backend = backend
         self.shell = shell
         self.timings_s: dict[str, float] = {}
+        report = on_setup if on_setup is not None else (lambda *a: None)
+        report("assembly", 0, 1, 0.0, None)
         t0 = time.perf_counter()
         vals = element_stiffness_values(
             shell.points_mm, shell.hexes, elastic_modulus_mpa, poisson_ratio
@@ -119,12 +125,18 @@ class ShellStiffness:
         keep = (rows >= 0) & (cols >= 0)
         n_free = int(free.sum())
         self.matrix = sp.csc_matrix((vals[keep], (rows[keep], cols[keep])), shape=(n_free, n_free))
+        # the COO arrays (~40 kB per hex: 1.5 GB at 0.5 mm) go before the factor is built, so
+        # the peak is the larger of assembly and factorisation, not their sum
+        del vals, dofs, rows, cols, keep
         self.dof_index = index
         self.n_free = n_free
         t1 = time.perf_counter()
+        report("assembly", 1, 1, t1 - t0, 0.0)
+        report("factorization", 0, 1, 0.0, None)
         factor = _PardisoFactor if backend == "pardiso" else _SuperLUFactor
         self._lu = factor(self.matrix)
         t2 = time.perf_counter()
+        report("factorization", 1, 1, t2 - t1, 0.0)
         self.timings_s["assembly"] = t1 - t0
         self.timings_s["factorization"] = t2 - t1
         logger.info(
