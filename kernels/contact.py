@@ -43,6 +43,19 @@ class ContactModel(Protocol):
         """Called after every geometry update (a model with state tied to the geometry)."""
         ...
 
+    def equivalent_plastic_strain(self) -> np.ndarray | None:
+        """(n,) nodal equivalent plastic strain [-] after the last solve; None for a model
+        without plasticity (the elastic foundation)."""
+        ...
+
+    def plastic_state(self) -> dict[str, np.ndarray]:
+        """The model's plastic state, for a checkpoint ({} for a model without one)."""
+        ...
+
+    def restore_plastic_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Put back a ``plastic_state`` ({}: none yet)."""
+        ...
+
 
 class CreepCoupledContactModel(ContactModel, Protocol):
     """A contact model that solves the implicit creep update with the contact

@@ -162,6 +162,17 @@ class ElasticFoundationContact:
     def update_geometry(self, state: CupState) -> None:
         """Nothing to do: the foundation reads the penetration at every solve."""
 
+    def equivalent_plastic_strain(self) -> None:
+        """None: the foundation is linear elastic (``material.yield_stress_mpa`` is read by
+        the finite-element contact only)."""
+        return None
+
+    def plastic_state(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def restore_plastic_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Nothing to restore: no plastic state."""
+
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
         disp = np.ascontiguousarray(disp, dtype=np.float64)
         active = np.ascontiguousarray(active, dtype=np.int32)

@@ -184,6 +184,12 @@ class _Loop:
         )
         self.model.update_geometry(s)
 
+    def peak_plastic_strain(self) -> float:
+        """Largest nodal equivalent plastic strain of the last contact solve [-] (0 when the
+        model has no plasticity)."""
+        eps_p = self.model.equivalent_plastic_strain()
+        return 0.0 if eps_p is None or len(eps_p) == 0 else float(np.max(eps_p))
+
     def measure(self) -> tuple[np.ndarray, float]:
         s = self.state
         area = np.zeros(s.n_t)
@@ -215,6 +221,7 @@ class _Loop:
         s.creep_mm.from_numpy(cp.creep_mm)
         s.history_pressure_mpa.from_numpy(cp.history_pressure_mpa)
         s.head_disp_mm.from_numpy(cp.head_displacement_mm)
+        self.model.restore_plastic_state(cp.plastic)
         self.update_geometry()
 
     def checkpoint(
@@ -229,6 +236,7 @@ class _Loop:
             history_pressure_mpa=s.history_pressure_mpa.to_numpy(),
             head_displacement_mm=s.head_disp_mm.to_numpy(),
             series={k: list(v) for k, v in series.items()} if with_series else {},
+            plastic={k: v.copy() for k, v in self.model.plastic_state().items()},
         )
 
     def compile_kernels(self, cycles_done: int) -> None:
@@ -253,6 +261,7 @@ class _Loop:
         self.mean_pressure()
         wear = s.wear_mm.to_numpy()
         creep = s.creep_mm.to_numpy()
+        eps_p = self.model.equivalent_plastic_strain()
         return {
             "wear_depth_mm": wear,
             "creep_depth_mm": creep,
@@ -260,6 +269,7 @@ class _Loop:
             "pressure_at_peak_load_mpa": s.pressure_mpa.to_numpy()[self.cycle.peak_index],
             "cycle_mean_pressure_mpa": s.mean_pressure_mpa.to_numpy(),
             "cross_shear_ratio": s.cross_shear.to_numpy(),
+            "equivalent_plastic_strain": np.zeros(s.n_nodes) if eps_p is None else eps_p,
         }
 
 
@@ -307,6 +317,12 @@ def run_simulation(
         loop.restore(resume)
         start_index, cycles_done = resume.updates_done, resume.cycles_done
         series = {name: list(resume.series.get(name, [])) for name in SERIES_UNITS}
+        # a column added since the checkpoint (peak_equivalent_plastic_strain, 0.3): its
+        # earlier rows were computed linear elastic, so they are 0
+        done = len(series["cycles"])
+        for values in series.values():
+            if not values and done:
+                values.extend([0.0] * done)
 
     loop.compile_kernels(cycles_done)
     completed = True
@@ -394,6 +410,7 @@ def _advance(loop: _Loop, upd: Update, cycles_before: int, series: dict) -> dict
         "peak_pressure_mpa": p_max,
         "mean_contact_area_mm2": area,
         "wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION,
+        "peak_equivalent_plastic_strain": loop.peak_plastic_strain(),
     }
     for name, value in row.items():
         series[name].append(float(value))

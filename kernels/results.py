@@ -28,6 +28,8 @@ class Checkpoint:
         history_pressure_mpa: (n,) history-mean pressure p' per node [MPa].
         head_displacement_mm: (n_t, 3) last head-centre displacements (solver warm start) [mm].
         series: time series so far, name -> list of values (see ``SERIES_UNITS``).
+        plastic: the contact model's Gauss-point plastic state (``plastic_state()``), name ->
+            array; empty for an elastic model or a checkpoint written before 0.3.
     """
 
     updates_done: int
@@ -37,6 +39,7 @@ class Checkpoint:
     history_pressure_mpa: np.ndarray
     head_displacement_mm: np.ndarray
     series: dict[str, list[float]] = field(default_factory=dict)
+    plastic: dict[str, np.ndarray] = field(default_factory=dict)
 
     def to_bytes(self) -> bytes:
         """Serialise to a compressed ``.npz`` byte string (no pickle)."""
@@ -51,6 +54,8 @@ class Checkpoint:
         }
         for name, values in self.series.items():
             arrays[f"series.{name}"] = np.asarray(values, dtype=np.float64)
+        for name, values in self.plastic.items():
+            arrays[f"plastic.{name}"] = np.asarray(values, dtype=np.float64)
         np.savez_compressed(buf, **arrays)
         return buf.getvalue()
 
@@ -68,6 +73,11 @@ class Checkpoint:
                 history_pressure_mpa=z["history_pressure_mpa"].copy(),
                 head_displacement_mm=z["head_displacement_mm"].copy(),
                 series=series,
+                plastic={
+                    k.removeprefix("plastic."): z[k].copy()
+                    for k in z.files
+                    if k.startswith("plastic.")
+                },
             )
 
 

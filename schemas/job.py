@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from typing import Literal
 
 from pydantic import Field, model_validator
 
@@ -22,10 +23,22 @@ DEG_TO_RAD = math.pi / 180.0
 #: foundation (gain below 1, docs/model.md §5.3-5.4), the implicit one for the FE model.
 DEFAULT_CREEP_UPDATE = {"elastic_foundation": "explicit", "finite_element": "implicit"}
 
+#: Format of a stored spec. "0.3": ``material.yield_stress_mpa`` is read (the FE contact's J2
+#: plasticity). A stored spec without ``spec_version`` was written by 0.1 or 0.2, whose runs
+#: were linear elastic whatever it held.
+SPEC_VERSION = "0.3"
+
 
 class JobSpec(SpecModel):
     """A bearing design and how to simulate it. Defaults: the paper's 28 mm / 0.04 mm case."""
 
+    spec_version: Literal["0.3"] = Field(
+        "0.3",
+        description=(
+            "Format version of the spec; stored with every job so that a spec written by an "
+            "earlier release reads back as it was computed."
+        ),
+    )
     name: str | None = Field(None, max_length=200, description="Free label for the job.")
     bearing: Bearing = Field(default_factory=Bearing)
     material: Material = Field(default_factory=Material)
@@ -50,12 +63,18 @@ class JobSpec(SpecModel):
     def from_stored_json(cls, text: str) -> JobSpec:
         """A spec the job store holds, which an earlier version may have written.
 
-        Version 0.1 wrote ``material.yield_stress_mpa`` into every spec (a field no model
-        read); it is dropped here so that jobs queued before an upgrade still run."""
+        A spec without ``spec_version`` comes from 0.1 or 0.2, whose runs were linear elastic:
+        0.1 wrote ``material.yield_stress_mpa`` (10.8) into every spec but no model read it,
+        and 0.2 had no such field. Both read back with ``yield_stress_mpa = None`` (linear
+        elastic), so a re-run or a resumed job computes what the stored results hold, not the
+        plastic default of 0.3."""
         data = json.loads(text)
-        material = data.get("material") if isinstance(data, dict) else None
-        if isinstance(material, dict):
-            material.pop("yield_stress_mpa", None)
+        if isinstance(data, dict) and "spec_version" not in data:
+            material = data.get("material")
+            material = dict(material) if isinstance(material, dict) else {}
+            material.pop("hardening_modulus_mpa", None)
+            material["yield_stress_mpa"] = None
+            data["material"] = material
         return cls.model_validate(data)
 
     def to_kernel_inputs(self) -> KernelInputs:
@@ -116,4 +135,6 @@ class JobSpec(SpecModel):
             creep_update=s.creep_update or DEFAULT_CREEP_UPDATE[c.model],
             creep_tolerance=s.creep_tolerance,
             creep_max_iterations=s.creep_max_iterations,
+            yield_stress_mpa=m.yield_stress_mpa,
+            hardening_modulus_mpa=m.hardening_modulus_mpa,
         )

@@ -64,6 +64,9 @@ class KernelInputs:
     creep_update: str  # "explicit" | "implicit"
     creep_tolerance: float  # relative, of the largest creep depth
     creep_max_iterations: int
+    # J2 plasticity of the FE contact [MPa]; yield None: linear elastic
+    yield_stress_mpa: float | None = None
+    hardening_modulus_mpa: float = 0.0
 
     @property
     def cup_radius_mm(self) -> float:

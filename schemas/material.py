@@ -8,15 +8,42 @@ from pydantic import Field
 
 from .base import SpecModel
 
+#: The paper's initial von Mises yield stress of the polyethylene (Liu, Fisher & Jin 2012, from
+#: Barbour et al.) [MPa].
+PAPER_YIELD_STRESS_MPA = 10.8
+
 
 class Material(SpecModel):
-    """Linear-elastic UHMWPE with the Lee & Pienkowski log-time creep law."""
+    """UHMWPE: elastic (elastic-plastic in the FE contact) with the Lee & Pienkowski log-time
+    creep law."""
 
     elastic_modulus_mpa: float = Field(
         500.0, gt=0.0, le=1.0e5, description="Young's modulus E of the polyethylene [MPa]."
     )
     poisson_ratio: float = Field(
         0.4, ge=0.0, lt=0.5, description="Poisson's ratio nu of the polyethylene [-]."
+    )
+    yield_stress_mpa: float | None = Field(
+        PAPER_YIELD_STRESS_MPA,
+        gt=0.0,
+        le=1.0e4,
+        description=(
+            "Initial von Mises yield stress sigma_y of the polyethylene (J2 plasticity with "
+            "radial return at the Gauss points of the finite-element contact; the paper's 10.8 "
+            "MPa); null: linear elastic. Read only by contact.model='finite_element': the "
+            "elastic foundation has no plasticity and ignores it [MPa]."
+        ),
+    )
+    hardening_modulus_mpa: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0e5,
+        description=(
+            "Linear isotropic hardening modulus H = d sigma_y / d(equivalent plastic strain) "
+            "of the J2 plasticity; 0 (the default) is perfectly plastic, because the paper "
+            "gives only the initial yield stress of Barbour et al.'s curve. Read only by the "
+            "finite-element contact, and only when yield_stress_mpa is set [MPa]."
+        ),
     )
     creep_coefficient_per_mpa: float = Field(
         7.97e-4,

@@ -19,6 +19,8 @@ SERIES_UNITS: dict[str, str] = {
     "peak_pressure_mpa": "MPa",
     "mean_contact_area_mm2": "mm^2",
     "wear_rate_mm3_per_mc": "mm^3 per million cycles",
+    # added in 0.3: a series stored before it lacks the column (those runs were elastic)
+    "peak_equivalent_plastic_strain": "-",
 }
 
 #: Nodal fields on the bearing surface at the end of a run, with their units.
@@ -29,6 +31,8 @@ FIELD_UNITS: dict[str, str] = {
     "pressure_at_peak_load_mpa": "MPa",
     "cycle_mean_pressure_mpa": "MPa",
     "cross_shear_ratio": "-",
+    # added in 0.3 (FE contact with material.yield_stress_mpa; 0 for the elastic foundation)
+    "equivalent_plastic_strain": "-",
 }
 
 

@@ -54,10 +54,19 @@ from .hexmesh import (
     build_hex_shell,
     symmetry_permutations,
 )
+from .plasticity import (
+    PlasticState,
+    plastic_shell_for,
+    solve_contact_elastic_plastic,
+)
 from .projected_cg import balance_multiplicative, polonsky_keer
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
+
+#: the contact-plasticity fixed point stops when the plastic surface displacement changes by
+#: at most this fraction of the radial clearance at every node and time point [-]
+PLASTIC_GAP_TOLERANCE = 1e-4
 
 
 _VEC3 = ti.types.vector(3, REAL)
@@ -218,6 +227,7 @@ class FiniteElementContact:
             "coupled_creep": 0,
         }
         self._elastic = (inputs.elastic_modulus_mpa, inputs.poisson_ratio)
+        self._plastic_inputs = (inputs.yield_stress_mpa, inputs.hardening_modulus_mpa)
         self._backend = backend
         self._build_stiffness(self.shell)
         self._symmetry = symmetry_permutations(self.mesh.normals) if use_symmetry else None
@@ -239,6 +249,8 @@ class FiniteElementContact:
         self.stiffness = ShellStiffness(shell, *self._elastic, fixed, backend=self._backend)
         for key in ("assembly", "factorization"):
             self.timings_s[key] += self.stiffness.timings_s[key]
+        # J2 plasticity on this K (None: linear elastic); its state is reset with the mesh
+        self.plastic = plastic_shell_for(self.stiffness, *self._elastic, *self._plastic_inputs)
 
     def _node_neighbours(self) -> list[np.ndarray]:
         q = self.shell.quads
@@ -366,13 +378,41 @@ class FiniteElementContact:
         load_n: np.ndarray,
         creep_mm_per_n: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """NumPy core of ``solve`` and ``solve_with_creep``.
+        """NumPy core of ``solve`` and ``solve_with_creep``; with plasticity, the elastic
+        contact below iterated with the plastic surface displacement in the gap
+        (``plasticity.solve_contact_elastic_plastic``, docs/fe.md), else that contact alone.
+
+        Returns:
+            (nodal contact force P (n_t, n) [N], head displacement e (n_t, 3) [mm],
+            gap g (n_t, n) [mm]).
+        """
+        if self.plastic is None:
+            return self._solve_elastic_arrays(penetration_mm, load_n, creep_mm_per_n)
+        load = np.asarray(load_n, dtype=np.float64).reshape(-1, 3)
+        return solve_contact_elastic_plastic(
+            lambda w_p: self._solve_elastic_arrays(penetration_mm, load, creep_mm_per_n, w_p),
+            self.plastic,
+            self.mesh.normals,
+            len(load),
+            gap_tolerance_mm=PLASTIC_GAP_TOLERANCE * self.clearance_mm,
+        )
+
+    def _solve_elastic_arrays(
+        self,
+        penetration_mm: np.ndarray,
+        load_n: np.ndarray,
+        creep_mm_per_n: np.ndarray | None = None,
+        plastic_gap_mm: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The contact QP on the elastic compliance.
 
         Args:
             penetration_mm: (n,) accumulated wear + creep h [mm].
             load_n: (n_t, 3) load on the head [N].
             creep_mm_per_n: (n,) implicit creep compliance kappa [mm/N] (``solve_with_creep``);
                 None for the plain contact problem.
+            plastic_gap_mm: (n_t, n) normal surface displacement of the plastic strain [mm],
+                added to the gap like h; None: none.
 
         Returns:
             (nodal contact force P (n_t, n) [N], head displacement e (n_t, 3) [mm],
@@ -392,13 +432,16 @@ class FiniteElementContact:
         for _ in range(20):
             c = self._candidates
             kappa_c = None if creep_mm_per_n is None else creep_mm_per_n[c]
-            force_c, e = self._solve_candidates(gap0, load, warm, kappa_c)
+            plastic_c = None if plastic_gap_mm is None else plastic_gap_mm[:, c].T
+            force_c, e = self._solve_candidates(gap0, load, warm, kappa_c, plastic_c)
             creep_c = np.zeros(n)  # the interval's own creep, kappa sum_k P_k
             if kappa_c is not None:
                 creep_c[c] = kappa_c * force_c.sum(axis=1)
             force = np.zeros((n_t, n))
             force[:, c] = force_c.T
             gap = (self._g_sc @ force_c).T + (gap0 + creep_c)[None, :] - e @ self.mesh.normals.T
+            if plastic_gap_mm is not None:
+                gap += plastic_gap_mm
             outside = np.ones(n, dtype=bool)
             outside[c] = False
             closing = outside & np.any(gap < tol, axis=0)
@@ -421,12 +464,14 @@ class FiniteElementContact:
         load: np.ndarray,
         warm_force: np.ndarray,
         kappa: np.ndarray | None = None,
+        plastic_gap_mm: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Polonsky-Keer over all time points at once on the candidate nodes.
 
         Args:
             gap0: (n,) c + h [mm]. load: (n_t, 3) [N]. warm_force: (n_t, n) start [N].
             kappa: (n_c,) implicit creep compliance on the candidates [mm/N], or None.
+            plastic_gap_mm: (n_c, n_t) plastic normal surface displacement [mm], or None.
 
         Returns:
             (P on the candidates (n_c, n_t) [N], e (n_t, 3) [mm]).
@@ -452,7 +497,7 @@ class FiniteElementContact:
             self._g_cc,
             g_dir,
             nrm,
-            gap0[c][:, None],
+            gap0[c][:, None] if plastic_gap_mm is None else gap0[c][:, None] + plastic_gap_mm,
             load,
             loaded,
             x,
@@ -492,6 +537,31 @@ class FiniteElementContact:
             state.pressure_mpa, state.area_mm2, state.normal, state.load_n, state.force_residual_n
         )
 
+    # ------------------------------------------------------------------ plasticity
+    def equivalent_plastic_strain(self) -> np.ndarray | None:
+        """(n,) equivalent plastic strain [-] of the bearing-surface nodes after the last
+        solve (Gauss points extrapolated and averaged, ``ElasticPlasticShell.
+        nodal_equivalent_plastic_strain``); None when the material is linear elastic."""
+        if self.plastic is None:
+            return None
+        return self.plastic.nodal_equivalent_plastic_strain()[: self.mesh.n_nodes]
+
+    def plastic_state(self) -> dict[str, np.ndarray]:
+        """The committed Gauss-point plastic state, for a checkpoint ({} when elastic)."""
+        if self.plastic is None:
+            return {}
+        st = self.plastic.state
+        return {"plastic_strain": st.plastic_strain, "equivalent": st.equivalent}
+
+    def restore_plastic_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Put back a ``plastic_state`` (an empty dict: the virgin state)."""
+        if self.plastic is None:
+            return
+        if not arrays:
+            self.plastic.commit(PlasticState.zero(self.shell.n_elements))
+            return
+        self.plastic.commit(PlasticState.from_arrays(arrays, self.shell.n_elements))
+
     # ------------------------------------------------------------------ geometry
     def rebuilt_for_penetration(self, penetration_mm: np.ndarray) -> "FiniteElementContact":
         """A copy whose hex mesh is moved by the penetration (bearing nodes along their normals,
@@ -516,6 +586,8 @@ class FiniteElementContact:
         other.timings_s = dict(self.timings_s)
         other.stats = dict(self.stats)
         other._build_stiffness(moved)
+        if other.plastic is not None and self.plastic is not None:
+            other.plastic.commit(self.plastic.state.copy())  # same elements, same Gauss points
         other._symmetry = None  # the worn mesh is not symmetric
         other._orbit_columns = {}
         cand = self._candidates

@@ -196,6 +196,31 @@ def element_stiffness_values(
         return vals.to_numpy()
 
 
+def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Physical shape-function gradients (n_e, 8 Gauss points, 8 nodes, 3) [1/mm] and Gauss
+    weights w_g det J_g (n_e, 8) [mm^3] of every hexahedron (``compute_shape_gradients``),
+    for the Gauss-point work of ``kernels.fe.plasticity``.
+
+    Raises:
+        ValueError: an element has a non-positive Jacobian at a Gauss point.
+    """
+    n_e = len(hexes)
+    with _Scratch() as s:
+        pts = s.vector(3, REAL, (len(points_mm),))
+        hx = s.vector(8, ti.i32, (n_e,))
+        grad = s.vector(3, REAL, (n_e, 8, 8))
+        wts = s.scalar(REAL, (n_e, 8))
+        s.finalize()
+        pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
+        hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
+        compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
+        det = wts.to_numpy()
+        if not np.all(det > 0.0):
+            bad = int(np.argmin(det.min(axis=1)))
+            raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {det[bad].min():.3g}")
+        return grad.to_numpy(), det
+
+
 def pressure_load(points_mm: np.ndarray, quads: np.ndarray, pressure_mpa: float) -> np.ndarray:
     """(n_nodes, 3) consistent nodal forces of uniform pressure on oriented quads [N]."""
     with _Scratch() as s:

@@ -146,6 +146,17 @@ class ShellStiffness:
         u[self.dof_index >= 0] = self._lu.solve(rhs)
         return u.reshape(-1, 3)
 
+    def solve_many(self, force_n: np.ndarray) -> np.ndarray:
+        """Nodal displacements (m, n_nodes, 3) [mm] under m load cases (m, n_nodes, 3) [N],
+        all through one call of the factorisation (many right-hand sides, BLAS-3); forces on
+        constrained dofs are ignored, as in ``solve``."""
+        f = np.asarray(force_n, dtype=np.float64).reshape(len(force_n), -1)
+        free = self.dof_index >= 0
+        u = np.zeros_like(f)
+        if len(f):
+            u[:, free] = self._lu.solve(np.asfortranarray(f[:, free].T)).T
+        return u.reshape(len(f), -1, 3)
+
     def normal_compliance(
         self,
         row_nodes: np.ndarray,

@@ -213,16 +213,65 @@ def test_a_subnormal_number_is_refused_naming_the_field():
         raise AssertionError("a subnormal angle must be refused")
 
 
-def test_a_spec_stored_by_version_0_1_still_reads():
-    """0.1 dumped material.yield_stress_mpa (read by nothing, now removed) into every stored
-    spec; a job queued before an upgrade must still run on the new worker."""
+def _stored_by_an_earlier_release(yield_stress_mpa: float | None) -> str:
+    """A spec as 0.1 (yield_stress_mpa = 10.8, read by nothing) or 0.2 (no such field)
+    stored it: no spec_version, no hardening modulus."""
     old = JobSpec().model_dump(mode="json")
-    old["material"]["yield_stress_mpa"] = 10.8
-    text = json.dumps(old)
-    try:
-        JobSpec.model_validate_json(text)
-    except ValidationError:
-        pass
+    del old["spec_version"]
+    del old["material"]["hardening_modulus_mpa"]
+    if yield_stress_mpa is None:
+        del old["material"]["yield_stress_mpa"]
     else:
-        raise AssertionError("the field is gone: a new request naming it must be refused")
-    assert JobSpec.from_stored_json(text) == JobSpec()
+        old["material"]["yield_stress_mpa"] = yield_stress_mpa
+    return json.dumps(old)
+
+
+def test_a_spec_stored_by_version_0_1_reads_back_linear_elastic():
+    """0.1 dumped material.yield_stress_mpa = 10.8 into every stored spec, but its runs were
+    linear elastic: the stored job must read back as computed, not with 0.3's plasticity."""
+    spec = JobSpec.from_stored_json(_stored_by_an_earlier_release(10.8))
+    assert spec.material.yield_stress_mpa is None
+    assert spec == JobSpec(material={"yield_stress_mpa": None})
+    assert spec.to_kernel_inputs().yield_stress_mpa is None
+
+
+def test_a_spec_stored_by_version_0_2_reads_back_linear_elastic():
+    spec = JobSpec.from_stored_json(_stored_by_an_earlier_release(None))
+    assert spec.material.yield_stress_mpa is None
+    assert spec == JobSpec(material={"yield_stress_mpa": None})
+
+
+def test_a_spec_stored_by_this_version_keeps_its_yield_stress():
+    for material in ({}, {"yield_stress_mpa": 20.0, "hardening_modulus_mpa": 50.0}):
+        spec = JobSpec(material=material)
+        assert JobSpec.from_stored_json(spec.model_dump_json()) == spec
+    assert JobSpec().material.yield_stress_mpa == 10.8
+    assert JobSpec().to_kernel_inputs().yield_stress_mpa == 10.8
+
+
+def test_a_request_without_spec_version_is_the_current_version():
+    """A client does not name the version: a request without it is a 0.3 spec with the
+    plastic default, and a request naming an older version is refused."""
+    assert JobSpec.model_validate({}).material.yield_stress_mpa == 10.8
+    try:
+        JobSpec.model_validate({"spec_version": "0.2"})
+    except ValidationError as err:
+        assert "spec_version" in str(err)
+    else:
+        raise AssertionError("an unknown spec_version must be refused")
+
+
+def test_a_bad_yield_stress_is_refused_with_its_field_named():
+    for bad in (0.0, -1.0, float("nan")):
+        try:
+            JobSpec.model_validate({"material": {"yield_stress_mpa": bad}})
+        except ValidationError as err:
+            assert "yield_stress_mpa" in str(err)
+        else:
+            raise AssertionError(f"yield_stress_mpa = {bad} must be refused")
+    try:
+        JobSpec.model_validate({"material": {"hardening_modulus_mpa": -5.0}})
+    except ValidationError as err:
+        assert "hardening_modulus_mpa" in str(err)
+    else:
+        raise AssertionError("a negative hardening modulus must be refused")

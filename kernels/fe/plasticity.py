@@ -1,0 +1,593 @@
+"""J2 (von Mises) plasticity of the polyethylene at the Gauss points of the hex model (docs/fe.md).
+
+Small strain, rate independent, linear isotropic hardening. At each of the 8 Gauss points of a
+hexahedron, with the total strain eps = sym grad u [-] (``compute_gauss_strain``), the plastic
+strain eps_p [-] and the equivalent plastic strain alpha [-] of the last converged state:
+
+    sigma_trial = lambda tr(eps - eps_p) I + 2 mu (eps - eps_p)                [MPa]
+    q_trial = sqrt(3/2) |dev sigma_trial|,   f = q_trial - (sigma_y + H alpha)  [MPa]
+    f <= 0: elastic;  f > 0: dgamma = f / (3 mu + H), n = dev sigma_trial / |dev sigma_trial|,
+        eps_p += sqrt(3/2) dgamma n,  alpha += dgamma,
+        sigma = sigma_trial - 2 mu sqrt(3/2) dgamma n
+
+(the radial return, exact for linear hardening: Simo & Hughes, Computational Inelasticity
+(1998), Box 3.2), with sigma_y the initial yield stress [MPa], H the plastic hardening modulus
+d sigma_y / d alpha [MPa] (0: perfectly plastic), lambda, mu the Lame constants [MPa].
+
+Global equilibrium by the initial-strain method with the constant elastic stiffness K, so the
+one factorisation of K (``solver.ShellStiffness``) serves every iteration:
+
+    u_m = K^-1 (f + f_p(eps_p,m)),   f_p(eps_p) = sum_e int B^T D eps_p dV      [N]
+    eps_p,m+1 = return map of eps(u_m) from the last converged state,
+
+until the out-of-balance force f_p(eps_p,m+1) - f_p(eps_p,m) (= f - int B^T sigma dV on the
+free dofs) is at most ``tolerance`` (relative, default 1e-6) of |f| (2-norms). The iteration is
+a contraction while the structure carries the load; past the limit load it does not converge
+and ``PlasticityNotConvergedError`` is raised (Zienkiewicz & Taylor, The Finite Element Method,
+Vol. 2 (2000), §3.3: the "initial strain" modified Newton process).
+
+In the contact (``solve_contact_elastic_plastic``) the normal displacement of the bearing
+surface caused by the plastic strain, w_p,i = n_i . (K^-1 f_p(eps_p))_i [mm], enters the gap
+additively (like the wear + creep h_i); the contact QP is solved with it, each time point of the
+cycle is then equilibrated in order with its contact forces (the plastic state of time point k
+starts from that of k - 1: the path of the cycle), and the two are repeated until w_p changes by
+at most ``gap_tolerance_mm`` at every node and time point. The state at the end of the cycle is
+then committed: it is where the next contact solve starts.
+
+Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552 (E 500 MPa, nu 0.4, initial yield
+10.8 MPa, from Barbour et al.); Hill, The Mathematical Theory of Plasticity (1950), §V.3 (the
+thick sphere that tests this module).
+"""
+
+import logging
+import math
+from collections.abc import Callable
+
+import numpy as np
+import taichi as ti
+
+from hipwear.kernels.errors import SimulationError
+from hipwear.kernels.material import lame_constants
+from hipwear.kernels.runtime import REAL
+
+from .elasticity import shape_gradients
+from .solver import ShellStiffness
+
+logger = logging.getLogger(__name__)
+
+_VEC3 = ti.types.vector(3, REAL)
+_VEC6 = ti.types.vector(6, REAL)
+_VEC8I = ti.types.vector(8, ti.i32)
+_NODES3 = ti.types.ndarray(dtype=_VEC3, ndim=1)
+_HEXES = ti.types.ndarray(dtype=_VEC8I, ndim=1)
+_GRADS = ti.types.ndarray(dtype=_VEC3, ndim=3)
+_GAUSS6 = ti.types.ndarray(dtype=_VEC6, ndim=2)
+_GAUSS1 = ti.types.ndarray(dtype=REAL, ndim=2)
+_NODES1 = ti.types.ndarray(dtype=REAL, ndim=1)
+
+#: sqrt(3/2): |dev sigma| -> von Mises stress, and the flow direction's length in eps_p.
+_SQRT_3_2 = math.sqrt(1.5)
+
+
+class PlasticityNotConvergedError(SimulationError, ArithmeticError):
+    """The initial-strain iteration did not reach equilibrium (the load is at or beyond the
+    limit load of the plastic cup, or the contact-plasticity coupling did not settle)."""
+
+
+@ti.func
+def tensor_of(v: _VEC6) -> ti.types.matrix(3, 3, REAL):
+    """Symmetric 3 x 3 tensor of a 6-vector [xx, yy, zz, yz, xz, xy] (tensor components)."""
+    return ti.Matrix([[v[0], v[5], v[4]], [v[5], v[1], v[3]], [v[4], v[3], v[2]]])
+
+
+@ti.func
+def deviator_norm(s: _VEC6) -> REAL:
+    """|s| = sqrt(s : s) of a symmetric tensor stored as a 6-vector (tensor components)."""
+    return ti.sqrt(s[0] ** 2 + s[1] ** 2 + s[2] ** 2 + 2.0 * (s[3] ** 2 + s[4] ** 2 + s[5] ** 2))
+
+
+@ti.func
+def elastic_stress(eps: _VEC6, lam: REAL, mu: REAL) -> _VEC6:
+    """sigma = lambda tr(eps) I + 2 mu eps [MPa] of a strain 6-vector [-]."""
+    tr = eps[0] + eps[1] + eps[2]
+    return 2.0 * mu * eps + lam * tr * ti.Vector([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], REAL)
+
+
+@ti.func
+def deviator(v: _VEC6) -> _VEC6:
+    """dev v = v - tr(v)/3 I."""
+    m = (v[0] + v[1] + v[2]) / 3.0
+    return v - m * ti.Vector([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], REAL)
+
+
+@ti.kernel
+def compute_gauss_strain(u_mm: _NODES3, hexes: _HEXES, grad_per_mm: _GRADS, strain: _GAUSS6):
+    """Small strain eps = sym grad u at every Gauss point.
+
+    Reads: u_mm (n_nodes) [mm], hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm].
+    Writes: strain (n_e, 8) [-], [xx, yy, zz, yz, xz, xy] tensor components.
+    """
+    for e, g in ti.ndrange(hexes.shape[0], 8):
+        du = ti.Matrix.zero(REAL, 3, 3)
+        for a in ti.static(range(8)):
+            du += u_mm[hexes[e][a]].outer_product(grad_per_mm[e, g, a])
+        strain[e, g] = ti.Vector(
+            [
+                du[0, 0],
+                du[1, 1],
+                du[2, 2],
+                0.5 * (du[1, 2] + du[2, 1]),
+                0.5 * (du[0, 2] + du[2, 0]),
+                0.5 * (du[0, 1] + du[1, 0]),
+            ]
+        )
+
+
+@ti.kernel
+def return_map_j2(
+    strain: _GAUSS6,
+    plastic_strain_old: _GAUSS6,
+    equivalent_old: _GAUSS1,
+    lame_lambda_mpa: REAL,
+    lame_mu_mpa: REAL,
+    yield_stress_mpa: REAL,
+    hardening_mpa: REAL,
+    plastic_strain: _GAUSS6,
+    equivalent: _GAUSS1,
+    stress_mpa: _GAUSS6,
+    trial_von_mises_mpa: _GAUSS1,
+):
+    """Radial return of the J2 trial stress from the last converged state (module docstring).
+
+    Reads: strain, plastic_strain_old (n_e, 8) [-], equivalent_old (n_e, 8) alpha [-].
+    Writes: plastic_strain (n_e, 8) [-], equivalent (n_e, 8) [-], stress_mpa (n_e, 8) [MPa],
+        trial_von_mises_mpa (n_e, 8) [MPa] (von Mises stress of the elastic trial).
+    """
+    for e, g in ti.ndrange(strain.shape[0], 8):
+        eps_p = plastic_strain_old[e, g]
+        alpha = equivalent_old[e, g]
+        sigma = elastic_stress(strain[e, g] - eps_p, lame_lambda_mpa, lame_mu_mpa)
+        s = deviator(sigma)
+        s_norm = deviator_norm(s)
+        q = _SQRT_3_2 * s_norm
+        trial_von_mises_mpa[e, g] = q
+        f = q - (yield_stress_mpa + hardening_mpa * alpha)
+        if f > 0.0:
+            dgamma = f / (3.0 * lame_mu_mpa + hardening_mpa)
+            flow = s / s_norm
+            eps_p += _SQRT_3_2 * dgamma * flow
+            alpha += dgamma
+            sigma -= 2.0 * lame_mu_mpa * _SQRT_3_2 * dgamma * flow
+        plastic_strain[e, g] = eps_p
+        equivalent[e, g] = alpha
+        stress_mpa[e, g] = sigma
+
+
+@ti.kernel
+def assemble_plastic_load(
+    hexes: _HEXES,
+    grad_per_mm: _GRADS,
+    weight_mm3: _GAUSS1,
+    plastic_strain: _GAUSS6,
+    lame_lambda_mpa: REAL,
+    lame_mu_mpa: REAL,
+    force_n: _NODES3,
+):
+    """Initial-strain load f_p,a = sum_g w_g (D eps_p)_g grad N_a of every node.
+
+    Reads: hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm], weight_mm3 (n_e, 8) [mm^3],
+        plastic_strain (n_e, 8) [-].
+    Writes: force_n (n_nodes) [N], cleared then scattered with atomic += (elements share nodes).
+    """
+    for i in force_n:
+        force_n[i] = ti.Vector.zero(REAL, 3)
+    for e, g in ti.ndrange(hexes.shape[0], 8):
+        sig = tensor_of(elastic_stress(plastic_strain[e, g], lame_lambda_mpa, lame_mu_mpa))
+        w = weight_mm3[e, g]
+        for a in ti.static(range(8)):
+            force_n[hexes[e][a]] += w * (sig @ grad_per_mm[e, g, a])  # atomic: shared nodes
+
+
+@ti.kernel
+def extrapolate_gauss_to_nodes(
+    hexes: _HEXES, gauss_values: _GAUSS1, gauss: REAL, node_sum: _NODES1, node_count: _NODES1
+):
+    """Gauss-point values extrapolated to the element's corners by the trilinear interpolant
+    through the 8 Gauss points (node a sits at 1/gauss = sqrt(3) in Gauss-point coordinates),
+    summed per node with a count, for the element average.
+
+    Reads: hexes (n_e), gauss_values (n_e, 8), gauss = 1/sqrt(3) [-].
+    Writes: node_sum, node_count (n_nodes), cleared then scattered with atomic +=.
+    """
+    for i in node_sum:
+        node_sum[i] = 0.0
+        node_count[i] = 0.0
+    for e, a in ti.ndrange(hexes.shape[0], 8):
+        sa = _corner_sign(a)
+        v = 0.0
+        for g in ti.static(range(8)):
+            sg = _corner_sign(g)
+            w = 0.125
+            for d in ti.static(range(3)):
+                w *= 1.0 + sg[d] * sa[d] / gauss
+            v += w * gauss_values[e, g]
+        node_sum[hexes[e][a]] += v  # atomic: shared nodes
+        node_count[hexes[e][a]] += 1.0
+
+
+@ti.func
+def _corner_sign(a: ti.i32) -> ti.types.vector(3, REAL):
+    """Corner signs (xi, eta, zeta) of hex node / Gauss point a (``elasticity.trilinear_sign``)."""
+    sx = ti.Vector([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
+    sy = ti.Vector([-1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0])
+    sz = ti.Vector([-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0])
+    return ti.Vector([sx[a], sy[a], sz[a]])
+
+
+class PlasticState:
+    """Plastic strain eps_p (n_e, 8, 6) [-] and equivalent plastic strain alpha (n_e, 8) [-]."""
+
+    def __init__(self, plastic_strain: np.ndarray, equivalent: np.ndarray):
+        self.plastic_strain = plastic_strain
+        self.equivalent = equivalent
+
+    @classmethod
+    def zero(cls, n_elements: int) -> "PlasticState":
+        return cls(np.zeros((n_elements, 8, 6)), np.zeros((n_elements, 8)))
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], n_elements: int) -> "PlasticState":
+        """From ``{"plastic_strain", "equivalent"}`` (a checkpoint), shapes and values checked.
+
+        Raises:
+            ValueError: a missing array, a wrong shape, non-finite or negative alpha.
+        """
+        shapes = {"plastic_strain": (n_elements, 8, 6), "equivalent": (n_elements, 8)}
+        for name, shape in shapes.items():
+            if name not in arrays:
+                raise ValueError(f"the plastic state lacks {name!r}")
+            arr = arrays[name]
+            if arr.shape != shape:
+                raise ValueError(f"plastic state {name} has shape {arr.shape}, expected {shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"plastic state {name} holds non-finite values")
+        if np.any(arrays["equivalent"] < 0.0):
+            raise ValueError("plastic state equivalent plastic strain is negative somewhere")
+        return cls(
+            np.array(arrays["plastic_strain"], dtype=np.float64),
+            np.array(arrays["equivalent"], dtype=np.float64),
+        )
+
+    def copy(self) -> "PlasticState":
+        return PlasticState(self.plastic_strain.copy(), self.equivalent.copy())
+
+    @property
+    def is_virgin(self) -> bool:
+        """No plastic strain anywhere."""
+        return not np.any(self.equivalent)
+
+
+class ElasticPlasticShell:
+    """J2 plasticity on a ``ShellStiffness`` (its mesh, its factorised K, its constraints).
+
+    Args:
+        stiffness: the assembled, factorised elastic stiffness (reused by every iteration).
+        elastic_modulus_mpa: E [MPa]; poisson_ratio: nu [-] (those K was built with).
+        yield_stress_mpa: initial von Mises yield stress sigma_y [MPa].
+        hardening_modulus_mpa: plastic hardening modulus H [MPa] (0: perfectly plastic).
+        tolerance: out-of-balance force over |f| (2-norms over the free dofs) at which the
+            initial-strain iteration stops [-].
+        max_iterations: initial-strain iterations before ``PlasticityNotConvergedError``.
+
+    Attributes:
+        state: the committed plastic state (where the next equilibration starts).
+        stats: "iterations" (initial-strain iterations), "solves" (right-hand sides through
+            the factorisation), "plastic_passes" (contact solves that needed more than one
+            iteration), "elastic_passes" (contact solves elastic from the committed state).
+        max_von_mises_mpa: largest trial von Mises stress of the last iteration [MPa].
+    """
+
+    def __init__(
+        self,
+        stiffness: ShellStiffness,
+        elastic_modulus_mpa: float,
+        poisson_ratio: float,
+        yield_stress_mpa: float,
+        hardening_modulus_mpa: float = 0.0,
+        tolerance: float = 1e-6,
+        max_iterations: int = 2000,
+    ):
+        if not (yield_stress_mpa > 0.0 and math.isfinite(yield_stress_mpa)):
+            raise ValueError(f"yield_stress_mpa = {yield_stress_mpa} must be finite and > 0")
+        if not (hardening_modulus_mpa >= 0.0 and math.isfinite(hardening_modulus_mpa)):
+            raise ValueError(f"hardening_modulus_mpa = {hardening_modulus_mpa} must be >= 0")
+        self.stiffness = stiffness
+        shell = stiffness.shell
+        self.shell = shell
+        self.lame = lame_constants(elastic_modulus_mpa, poisson_ratio)
+        self.yield_stress_mpa = float(yield_stress_mpa)
+        self.hardening_modulus_mpa = float(hardening_modulus_mpa)
+        self.tolerance = float(tolerance)
+        self.max_iterations = int(max_iterations)
+        n_e, n_nodes = shell.n_elements, shell.n_nodes
+        grad, weight = shape_gradients(shell.points_mm, shell.hexes)
+        self._hexes = ti.ndarray(_VEC8I, shape=n_e)
+        self._hexes.from_numpy(np.ascontiguousarray(shell.hexes, dtype=np.int32))
+        self._grad = ti.ndarray(_VEC3, shape=(n_e, 8, 8))
+        self._grad.from_numpy(grad)
+        self._weight = ti.ndarray(REAL, shape=(n_e, 8))
+        self._weight.from_numpy(weight)
+        self._u = ti.ndarray(_VEC3, shape=n_nodes)
+        self._force = ti.ndarray(_VEC3, shape=n_nodes)
+        self._strain = ti.ndarray(_VEC6, shape=(n_e, 8))
+        self._eps_old = ti.ndarray(_VEC6, shape=(n_e, 8))
+        self._alpha_old = ti.ndarray(REAL, shape=(n_e, 8))
+        self._eps_new = ti.ndarray(_VEC6, shape=(n_e, 8))
+        self._alpha_new = ti.ndarray(REAL, shape=(n_e, 8))
+        self._stress = ti.ndarray(_VEC6, shape=(n_e, 8))
+        self._vm_trial = ti.ndarray(REAL, shape=(n_e, 8))
+        self._gauss1 = ti.ndarray(REAL, shape=(n_e, 8))
+        self._node_sum = ti.ndarray(REAL, shape=n_nodes)
+        self._node_count = ti.ndarray(REAL, shape=n_nodes)
+        self._free = stiffness.dof_index.reshape(-1, 3) >= 0
+        self.state = PlasticState.zero(n_e)
+        # (the committed state, its K^-1 f_p): reused while no new plastic flow happens
+        self._state_load: tuple[PlasticState, np.ndarray] | None = None
+        self.stats = {"iterations": 0, "solves": 0, "plastic_passes": 0, "elastic_passes": 0}
+        self.max_von_mises_mpa = 0.0
+        self.last_stress_mpa = np.zeros((n_e, 8, 6))
+
+    # -------------------------------------------------------------- Gauss-point work
+    def plastic_load_n(self, plastic_strain: np.ndarray) -> np.ndarray:
+        """f_p = sum_e int B^T D eps_p dV (n_nodes, 3) [N]."""
+        self._eps_new.from_numpy(np.ascontiguousarray(plastic_strain))
+        assemble_plastic_load(
+            self._hexes, self._grad, self._weight, self._eps_new, *self.lame, self._force
+        )
+        return self._force.to_numpy()
+
+    def return_map(self, u_mm: np.ndarray, start: PlasticState) -> tuple[PlasticState, float]:
+        """Plastic state after the strain of u_mm, returned from ``start``, and the largest
+        trial von Mises stress [MPa]. The stresses stay in ``last_stress_mpa``."""
+        self._u.from_numpy(np.ascontiguousarray(u_mm, dtype=np.float64))
+        compute_gauss_strain(self._u, self._hexes, self._grad, self._strain)
+        self._eps_old.from_numpy(start.plastic_strain)
+        self._alpha_old.from_numpy(start.equivalent)
+        return_map_j2(
+            self._strain,
+            self._eps_old,
+            self._alpha_old,
+            *self.lame,
+            self.yield_stress_mpa,
+            self.hardening_modulus_mpa,
+            self._eps_new,
+            self._alpha_new,
+            self._stress,
+            self._vm_trial,
+        )
+        self.last_stress_mpa = self._stress.to_numpy()
+        vm = float(self._vm_trial.to_numpy().max()) if self.shell.n_elements else 0.0
+        return PlasticState(self._eps_new.to_numpy(), self._alpha_new.to_numpy()), vm
+
+    def nodal_values(self, gauss_values: np.ndarray) -> np.ndarray:
+        """(n_nodes,) Gauss-point values (n_e, 8) extrapolated to the nodes and averaged over
+        the elements that share each node (``extrapolate_gauss_to_nodes``)."""
+        self._gauss1.from_numpy(np.ascontiguousarray(gauss_values, dtype=np.float64))
+        extrapolate_gauss_to_nodes(
+            self._hexes, self._gauss1, 1.0 / math.sqrt(3.0), self._node_sum, self._node_count
+        )
+        count = self._node_count.to_numpy()
+        return self._node_sum.to_numpy() / np.maximum(count, 1.0)
+
+    def nodal_equivalent_plastic_strain(self, state: PlasticState | None = None) -> np.ndarray:
+        """(n_nodes,) equivalent plastic strain [-] at the nodes. The extrapolation from the
+        Gauss points can dip below zero next to the plastic front, where alpha >= 0 by
+        definition: such values are set to 0 (a recovery artefact, not a result)."""
+        alpha = (self.state if state is None else state).equivalent
+        return np.maximum(self.nodal_values(alpha), 0.0)
+
+    # -------------------------------------------------------------- equilibrium
+    def _residual_norm(self, force_n: np.ndarray) -> float:
+        return float(np.linalg.norm(np.asarray(force_n).reshape(-1, 3)[self._free]))
+
+    def equilibrate(
+        self,
+        force_n: np.ndarray,
+        start: PlasticState | None = None,
+        guess: PlasticState | None = None,
+    ) -> tuple[np.ndarray, PlasticState, int]:
+        """Initial-strain iteration for the external nodal forces ``force_n`` (n_nodes, 3) [N].
+
+        Args:
+            start: the converged state the load step starts from (default: ``state``).
+            guess: first iterate of the plastic strain (default: ``start``).
+
+        Returns:
+            (u (n_nodes, 3) [mm], the plastic state in equilibrium, iterations [-]).
+
+        Raises:
+            PlasticityNotConvergedError: no equilibrium within ``max_iterations``.
+        """
+        start = self.state if start is None else start
+        current = start if guess is None else guess
+        f = np.asarray(force_n, dtype=np.float64)
+        scale = max(self._residual_norm(f), 1e-300)
+        f_p = self.plastic_load_n(current.plastic_strain)
+        for it in range(1, self.max_iterations + 1):
+            u = self.stiffness.solve(f + f_p)
+            self.stats["solves"] += 1
+            new, vm = self.return_map(u, start)
+            self.max_von_mises_mpa = max(self.max_von_mises_mpa, vm)
+            f_p_new = self.plastic_load_n(new.plastic_strain)
+            residual = self._residual_norm(f_p_new - f_p) / scale
+            f_p = f_p_new
+            if residual <= self.tolerance:
+                self.stats["iterations"] += it
+                return u, new, it
+        self.stats["iterations"] += self.max_iterations
+        raise PlasticityNotConvergedError(
+            f"the initial-strain plasticity iteration left an out-of-balance force of "
+            f"{residual:.3g} of the load after {self.max_iterations} iterations (load at or "
+            f"beyond the limit load of the plastic cup?)"
+        )
+
+    def commit(self, state: PlasticState) -> None:
+        """Make ``state`` the converged state the next load step starts from."""
+        self.state = state
+
+    def surface_normal_mm(self, u_mm: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(m, n_surf) normal displacement n . u [mm] of the bearing nodes (the first n_surf)
+        of m displacement fields (m, n_nodes, 3)."""
+        return np.einsum("kij,ij->ki", u_mm[:, : len(normals)], normals)
+
+    def state_displacements(self, states: list[PlasticState]) -> np.ndarray:
+        """K^-1 f_p(eps_p) (m, n_nodes, 3) [mm] of m states, one multi-RHS solve; the virgin
+        state's is zero and the committed one's is cached."""
+        out = np.zeros((len(states), self.shell.n_nodes, 3))
+        todo = [k for k, st in enumerate(states) if not st.is_virgin]
+        cached = self._state_load
+        fresh = [k for k in todo if cached is None or states[k] is not cached[0]]
+        for k in todo:
+            if k not in fresh:
+                out[k] = cached[1]  # type: ignore[index]
+        if fresh:
+            # one state may stand for several time points: solve each distinct one once
+            distinct: dict[int, int] = {}
+            for k in fresh:
+                distinct.setdefault(id(states[k]), k)
+            keys = list(distinct.values())
+            loads = np.stack([self.plastic_load_n(states[k].plastic_strain) for k in keys])
+            u = self.stiffness.solve_many(loads)
+            self.stats["solves"] += len(keys)
+            by_id = {id(states[k]): u[n] for n, k in enumerate(keys)}
+            for k in fresh:
+                out[k] = by_id[id(states[k])]
+                if states[k] is self.state:
+                    self._state_load = (self.state, out[k])
+        return out
+
+    def cycle_step(
+        self,
+        u_mm: np.ndarray,
+        states: list[PlasticState],
+    ) -> tuple[list[PlasticState], float]:
+        """One initial-strain update of every time point of the cycle, in order.
+
+        Args:
+            u_mm: (n_t, n_nodes, 3) displacements of the current iterate [mm] (contact forces
+                and the plastic load of ``states``).
+            states: the current iterate's plastic state of each time point.
+
+        Returns:
+            (the returned states, time point k from the new state of k - 1 and the first from
+            the committed state; the largest out-of-balance force |f_p(new) - f_p(old)| over
+            the time points (2-norm on the free dofs) [N]).
+        """
+        new: list[PlasticState] = []
+        prev = self.state
+        worst = 0.0
+        vm_max = 0.0
+        for k in range(len(states)):
+            cand, vm = self.return_map(u_mm[k], prev)
+            vm_max = max(vm_max, vm)
+            if np.array_equal(cand.equivalent, prev.equivalent):
+                cand = prev  # no plastic flow at this time point: the same state object
+            if cand is not states[k]:
+                diff = self.plastic_load_n(cand.plastic_strain) - self.plastic_load_n(
+                    states[k].plastic_strain
+                )
+                worst = max(worst, self._residual_norm(diff))
+            new.append(cand)
+            prev = cand
+        self.max_von_mises_mpa = vm_max
+        return new, worst
+
+
+def _or_zero(w: np.ndarray | None) -> np.ndarray | float:
+    return 0.0 if w is None else w
+
+
+def plastic_shell_for(
+    stiffness: ShellStiffness,
+    elastic_modulus_mpa: float,
+    poisson_ratio: float,
+    yield_stress_mpa: float | None,
+    hardening_modulus_mpa: float,
+) -> ElasticPlasticShell | None:
+    """The plasticity of ``material.yield_stress_mpa`` on this stiffness; None (linear
+    elastic) when the yield stress is None."""
+    if yield_stress_mpa is None:
+        return None
+    return ElasticPlasticShell(
+        stiffness, elastic_modulus_mpa, poisson_ratio, yield_stress_mpa, hardening_modulus_mpa
+    )
+
+
+#: the contact solve the coupling calls: extra gap (n_t, n) [mm] or None -> (P, e, gap)
+ElasticSolve = Callable[[np.ndarray | None], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def solve_contact_elastic_plastic(
+    solve_elastic: ElasticSolve,
+    plastic: ElasticPlasticShell,
+    normals: np.ndarray,
+    n_t: int,
+    gap_tolerance_mm: float,
+    max_iterations: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Contact with J2 plasticity over one cycle: the initial-strain iteration with the contact
+    in its elastic predictor.
+
+    Iteration m, from the committed state (every time point's iterate starts there):
+    the contact QP with the plastic surface displacement w_p(eps_p,m) in the gap gives the
+    contact forces P_m; u_m = K^-1 (f_c(P_m) + f_p(eps_p,m)) at every time point (two multi-
+    RHS solves); the return map of eps(u_m) in the cycle's order (time point k from the new
+    state of k - 1) gives eps_p,m+1. It stops when the out-of-balance force |f_p(eps_p,m+1) -
+    f_p(eps_p,m)| is at most ``plastic.tolerance`` of the contact load at every time point
+    and w_p changes by at most ``gap_tolerance_mm`` [mm]; then the state at the end of the
+    cycle is committed. A cycle that stays elastic from the committed state ends after the
+    first iteration (one contact solve, one multi-RHS solve).
+
+    Returns:
+        (P (n_t, n) [N], e (n_t, 3) [mm], gap (n_t, n) [mm]) of the last contact solve.
+
+    Raises:
+        PlasticityNotConvergedError: no fixed point within ``max_iterations`` (default the
+            plasticity's ``max_iterations``).
+    """
+    limit = plastic.max_iterations if max_iterations is None else int(max_iterations)
+    states = [plastic.state] * n_t
+    u_p = plastic.state_displacements(states)
+    w_p = None if plastic.state.is_virgin else plastic.surface_normal_mm(u_p, normals)
+    residual, change = math.inf, math.inf
+    n_surf = len(normals)
+    for it in range(1, limit + 1):
+        force, e, gap = solve_elastic(w_p)
+        f_c = np.zeros((n_t, plastic.shell.n_nodes, 3))
+        f_c[:, :n_surf] = force[:, :, None] * normals[None, :, :]
+        u_el = plastic.stiffness.solve_many(f_c)
+        plastic.stats["solves"] += n_t
+        new, worst = plastic.cycle_step(u_el + u_p, states)
+        scale = max(float(np.max(np.linalg.norm(force, axis=1))), 1e-300)
+        residual = worst / scale
+        u_p = plastic.state_displacements(new)
+        w_new = None if all(st.is_virgin for st in new) else plastic.surface_normal_mm(u_p, normals)
+        change = float(np.max(np.abs(_or_zero(w_new) - _or_zero(w_p))))
+        logger.debug(
+            "FE plasticity iteration %d: residual %.3g, w_p change %.3g mm, alpha max %.3g",
+            it,
+            residual,
+            change,
+            float(new[-1].equivalent.max()),
+        )
+        states, w_p = new, w_new
+        if residual <= plastic.tolerance and change <= gap_tolerance_mm:
+            plastic.stats["iterations"] += it
+            plastic.stats["plastic_passes" if it > 1 else "elastic_passes"] += 1
+            plastic.commit(states[-1])
+            return force, e, gap
+    raise PlasticityNotConvergedError(
+        f"the FE contact with plasticity left an out-of-balance force of {residual:.3g} of the "
+        f"load and a surface change of {change:.3g} mm after {limit} iterations (the cup may "
+        f"be at or beyond its plastic limit load)"
+    )
