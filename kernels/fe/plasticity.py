@@ -311,24 +311,13 @@ class ElasticPlasticShell:
         self.max_iterations = int(max_iterations)
         n_e, n_nodes = shell.n_elements, shell.n_nodes
         grad, weight = shape_gradients(shell.points_mm, shell.hexes)
-        self._hexes = ti.ndarray(_VEC8I, shape=n_e)
-        self._hexes.from_numpy(np.ascontiguousarray(shell.hexes, dtype=np.int32))
-        self._grad = ti.ndarray(_VEC3, shape=(n_e, 8, 8))
-        self._grad.from_numpy(grad)
-        self._weight = ti.ndarray(REAL, shape=(n_e, 8))
-        self._weight.from_numpy(weight)
-        self._u = ti.ndarray(_VEC3, shape=n_nodes)
-        self._force = ti.ndarray(_VEC3, shape=n_nodes)
-        self._strain = ti.ndarray(_VEC6, shape=(n_e, 8))
-        self._eps_old = ti.ndarray(_VEC6, shape=(n_e, 8))
-        self._alpha_old = ti.ndarray(REAL, shape=(n_e, 8))
-        self._eps_new = ti.ndarray(_VEC6, shape=(n_e, 8))
-        self._alpha_new = ti.ndarray(REAL, shape=(n_e, 8))
-        self._stress = ti.ndarray(_VEC6, shape=(n_e, 8))
-        self._vm_trial = ti.ndarray(REAL, shape=(n_e, 8))
-        self._gauss1 = ti.ndarray(REAL, shape=(n_e, 8))
-        self._node_sum = ti.ndarray(REAL, shape=n_nodes)
-        self._node_count = ti.ndarray(REAL, shape=n_nodes)
+        # NumPy arrays passed to the kernels as external arrays (no copies on the CPU)
+        self._hexes = np.ascontiguousarray(shell.hexes, dtype=np.int32)
+        self._grad = np.ascontiguousarray(grad)
+        self._weight = np.ascontiguousarray(weight)
+        self._strain = np.zeros((n_e, 8, 6))
+        self._node_sum = np.zeros(n_nodes)
+        self._node_count = np.zeros(n_nodes)
         self._free = stiffness.dof_index.reshape(-1, 3) >= 0
         self.state = PlasticState.zero(n_e)
         # (the committed state, its K^-1 f_p): reused while no new plastic flow happens
@@ -340,44 +329,52 @@ class ElasticPlasticShell:
     # -------------------------------------------------------------- Gauss-point work
     def plastic_load_n(self, plastic_strain: np.ndarray) -> np.ndarray:
         """f_p = sum_e int B^T D eps_p dV (n_nodes, 3) [N]."""
-        self._eps_new.from_numpy(np.ascontiguousarray(plastic_strain))
+        force = np.zeros((self.shell.n_nodes, 3))
         assemble_plastic_load(
-            self._hexes, self._grad, self._weight, self._eps_new, *self.lame, self._force
+            self._hexes,
+            self._grad,
+            self._weight,
+            np.ascontiguousarray(plastic_strain, dtype=np.float64),
+            *self.lame,
+            force,
         )
-        return self._force.to_numpy()
+        return force
 
     def return_map(self, u_mm: np.ndarray, start: PlasticState) -> tuple[PlasticState, float]:
         """Plastic state after the strain of u_mm, returned from ``start``, and the largest
         trial von Mises stress [MPa]. The stresses stay in ``last_stress_mpa``."""
-        self._u.from_numpy(np.ascontiguousarray(u_mm, dtype=np.float64))
-        compute_gauss_strain(self._u, self._hexes, self._grad, self._strain)
-        self._eps_old.from_numpy(start.plastic_strain)
-        self._alpha_old.from_numpy(start.equivalent)
+        n_e = self.shell.n_elements
+        u = np.ascontiguousarray(u_mm, dtype=np.float64)
+        compute_gauss_strain(u, self._hexes, self._grad, self._strain)
+        eps_p, alpha = np.empty((n_e, 8, 6)), np.empty((n_e, 8))
+        stress, vm_trial = np.empty((n_e, 8, 6)), np.empty((n_e, 8))
         return_map_j2(
             self._strain,
-            self._eps_old,
-            self._alpha_old,
+            start.plastic_strain,
+            start.equivalent,
             *self.lame,
             self.yield_stress_mpa,
             self.hardening_modulus_mpa,
-            self._eps_new,
-            self._alpha_new,
-            self._stress,
-            self._vm_trial,
+            eps_p,
+            alpha,
+            stress,
+            vm_trial,
         )
-        self.last_stress_mpa = self._stress.to_numpy()
-        vm = float(self._vm_trial.to_numpy().max()) if self.shell.n_elements else 0.0
-        return PlasticState(self._eps_new.to_numpy(), self._alpha_new.to_numpy()), vm
+        self.last_stress_mpa = stress
+        vm = float(vm_trial.max()) if n_e else 0.0
+        return PlasticState(eps_p, alpha), vm
 
     def nodal_values(self, gauss_values: np.ndarray) -> np.ndarray:
         """(n_nodes,) Gauss-point values (n_e, 8) extrapolated to the nodes and averaged over
         the elements that share each node (``extrapolate_gauss_to_nodes``)."""
-        self._gauss1.from_numpy(np.ascontiguousarray(gauss_values, dtype=np.float64))
         extrapolate_gauss_to_nodes(
-            self._hexes, self._gauss1, 1.0 / math.sqrt(3.0), self._node_sum, self._node_count
+            self._hexes,
+            np.ascontiguousarray(gauss_values, dtype=np.float64),
+            1.0 / math.sqrt(3.0),
+            self._node_sum,
+            self._node_count,
         )
-        count = self._node_count.to_numpy()
-        return self._node_sum.to_numpy() / np.maximum(count, 1.0)
+        return self._node_sum / np.maximum(self._node_count, 1.0)
 
     def nodal_equivalent_plastic_strain(self, state: PlasticState | None = None) -> np.ndarray:
         """(n_nodes,) equivalent plastic strain [-] at the nodes. The extrapolation from the

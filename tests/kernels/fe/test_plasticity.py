@@ -1,0 +1,291 @@
+"""J2 plasticity of the hex model (kernels/fe/plasticity.py) against closed forms.
+
+1. The radial return at a point under uniaxial strain, with linear hardening: with the bulk
+   modulus K = E / (3 (1 - 2 nu)) and mu = E / (2 (1 + nu)), the trial von Mises stress is
+   2 mu eps; past yield the plastic multiplier is dgamma = (2 mu eps - sigma_y) / (3 mu + H),
+   q = sigma_y + H dgamma, sigma_xx = K eps + 2 q / 3, sigma_yy = K eps - q / 3 (monotonic
+   radial loading, so steps add up to the one-step answer); unloading is elastic with slope
+   lambda + 2 mu.
+2. One cube element in uniaxial stress (symmetry rollers on three faces, traction sigma on the
+   fourth): eps_xx = sigma / E + (sigma - sigma_y) / H past yield, and the limit load sigma_y
+   when perfectly plastic.
+3. The thick sphere a <= r <= b under internal pressure p, outer face free, perfectly plastic
+   (Hill 1950, §V.3), on the Lame test's hemispherical mesh with the rim-plane symmetry
+   u_z = 0 (and u_x = 0 on x = 0, u_y = 0 on y = 0, which the radial field satisfies and which
+   remove the rigid modes a free outer face leaves): yield begins at the bore at
+   p_0 = (2/3) sigma_y (1 - a^3/b^3); with the plastic zone a <= r <= c,
+   p = 2 sigma_y ln(c/a) + (2/3) sigma_y (1 - c^3/b^3), up to the fully plastic limit
+   p_L = 2 sigma_y ln(b/a) (c = b). The elastic zone outside c carries the pressure of the
+   onset at c, so the outer surface moves by u_b = (1 - nu) sigma_y c^3 / (E b^2), which
+   gives c from the FE's u_b. All constants are written out here from E, nu, sigma_y.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import taichi as ti
+
+from hipwear.kernels.fe.elasticity import pressure_load
+from hipwear.kernels.fe.hexmesh import HexShellMesh, build_hex_shell
+from hipwear.kernels.fe.plasticity import (
+    ElasticPlasticShell,
+    PlasticityNotConvergedError,
+    PlasticState,
+    return_map_j2,
+)
+from hipwear.kernels.fe.solver import ShellStiffness
+from hipwear.kernels.runtime import REAL
+
+pytestmark = pytest.mark.usefixtures("taichi_arch")
+
+E_MPA, NU, SY_MPA = 500.0, 0.4, 10.8
+A_MM, B_MM = 14.04, 22.0
+LAM_MPA = E_MPA * NU / ((1.0 + NU) * (1.0 - 2.0 * NU))
+MU_MPA = E_MPA / (2.0 * (1.0 + NU))
+BULK_MPA = E_MPA / (3.0 * (1.0 - 2.0 * NU))
+#: the sphere tests' mesh: 2 mm on the surface, 16 layers graded 8:1 (0.145 mm at the bore),
+#: coarse enough for a short test and fine enough where the yield begins
+SPHERE_MESH = (2.0, 16, 8.0)
+
+
+# ---------------------------------------------------------------------- 1. at a point
+def _return_map_points(strain, eps_p_old, alpha_old, hardening_mpa):
+    n = len(strain)
+    vec6 = ti.types.vector(6, REAL)
+    arrays = {}
+    for name, shape, dtype in [
+        ("strain", (n, 8), vec6),
+        ("eps_old", (n, 8), vec6),
+        ("alpha_old", (n, 8), REAL),
+        ("eps", (n, 8), vec6),
+        ("alpha", (n, 8), REAL),
+        ("stress", (n, 8), vec6),
+        ("vm", (n, 8), REAL),
+    ]:
+        arrays[name] = ti.ndarray(dtype, shape=shape)
+    arrays["strain"].from_numpy(np.repeat(strain[:, None, :], 8, axis=1))
+    arrays["eps_old"].from_numpy(np.repeat(eps_p_old[:, None, :], 8, axis=1))
+    arrays["alpha_old"].from_numpy(np.repeat(alpha_old[:, None], 8, axis=1))
+    return_map_j2(
+        arrays["strain"],
+        arrays["eps_old"],
+        arrays["alpha_old"],
+        LAM_MPA,
+        MU_MPA,
+        SY_MPA,
+        hardening_mpa,
+        arrays["eps"],
+        arrays["alpha"],
+        arrays["stress"],
+        arrays["vm"],
+    )
+    return (
+        arrays["eps"].to_numpy()[:, 0],
+        arrays["alpha"].to_numpy()[:, 0],
+        arrays["stress"].to_numpy()[:, 0],
+    )
+
+
+def test_return_map_follows_the_uniaxial_strain_closed_form_with_hardening():
+    """Checked against the closed form 1 of the module docstring, in 40 strain steps of 0.1%
+    (yield at 2 mu eps = sigma_y, eps = 3.02%), then unloading by 0.5%."""
+    h_mpa = 120.0
+    n = 40
+    eps_p = np.zeros((1, 6))
+    alpha = np.zeros(1)
+    for step in range(1, n + 1):
+        eps = 1e-3 * step
+        strain = np.array([[eps, 0.0, 0.0, 0.0, 0.0, 0.0]])
+        eps_p, alpha, stress = _return_map_points(strain, eps_p, alpha, h_mpa)
+    eps = 1e-3 * n
+    dgamma = (2.0 * MU_MPA * eps - SY_MPA) / (3.0 * MU_MPA + h_mpa)
+    q = SY_MPA + h_mpa * dgamma
+    assert dgamma > 0.0
+    assert alpha[0] == pytest.approx(dgamma, rel=1e-12)
+    assert stress[0, 0] == pytest.approx(BULK_MPA * eps + 2.0 * q / 3.0, rel=1e-12)
+    assert stress[0, 1] == pytest.approx(BULK_MPA * eps - q / 3.0, rel=1e-12)
+    assert stress[0, 2] == pytest.approx(stress[0, 1], rel=1e-12)
+    # plastic flow is deviatoric and along the deviator of uniaxial strain
+    assert eps_p[0, :3].sum() == pytest.approx(0.0, abs=1e-15)
+    assert eps_p[0, 0] == pytest.approx(dgamma, rel=1e-12)
+    unload = np.array([[eps - 5e-3, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    eps_p2, alpha2, stress2 = _return_map_points(unload, eps_p, alpha, h_mpa)
+    assert alpha2[0] == alpha[0]
+    assert stress[0, 0] - stress2[0, 0] == pytest.approx((LAM_MPA + 2.0 * MU_MPA) * 5e-3, 1e-12)
+
+
+def test_return_map_is_elastic_below_yield_and_in_pure_pressure():
+    strain = np.array(
+        [
+            [0.99 * SY_MPA / (2.0 * MU_MPA), 0.0, 0.0, 0.0, 0.0, 0.0],  # just below yield
+            [-0.2, -0.2, -0.2, 0.0, 0.0, 0.0],  # hydrostatic: no deviator, no flow
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.99 * SY_MPA / (2.0 * MU_MPA * math.sqrt(3.0))],  # shear
+        ]
+    )
+    eps_p, alpha, stress = _return_map_points(strain, np.zeros((3, 6)), np.zeros(3), 0.0)
+    assert np.all(alpha == 0.0) and np.all(eps_p == 0.0)
+    assert stress[1, 0] == pytest.approx(3.0 * BULK_MPA * -0.2, rel=1e-12)
+    # the same shear 2% above yield flows: von Mises in shear is sqrt(3) tau
+    sheared = strain[2:] * (1.02 / 0.99)
+    _, alpha, stress = _return_map_points(sheared, np.zeros((1, 6)), np.zeros(1), 0.0)
+    assert alpha[0] > 0.0
+    assert math.sqrt(3.0) * stress[0, 5] == pytest.approx(SY_MPA, rel=1e-12)
+
+
+# ---------------------------------------------------------------------- 2. one element
+def _unit_cube(hardening_mpa):
+    x = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    points = np.concatenate([x, x + [0.0, 0.0, 1.0]])
+    cube = HexShellMesh(
+        points_mm=points,
+        hexes=np.arange(8)[None, :],
+        quads=np.zeros((0, 4), dtype=np.int64),
+        directions=np.zeros((0, 3)),
+        radii_mm=np.array([0.0, 1.0]),
+        n_surf=0,
+    )
+    fixed = np.zeros(24, dtype=bool)
+    for axis in range(3):
+        fixed[3 * np.flatnonzero(points[:, axis] == 0.0) + axis] = True  # symmetry rollers
+    stiffness = ShellStiffness(cube, E_MPA, NU, fixed)
+    return cube, ElasticPlasticShell(stiffness, E_MPA, NU, SY_MPA, hardening_mpa, 1e-10, 400)
+
+
+def _uniaxial_force(points, sigma_mpa):
+    force = np.zeros((8, 3))
+    force[points[:, 0] == 1.0, 0] = sigma_mpa / 4.0  # uniform traction on a unit face
+    return force
+
+
+def test_one_element_in_uniaxial_stress_follows_the_bilinear_closed_form():
+    """Checked against closed form 2: sigma = 15 MPa, H = 100 MPa give eps_xx = 0.03 + 0.042."""
+    cube, plastic = _unit_cube(100.0)
+    sigma = 15.0
+    u, state, iterations = plastic.equilibrate(_uniaxial_force(cube.points_mm, sigma))
+    eps_p = (sigma - SY_MPA) / 100.0
+    assert np.all(state.equivalent == pytest.approx(eps_p, rel=1e-6))
+    assert u[1, 0] == pytest.approx(sigma / E_MPA + eps_p, rel=1e-6)
+    # lateral: elastic -nu sigma / E and plastic -eps_p / 2 (incompressible flow)
+    assert u[3, 1] == pytest.approx(-NU * sigma / E_MPA - eps_p / 2.0, rel=1e-6)
+    assert iterations > 1
+
+
+def test_one_perfectly_plastic_element_carries_sigma_y_and_no_more():
+    """Closed form 2's limit load: 0.99 sigma_y stays elastic, 1.01 sigma_y finds no
+    equilibrium (the out-of-balance force does not vanish)."""
+    cube, plastic = _unit_cube(0.0)
+    u, state, _ = plastic.equilibrate(_uniaxial_force(cube.points_mm, 0.99 * SY_MPA))
+    assert state.is_virgin
+    assert u[1, 0] == pytest.approx(0.99 * SY_MPA / E_MPA, rel=1e-9)
+    with pytest.raises(PlasticityNotConvergedError, match="out-of-balance"):
+        plastic.equilibrate(_uniaxial_force(cube.points_mm, 1.01 * SY_MPA))
+
+
+# ---------------------------------------------------------------------- 3. thick sphere
+def onset_pressure_mpa():
+    return 2.0 / 3.0 * SY_MPA * (1.0 - A_MM**3 / B_MM**3)  # 5.33 MPa
+
+
+def limit_pressure_mpa():
+    return 2.0 * SY_MPA * math.log(B_MM / A_MM)  # 9.70 MPa
+
+
+def hill_pressure_mpa(c_mm):
+    return 2.0 * SY_MPA * math.log(c_mm / A_MM) + onset_pressure_at(c_mm)
+
+
+def onset_pressure_at(c_mm):
+    return 2.0 / 3.0 * SY_MPA * (1.0 - c_mm**3 / B_MM**3)
+
+
+def sphere(element_size_mm, layers, grading, yield_stress_mpa=SY_MPA, max_iterations=2000):
+    shell = build_hex_shell(A_MM, B_MM, element_size_mm, layers, grading)
+    pts = shell.points_mm
+    fixed = np.zeros(3 * shell.n_nodes, dtype=bool)
+    fixed[3 * shell.rim_nodes() + 2] = True
+    fixed[3 * np.flatnonzero(np.abs(pts[:, 0]) < 1e-9)] = True
+    fixed[3 * np.flatnonzero(np.abs(pts[:, 1]) < 1e-9) + 1] = True
+    stiffness = ShellStiffness(shell, E_MPA, NU, fixed)
+    plastic = ElasticPlasticShell(
+        stiffness, E_MPA, NU, yield_stress_mpa, 0.0, max_iterations=max_iterations
+    )
+    return shell, plastic, pressure_load(pts, shell.quads, 1.0)
+
+
+def outer_displacement_mm(shell, u):
+    outer = shell.layer_nodes(shell.layers)
+    d = shell.points_mm[outer] / np.linalg.norm(shell.points_mm[outer], axis=1)[:, None]
+    return float(np.mean(np.einsum("ij,ij->i", u[outer], d)))
+
+
+def plastic_radius_mm(shell, u):
+    """c from the FE's outer displacement: u_b = (1 - nu) sigma_y c^3 / (E b^2)."""
+    return (outer_displacement_mm(shell, u) * E_MPA * B_MM**2 / ((1.0 - NU) * SY_MPA)) ** (1 / 3)
+
+
+def hill_error(shell, plastic, unit_load, fraction):
+    """(p_Hill(c_FE) / p - 1, c_FE) at p = p_0 + fraction (p_L - p_0)."""
+    p = onset_pressure_mpa() + fraction * (limit_pressure_mpa() - onset_pressure_mpa())
+    u, state, _ = plastic.equilibrate(p * unit_load, start=PlasticState.zero(shell.n_elements))
+    c = plastic_radius_mm(shell, u)
+    return hill_pressure_mpa(c) / p - 1.0, c, state
+
+
+def test_an_elastic_sphere_equals_one_with_a_very_high_yield_stress():
+    """Limiting case: sigma_y = 1e9 MPa never yields, so the plastic code returns K^-1 f."""
+    shell, plastic, unit = sphere(2.0, 4, 1.0, yield_stress_mpa=1e9)
+    load = 2.0 * limit_pressure_mpa() * unit
+    u, state, iterations = plastic.equilibrate(load)
+    assert state.is_virgin and iterations == 1
+    np.testing.assert_allclose(u, plastic.stiffness.solve(load), rtol=0.0, atol=1e-15)
+
+
+def test_sphere_yields_at_the_closed_form_onset_within_two_percent():
+    """Closed form p_0 = (2/3) sigma_y (1 - a^3/b^3) = 5.329 MPa: no plastic strain at 0.98
+    p_0, some at 1.02 p_0 (the FE's first Gauss point yields at 5.386 MPa, +1.1%; a yield test
+    on sqrt(2/3) |s| instead of sqrt(3/2) |s| moves it by a factor 1.5)."""
+    shell, plastic, unit = sphere(*SPHERE_MESH)
+    _, below, _ = plastic.equilibrate(0.98 * onset_pressure_mpa() * unit)
+    assert below.is_virgin
+    _, above, _ = plastic.equilibrate(1.02 * onset_pressure_mpa() * unit)
+    assert not above.is_virgin
+    # the yielded points are at the bore: the innermost layer of elements
+    yielded = np.flatnonzero(above.equivalent.max(axis=1) > 0.0)
+    assert yielded.max() < len(shell.quads)
+
+
+@pytest.mark.parametrize("fraction", [0.5, 0.9])
+def test_sphere_follows_hills_pressure_and_plastic_radius_within_two_percent(fraction):
+    """Checked against Hill's p(c): half way from onset to the limit (c = 16.3 mm) and at 90%
+    of it (c = 19.2 mm, towards the fully plastic limit c = b) the pressure that Hill's
+    relation gives for the FE's c is within 2% of the applied one (measured -0.78% and -0.97%
+    on 2 mm elements in 8 even layers; 4 layers give -2.3% and -3.5%)."""
+    shell, plastic, unit = sphere(2.0, 8, 1.0)
+    err, c, state = hill_error(shell, plastic, unit, fraction)
+    assert A_MM < c < B_MM
+    assert abs(err) < 0.02
+    # perfectly plastic flow conserves volume
+    assert np.max(np.abs(state.plastic_strain[..., :3].sum(axis=-1))) < 1e-12
+
+
+@pytest.mark.slow
+def test_sphere_hill_error_shrinks_under_refinement():
+    """Convergence: doubling the layers through the wall (2 mm surface elements) reduces the
+    error in Hill's relation at c half way (measured 2.3%, 0.8%, ...)."""
+    errors = []
+    for layers in (4, 8, 16):
+        shell, plastic, unit = sphere(2.0, layers, 1.0)
+        errors.append(abs(hill_error(shell, plastic, unit, 0.5)[0]))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.01
+
+
+@pytest.mark.slow
+def test_sphere_collapses_at_the_fully_plastic_limit_within_two_percent():
+    """Closed form p_L = 2 sigma_y ln(b/a) = 9.70 MPa: 0.98 p_L finds equilibrium, 1.02 p_L
+    does not (the initial-strain iteration stops short of its tolerance)."""
+    shell, plastic, unit = sphere(2.0, 8, 1.0, max_iterations=400)
+    plastic.equilibrate(0.98 * limit_pressure_mpa() * unit)
+    with pytest.raises(PlasticityNotConvergedError):
+        plastic.equilibrate(1.02 * limit_pressure_mpa() * unit)
