@@ -105,6 +105,7 @@ SERIES_LABELS: dict[str, str] = {
     "max_creep_mm": "max creep depth",
     "peak_pressure_mpa": "peak pressure",
     "mean_contact_area_mm2": "mean contact area",
+    "peak_equivalent_plastic_strain": "peak equivalent plastic strain",
 }
 
 FIELD_LABELS: dict[str, str] = {
@@ -114,6 +115,7 @@ FIELD_LABELS: dict[str, str] = {
     "pressure_at_peak_load_mpa": "contact pressure at peak load",
     "cycle_mean_pressure_mpa": "cycle-mean contact pressure",
     "cross_shear_ratio": "cross-shear ratio",
+    "equivalent_plastic_strain": "equivalent plastic strain",
 }
 
 CYCLES_LABEL = "cycles [million cycles]"

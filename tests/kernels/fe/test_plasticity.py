@@ -20,6 +20,7 @@
    gives c from the FE's u_b. All constants are written out here from E, nu, sigma_y.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -289,3 +290,70 @@ def test_sphere_collapses_at_the_fully_plastic_limit_within_two_percent():
     plastic.equilibrate(0.98 * limit_pressure_mpa() * unit)
     with pytest.raises(PlasticityNotConvergedError):
         plastic.equilibrate(1.02 * limit_pressure_mpa() * unit)
+
+
+# ---------------------------------------------------------------------- 4. in the contact
+def _contact(outer_mm, yield_stress_mpa):
+    from hipwear.kernels.fe.contact import FiniteElementContact
+
+    from .helpers import fe_inputs
+
+    inputs = dataclasses.replace(
+        fe_inputs(2.0, 4, outer_mm=outer_mm), yield_stress_mpa=yield_stress_mpa
+    )
+    return FiniteElementContact(inputs)
+
+
+def test_yield_stress_changes_the_fe_contact_only_where_the_cup_yields():
+    """The paper's cup (8 mm, 35 deg, 3 kN twin peak) stays below yield (largest von Mises
+    stress 7.0 MPa): one contact solve, no plastic strain, the elastic QP's answer unchanged
+    (the plastic gap term is never formed). A 4 mm cup at 60 deg under the same load yields
+    (von Mises 11.1 MPa trial, peak eps_p ~5e-4): the contact changes, the load stays
+    balanced and the plastic surface displacement enters the gap."""
+    from .helpers import twin_peak_load_n
+
+    paper = _contact(44.0, SY_MPA)
+    load = twin_peak_load_n(16, 35.0)
+    paper.solve_arrays(np.zeros(paper.mesh.n_nodes), load)
+    assert paper.plastic.max_von_mises_mpa < SY_MPA
+    assert np.all(paper.equivalent_plastic_strain() == 0.0)
+    assert paper.plastic.stats["elastic_passes"] == 1
+    assert paper.plastic.stats["plastic_passes"] == 0
+
+    load = twin_peak_load_n(16, 60.0)
+    elastic = _contact(36.0, None)
+    plastic = _contact(36.0, SY_MPA)
+    h = np.zeros(elastic.mesh.n_nodes)
+    p_el, _, _ = elastic.solve_arrays(h, load)
+    p_pl, _, gap = plastic.solve_arrays(h, load)
+    assert elastic.equivalent_plastic_strain() is None
+    assert plastic.plastic.max_von_mises_mpa > SY_MPA
+    assert plastic.equivalent_plastic_strain().max() > 1e-4
+    assert np.abs(p_pl - p_el).max() > 1e-3 * p_el.max()
+    # force balance sum P n = F, recomputed here
+    np.testing.assert_allclose(p_pl @ plastic.mesh.normals, load, atol=1e-8 * 3000.0)
+    # complementarity with the plastic gap: no penetration, no force where open
+    tol = 1e-3 * plastic.clearance_mm
+    assert gap.min() > -tol
+    assert np.all(p_pl[gap > tol] == 0.0)
+
+
+def test_plastic_state_survives_a_checkpoint_round_trip():
+    """The Gauss-point state goes into the checkpoint and back unchanged, and a state of the
+    wrong shape is refused with its name."""
+    from hipwear.kernels.results import Checkpoint
+
+    cube, plastic = _unit_cube(100.0)
+    _, state, _ = plastic.equilibrate(_uniaxial_force(cube.points_mm, 15.0))
+    saved = {"plastic_strain": state.plastic_strain, "equivalent": state.equivalent}
+    cp = Checkpoint(0, 0, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 3)), {}, saved)
+    back = PlasticState.from_arrays(Checkpoint.from_bytes(cp.to_bytes()).plastic, 1)
+    np.testing.assert_array_equal(back.plastic_strain, state.plastic_strain)
+    np.testing.assert_array_equal(back.equivalent, state.equivalent)
+    assert Checkpoint.from_bytes(Checkpoint(0, 0, *cp_arrays()).to_bytes()).plastic == {}
+    with pytest.raises(ValueError, match="equivalent"):
+        PlasticState.from_arrays({**saved, "equivalent": state.equivalent[:, :4]}, 1)
+
+
+def cp_arrays():
+    return np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 3))
