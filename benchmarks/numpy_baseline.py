@@ -254,7 +254,8 @@ def run(inputs: KernelInputs, mesh: dict | None = None) -> dict:
     disp = np.zeros_like(load)
     names = ["cycles", "wear_volume_mm3", "creep_volume_mm3", "total_volume_change_mm3",
              "max_linear_penetration_mm", "max_wear_depth_mm", "max_creep_mm",
-             "peak_pressure_mpa", "mean_contact_area_mm2", "wear_rate_mm3_per_mc"]  # fmt: skip
+             "peak_pressure_mpa", "mean_contact_area_mm2", "wear_rate_mm3_per_mc",
+             "peak_equivalent_plastic_strain"]  # fmt: skip
     series: dict[str, list[float]] = {k: [] for k in names}
     t0 = time.perf_counter()
     done = 0
@@ -271,7 +272,8 @@ def run(inputs: KernelInputs, mesh: dict | None = None) -> dict:
         previous = series["wear_volume_mm3"][-1] if series["cycles"] else 0.0
         row = [end, v_w, v_c, v_w + v_c, (wear + creep).max(), wear.max(), creep.max(), p.max(),
                contact_area(mesh["triangles"], mesh["triangle_area_mm2"], level).mean(),
-               (v_w - previous) / added * MILLION]  # fmt: skip
+               (v_w - previous) / added * MILLION,
+               0.0]  # the elastic foundation has no plasticity  # fmt: skip
         for k, v in zip(names, row, strict=True):
             series[k].append(float(v))
         done = end
@@ -285,6 +287,7 @@ def run(inputs: KernelInputs, mesh: dict | None = None) -> dict:
         "pressure_at_peak_load_mpa": p[int(np.argmax(cycle["load_magnitude_n"]))],
         "cycle_mean_pressure_mpa": p_mean,
         "cross_shear_ratio": csr,
+        "equivalent_plastic_strain": np.zeros_like(csr),  # no plasticity in the foundation
     }
     arrays = {k: np.array(v) for k, v in series.items()}
     return {
