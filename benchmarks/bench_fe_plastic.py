@@ -88,6 +88,7 @@ def main() -> None:
     ap.add_argument("--size", type=float, default=1.0)
     ap.add_argument("--cycles", type=int, default=5_000_000)
     ap.add_argument("--skip-runs", action="store_true")
+    ap.add_argument("--skip-unworn", action="store_true")
     args = ap.parse_args()
     init_runtime("cpu", "f64")
     unworn(2.0, THIN)  # compiles every kernel, so that the timed solves below do not
@@ -106,7 +107,7 @@ def main() -> None:
     ]
     cases += [("28 mm head, 4 mm PE, 60 deg", 28.0, 3.96, 60.0, 1.0)]
     cases += [("28 mm head, 4 mm PE, 45 deg, 1.5x load", 28.0, 3.96, 45.0, 1.5)]
-    for label, head, thick, inc, scale in cases:
+    for label, head, thick, inc, scale in [] if args.skip_unworn else cases:
         bearing = {
             "head_diameter_mm": head,
             "radial_clearance_mm": 0.04,
