@@ -54,6 +54,15 @@ class FixedPointOnly:
     def update_geometry(self, state):
         self.model.update_geometry(state)
 
+    def equivalent_plastic_strain(self):
+        return self.model.equivalent_plastic_strain()
+
+    def plastic_state(self):
+        return self.model.plastic_state()
+
+    def restore_plastic_state(self, arrays):
+        self.model.restore_plastic_state(arrays)
+
 
 @pytest.mark.slow
 def test_coupled_creep_solve_equals_the_fixed_point_of_the_creep_law():
