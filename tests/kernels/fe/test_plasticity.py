@@ -239,7 +239,7 @@ def test_an_elastic_sphere_equals_one_with_a_very_high_yield_stress():
     load = 2.0 * limit_pressure_mpa() * unit
     u, state, iterations = plastic.equilibrate(load)
     assert state.is_virgin and iterations == 1
-    np.testing.assert_allclose(u, plastic.stiffness.solve(load), rtol=0.0, atol=1e-15)
+    np.testing.assert_allclose(u, plastic.stiffness.solve(load), rtol=1e-12, atol=0.0)
 
 
 def test_sphere_yields_at_the_closed_form_onset_within_two_percent():
@@ -273,7 +273,8 @@ def test_sphere_follows_hills_pressure_and_plastic_radius_within_two_percent(fra
 @pytest.mark.slow
 def test_sphere_hill_error_shrinks_under_refinement():
     """Convergence: doubling the layers through the wall (2 mm surface elements) reduces the
-    error in Hill's relation at c half way (measured 2.3%, 0.8%, ...)."""
+    error in Hill's relation at c half way (measured -2.32%, -0.78%, -0.34% for 4, 8, 16
+    layers; c_FE = 16.11, 16.25, 16.29 mm against Hill's 16.32)."""
     errors = []
     for layers in (4, 8, 16):
         shell, plastic, unit = sphere(2.0, layers, 1.0)
