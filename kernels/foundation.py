@@ -253,6 +253,17 @@ class ElasticFoundationContact:
         """A per-design (B,) array repeated for each of its time points: (B n_t,)."""
         return np.repeat(values, state.n_t)
 
+    def equivalent_plastic_strain(self) -> None:
+        """None: the foundation is linear elastic (``material.yield_stress_mpa`` is read by
+        the finite-element contact only)."""
+        return None
+
+    def plastic_state(self) -> dict[str, np.ndarray]:
+        return {}
+
+    def restore_plastic_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Nothing to restore: no plastic state."""
+
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
         disp = np.ascontiguousarray(disp, dtype=np.float64)
         active = np.ascontiguousarray(active, dtype=np.int32)

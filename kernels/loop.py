@@ -258,6 +258,12 @@ class _Loop:
         )
         self.model.update_geometry(s)
 
+    def peak_plastic_strain(self) -> float:
+        """Largest nodal equivalent plastic strain of the last contact solve [-] (0 when the
+        model has no plasticity: the foundation; the FE model runs one design per batch)."""
+        eps_p = self.model.equivalent_plastic_strain()
+        return 0.0 if eps_p is None or len(eps_p) == 0 else float(np.max(eps_p))
+
     def measure(self) -> tuple[np.ndarray, np.ndarray]:
         """(B, 6) measures (``kernels.measures``) and (B,) cycle-mean contact areas [mm^2]."""
         s = self.state
@@ -294,6 +300,8 @@ class _Loop:
         s.creep_mm.from_numpy(np.concatenate([cp.creep_mm for cp in cps]))
         s.history_pressure_mpa.from_numpy(np.concatenate([cp.history_pressure_mpa for cp in cps]))
         s.head_disp_mm.from_numpy(np.concatenate([cp.head_displacement_mm for cp in cps]))
+        # the FE model's plastic state (it runs one design per batch); the foundation has none
+        self.model.restore_plastic_state(cps[0].plastic if len(cps) == 1 else {})
         self._snap = None
         self.update_geometry()
 
@@ -327,6 +335,7 @@ class _Loop:
             history_pressure_mpa=s.nodes_of(snap["history_pressure_mpa"], design).copy(),
             head_displacement_mm=s.times_of(snap["head_disp_mm"], design).copy(),
             series={k: list(v) for k, v in series.items()} if with_series else {},
+            plastic={k: v.copy() for k, v in self.model.plastic_state().items()},
         )
 
     def compile_kernels(self, cycles_done: int) -> None:
@@ -355,6 +364,7 @@ class _Loop:
         pressure = s.pressure_mpa.to_numpy()
         mean_p = s.mean_pressure_mpa.to_numpy()
         csr = s.cross_shear.to_numpy()
+        eps_p = self.model.equivalent_plastic_strain()  # None without plasticity
         out = []
         for d, cycle in enumerate(self.cycles):
             w, c = s.nodes_of(wear, d), s.nodes_of(creep, d)
@@ -366,6 +376,9 @@ class _Loop:
                     "pressure_at_peak_load_mpa": s.nodes_of(pressure, d)[cycle.peak_index].copy(),
                     "cycle_mean_pressure_mpa": s.nodes_of(mean_p, d).copy(),
                     "cross_shear_ratio": s.nodes_of(csr, d).copy(),
+                    "equivalent_plastic_strain": (
+                        np.zeros(s.n_nodes) if eps_p is None else np.array(eps_p, dtype=float)
+                    ),
                 }
             )
         return out
@@ -507,6 +520,12 @@ def run_batch(
         for entry, r in zip(book, resumes, strict=True):
             assert r is not None
             entry.series = {name: list(r.series.get(name, [])) for name in SERIES_UNITS}
+            # a column added since the checkpoint (peak_equivalent_plastic_strain, spec 0.3):
+            # its earlier rows were computed linear elastic, so they are 0
+            done = len(entry.series["cycles"])
+            for values in entry.series.values():
+                if not values and done:
+                    values.extend([0.0] * done)
 
     running = list(range(b))  # batch position -> index into ``book``
     loop.compile_kernels(cycles_done)
@@ -664,6 +683,7 @@ def _advance(
     measures, areas = loop.measure()
     loop.update_geometry()
     loop._snap = None
+    peak_eps_p = loop.peak_plastic_strain()
     rows = []
     for d, ((v_w, v_c, m_h, m_w, m_c, p_max), area) in enumerate(zip(measures, areas, strict=True)):
         if not all(math.isfinite(v) for v in (v_w, v_c, m_h, p_max, area)):
@@ -682,6 +702,7 @@ def _advance(
             "peak_pressure_mpa": p_max,
             "mean_contact_area_mm2": area,
             "wear_rate_mm3_per_mc": (v_w - prev_w) / upd.cycles_added * MILLION,
+            "peak_equivalent_plastic_strain": peak_eps_p,
         }
         for name, value in row.items():
             series[d][name].append(float(value))
