@@ -197,6 +197,7 @@ class _Params:
     inclination_rad: float
     foundation_mpa_per_mm: float
     peak_load_n: float
+    plastic: bool = False
 
 
 # -------------------------------------------------------------------------- exact counts
@@ -351,6 +352,7 @@ def _params(spec: JobSpec) -> _Params:
         inclination_rad=b.inclination_deg * DEG_TO_RAD,
         foundation_mpa_per_mm=(1.0 - nu) * e / ((1.0 + nu) * (1.0 - 2.0 * nu) * b.thickness_mm),
         peak_load_n=max(peak, 1.0),
+        plastic=spec.contact.model == "finite_element" and m.yield_stress_mpa is not None,
     )
 
 
@@ -388,7 +390,10 @@ def _estimate(p: _Params) -> JobCost:
     compliance = 8.0 * n * orbits + 16.0 * n * n_c + 20.0 * n_c * n_c
     compliance += 3 * 8.0 * dofs * FE_COMPLIANCE_BLOCK  # one block of right-hand sides
     state = EF_BYTES_PER_NODE_TIME_POINT * 3 * n * n_t + EF_BYTES_PER_NODE * n
-    memory = factor + max(setup, compliance) + state + JOB_FIXED_BYTES
+    # J2 plasticity (kernels.fe.plasticity): committed and trial Gauss-point state (8 points x
+    # 6 strains + 1 equivalent strain per hex) and the n_t displacement fields of the check
+    plastic = (3 * 8.0 * 8 * 7 * elements + 2 * 8.0 * n_t * dofs) if p.plastic else 0.0
+    memory = factor + max(setup, compliance) + state + plastic + JOB_FIXED_BYTES
     solves = updates + 2
     cg_steps = solves * (FE_CG_STEPS_MIN + FE_CG_STEPS_REF * (n / 6441.0) ** FE_CG_STEPS_EXPONENT)
     work = (
@@ -400,6 +405,11 @@ def _estimate(p: _Params) -> JobCost:
         + solves * (FE_CPU_S_PER_CG_ENTRY * n * n_c * n_t + FE_CPU_S_PER_SOLVE)
         + solves * (EF_CPU_S_PER_NODE_POINT * n * n_t + EF_CPU_S_PER_SOLVE)
     )
+    if p.plastic:
+        # the yield check after every contact solve: one solve of K per time point (as a
+        # compliance column) and the Gauss-point stresses; a cup that keeps yielding repeats
+        # it for each plastic iteration (5-30 per solve, docs/fe.md), which this does not count
+        work += solves * n_t * (FE_CPU_S_PER_COLUMN_NNZ * nnz_l + FE_CPU_S_PER_ELEMENT * elements)
     return JobCost(p.model, int(memory), work, n, n_t, updates, solves, elements, dofs, n_c)
 
 

@@ -5,13 +5,27 @@ import numpy as np
 from hipwear.schemas import JobSpec
 
 
-def fe_inputs(element_size_mm=2.0, layers=4, head_mm=28.0, outer_mm=44.0, clearance_mm=0.04):
+def fe_inputs(
+    element_size_mm=2.0,
+    layers=4,
+    head_mm=28.0,
+    outer_mm=44.0,
+    clearance_mm=0.04,
+    yield_stress_mpa=None,
+):
+    """Kernel inputs of an FE job; linear elastic unless ``yield_stress_mpa`` is given.
+
+    The tests of the elastic contact (balance, convergence, creep coupling) run without the
+    J2 check, which costs one multi-load solve of K per contact solve and changes nothing on
+    these cups: their von Mises stress stays below the paper's 10.8 MPa (test_plasticity
+    pins that the 28 mm cup's contact is the same with and without yield)."""
     spec = JobSpec(
         bearing={
             "head_diameter_mm": head_mm,
             "cup_outer_diameter_mm": outer_mm,
             "radial_clearance_mm": clearance_mm,
         },
+        material={"yield_stress_mpa": yield_stress_mpa},
         contact={
             "model": "finite_element",
             "fe": {"element_size_mm": element_size_mm, "layers": layers},
