@@ -30,6 +30,16 @@ class BadInput(Exception):
     """Input the user must fix; its message is shown as it is."""
 
 
+def _output_dir(path: str) -> Path:
+    """``path`` as a directory, created if missing; BadInput (exit 2) when it cannot be."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BadInput(f"cannot create output directory {out}: {err.strerror}") from err
+    return out
+
+
 def load_spec(path: str | None, overrides: dict) -> JobSpec:
     """The job spec from an optional JSON file, with command-line overrides applied."""
     from hipwear.api import SpecError
@@ -92,11 +102,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f"{err}\n  (raise HIPWEAR_MAX_JOB_MEMORY_MB / HIPWEAR_MAX_JOB_CPU_S, "
                 "or pass --no-limits)"
             ) from err
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise BadInput(f"cannot create output directory {out}: {err.strerror}") from err
+    out = _output_dir(args.out)
 
     from hipwear.kernels import SimulationError
     from hipwear.kernels.runtime import RuntimeConfigError
@@ -232,11 +238,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         )
     else:
         batch = args.batch
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise BadInput(f"cannot create output directory {out}: {err.strerror}") from err
+    out = _output_dir(args.out)
 
     from hipwear.kernels.batch import run_designs
     from hipwear.kernels.runtime import RuntimeConfigError, init_runtime

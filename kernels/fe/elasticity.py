@@ -176,21 +176,9 @@ def element_stiffness_values(
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
-    n_e = len(hexes)
     with _Scratch() as s:
-        pts = s.vector(3, REAL, (len(points_mm),))
-        hx = s.vector(8, ti.i32, (n_e,))
-        grad = s.vector(3, REAL, (n_e, 8, 8))
-        wts = s.scalar(REAL, (n_e, 8))
-        vals = s.scalar(REAL, (n_e * 576,))
-        s.finalize()
-        pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
-        hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
-        compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
-        det = wts.to_numpy()
-        if not np.all(det > 0.0):
-            bad = int(np.argmin(det.min(axis=1)))
-            raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {det[bad].min():.3g}")
+        vals = s.scalar(REAL, (len(hexes) * 576,))
+        grad, wts = _gradients(s, points_mm, hexes)
         lam, mu = lame_constants(elastic_modulus_mpa, poisson_ratio)
         compute_element_stiffness(grad, wts, lam, mu, vals)
         return vals.to_numpy()
@@ -204,21 +192,28 @@ def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarra
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
-    n_e = len(hexes)
     with _Scratch() as s:
-        pts = s.vector(3, REAL, (len(points_mm),))
-        hx = s.vector(8, ti.i32, (n_e,))
-        grad = s.vector(3, REAL, (n_e, 8, 8))
-        wts = s.scalar(REAL, (n_e, 8))
-        s.finalize()
-        pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
-        hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
-        compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
-        det = wts.to_numpy()
-        if not np.all(det > 0.0):
-            bad = int(np.argmin(det.min(axis=1)))
-            raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {det[bad].min():.3g}")
-        return grad.to_numpy(), det
+        grad, wts = _gradients(s, points_mm, hexes)
+        return grad.to_numpy(), wts.to_numpy()
+
+
+def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray):
+    """Shape gradients and Gauss weights in ndarrays of the scratch ``s`` (finalised here),
+    with every element's Jacobian checked positive."""
+    n_e = len(hexes)
+    pts = s.vector(3, REAL, (len(points_mm),))
+    hx = s.vector(8, ti.i32, (n_e,))
+    grad = s.vector(3, REAL, (n_e, 8, 8))
+    wts = s.scalar(REAL, (n_e, 8))
+    s.finalize()
+    pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
+    hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
+    compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
+    det = wts.to_numpy()
+    if not np.all(det > 0.0):
+        bad = int(np.argmin(det.min(axis=1)))
+        raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {det[bad].min():.3g}")
+    return grad, wts
 
 
 def pressure_load(points_mm: np.ndarray, quads: np.ndarray, pressure_mpa: float) -> np.ndarray:

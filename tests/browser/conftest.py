@@ -12,16 +12,16 @@ from __future__ import annotations
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
-import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from urllib.parse import urlsplit
 
 import httpx
 import pytest
+
+from tests.polling import free_port, wait_until  # noqa: F401 (the tests import them from here)
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("HIPWEAR_CHROMIUM", "/usr/bin/chromium")
@@ -67,23 +67,6 @@ def _skip_reason() -> str | None:
     if not (Path(CHROMIUM).exists() or shutil.which(CHROMIUM)):
         return f"no chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
     return None
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_until(predicate: Callable[[], object], timeout_s: float, what: str):
-    """Poll ``predicate`` until truthy; fail (a hang guard, not a timing assertion) if never."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    pytest.fail(f"gave up after {timeout_s:.0f} s waiting for {what}")
 
 
 class Service:
