@@ -254,7 +254,8 @@ def test_failed_job_shows_its_error(service, watched):
     error.wait_for()
     assert "did not balance the load" in error.inner_text()
     assert job["error"] in error.inner_text()
-    assert "No result to map" in w.page.inner_text("#mesh")
+    # the map's note comes after the series request that follows the error (same poll tick)
+    w.page.locator("#mesh", has_text="No result to map").wait_for(timeout=20_000)
 
 
 def test_compare_overlays_two_jobs(service, watched):
