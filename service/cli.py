@@ -277,9 +277,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             doc.update(status="failed", error=str(run.outcome))
         else:
             series = run.outcome.series_json()
-            row.update(_sweep_metrics(series))
+            metrics = _sweep_metrics(series)
+            row.update(metrics)
             row["status"] = "completed"
-            doc.update(status="completed", metrics=_sweep_metrics(series), series=series,
+            doc.update(status="completed", metrics=metrics, series=series,
                        summary=run.outcome.summary)  # fmt: skip
         rows.append(row)
         docs.append(doc)

@@ -226,6 +226,7 @@ class _Point:
     """One claimed job of the run: its claim, inputs, checkpoint, watch and fate."""
 
     claim: Claim
+    spec: JobSpec
     inputs: KernelInputs
     resume: Checkpoint | None
     watch: _JobWatch | None = None
@@ -289,7 +290,7 @@ def _prepare(store: Store, claim: Claim, retry_s: float) -> _Point | None:
         logger.info(
             "job %s: resuming from cycle %d (attempt %d)", job_id, resume.cycles_done, claim.attempt
         )
-    return _Point(claim, inputs, resume)
+    return _Point(claim, spec, inputs, resume)
 
 
 def _claim_companions(
@@ -300,10 +301,9 @@ def _claim_companions(
     ``sweep_batch_size`` in all, and no more than ``max_job_memory_mb`` holds."""
     if first.resume is not None or settings.sweep_batch_size <= 1:
         return []  # a resumed point resumes alone, as any job
-    spec = JobSpec.from_stored_json(first.claim.spec_json)
     limit = min(
         settings.sweep_batch_size,
-        max_batch_size(spec, int(settings.max_job_memory_mb * 1e6)),
+        max_batch_size(first.spec, int(settings.max_job_memory_mb * 1e6)),
     )
     key = group_key(first.inputs)
     try:
@@ -316,7 +316,8 @@ def _claim_companions(
         if len(out) + 1 >= limit:
             break
         try:
-            inputs = JobSpec.from_stored_json(spec_json).to_kernel_inputs()
+            spec = JobSpec.from_stored_json(spec_json)
+            inputs = spec.to_kernel_inputs()
         except Exception:  # left to its own message, which records the failure
             continue
         if group_key(inputs) != key:
@@ -327,7 +328,7 @@ def _claim_companions(
             break
         if claim is None:  # another worker took it meanwhile
             continue
-        out.append(_Point(claim, inputs, None))
+        out.append(_Point(claim, spec, inputs, None))
     if out:
         logger.info(
             "job %s: running with %d more points of its sweep in one batch: %s",

@@ -319,9 +319,7 @@ class FiniteElementContact:
         the "compliance" phase to ``on_setup`` (columns done, ETA from the rate so far)."""
         normals = self.mesh.normals
         all_nodes = np.arange(self.mesh.n_nodes)
-        report = self._on_setup
-        if report is None:
-            return self.stiffness.normal_compliance(all_nodes, normals, nodes, normals[nodes])
+        report = self._on_setup if self._on_setup is not None else (lambda *a: None)
         # counted over the set-up: a candidate enlargement in the first solve adds columns
         base, base_s = self._setup_columns
         total = base + len(nodes)
