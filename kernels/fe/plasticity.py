@@ -50,7 +50,7 @@ from hipwear.kernels.errors import SimulationError
 from hipwear.kernels.material import lame_constants
 from hipwear.kernels.runtime import REAL
 
-from .elasticity import shape_gradients
+from .elasticity import shape_gradients, trilinear_sign
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
@@ -203,25 +203,16 @@ def extrapolate_gauss_to_nodes(
         node_sum[i] = 0.0
         node_count[i] = 0.0
     for e, a in ti.ndrange(hexes.shape[0], 8):
-        sa = _corner_sign(a)
+        sa = trilinear_sign(a)
         v = 0.0
         for g in ti.static(range(8)):
-            sg = _corner_sign(g)
+            sg = trilinear_sign(g)
             w = 0.125
             for d in ti.static(range(3)):
                 w *= 1.0 + sg[d] * sa[d] / gauss
             v += w * gauss_values[e, g]
         node_sum[hexes[e][a]] += v  # atomic: shared nodes
         node_count[hexes[e][a]] += 1.0
-
-
-@ti.func
-def _corner_sign(a: ti.i32) -> ti.types.vector(3, REAL):
-    """Corner signs (xi, eta, zeta) of hex node / Gauss point a (``elasticity.trilinear_sign``)."""
-    sx = ti.Vector([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
-    sy = ti.Vector([-1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0])
-    sz = ti.Vector([-1.0, -1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0])
-    return ti.Vector([sx[a], sy[a], sz[a]])
 
 
 class PlasticState:
