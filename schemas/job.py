@@ -24,16 +24,17 @@ DEG_TO_RAD = math.pi / 180.0
 DEFAULT_CREEP_UPDATE = {"elastic_foundation": "explicit", "finite_element": "implicit"}
 
 #: Format of a stored spec. "0.3": ``material.yield_stress_mpa`` is read (the FE contact's J2
-#: plasticity). A stored spec without ``spec_version`` was written by 0.1 or 0.2, whose runs
-#: were linear elastic whatever it held.
-SPEC_VERSION = "0.3"
+#: plasticity). "0.4": ``contact.fe.layout`` (default "revolved"; a 0.3 spec's FE ran on the
+#: cube-sphere). A stored spec without ``spec_version`` was written by 0.1 or 0.2, whose runs
+#: were linear elastic whatever it held, on the cube-sphere.
+SPEC_VERSION = "0.4"
 
 
 class JobSpec(SpecModel):
     """A bearing design and how to simulate it. Defaults: the paper's 28 mm / 0.04 mm case."""
 
-    spec_version: Literal["0.3"] = Field(
-        "0.3",
+    spec_version: Literal["0.4"] = Field(
+        "0.4",
         description=(
             "Format version of the spec; stored with every job so that a spec written by an "
             "earlier release reads back as it was computed."
@@ -67,14 +68,24 @@ class JobSpec(SpecModel):
         0.1 wrote ``material.yield_stress_mpa`` (10.8) into every spec but no model read it,
         and 0.2 had no such field. Both read back with ``yield_stress_mpa = None`` (linear
         elastic), so a re-run or a resumed job computes what the stored results hold, not the
-        plastic default of 0.3."""
+        plastic default of 0.3. A spec of 0.3 or earlier reads back with ``contact.fe.layout
+        = "cube_sphere"``, the only FE mesh before 0.4."""
         data = json.loads(text)
-        if isinstance(data, dict) and "spec_version" not in data:
-            material = data.get("material")
-            material = dict(material) if isinstance(material, dict) else {}
-            material.pop("hardening_modulus_mpa", None)
-            material["yield_stress_mpa"] = None
-            data["material"] = material
+        if isinstance(data, dict) and data.get("spec_version") in (None, "0.3"):
+            if "spec_version" not in data:
+                material = data.get("material")
+                material = dict(material) if isinstance(material, dict) else {}
+                material.pop("hardening_modulus_mpa", None)
+                material["yield_stress_mpa"] = None
+                data["material"] = material
+            contact = data.get("contact")
+            contact = dict(contact) if isinstance(contact, dict) else {}
+            fe = contact.get("fe")
+            fe = dict(fe) if isinstance(fe, dict) else {}
+            fe.setdefault("layout", "cube_sphere")
+            contact["fe"] = fe
+            data["contact"] = contact
+            data["spec_version"] = SPEC_VERSION
         return cls.model_validate(data)
 
     def to_kernel_inputs(self) -> KernelInputs:
@@ -122,6 +133,7 @@ class JobSpec(SpecModel):
             fe_element_size_mm=c.fe.element_size_mm,
             fe_layers=c.fe.layers,
             fe_grading=c.fe.grading,
+            fe_layout=c.fe.layout,
             fe_penetration_tolerance_mm=c.fe.penetration_tolerance_mm,
             bearing_nodes=self.mesh.bearing_nodes,
             cycles=s.cycles,

@@ -67,6 +67,8 @@ class KernelInputs:
     # J2 plasticity of the FE contact [MPa]; yield None: linear elastic
     yield_stress_mpa: float | None = None
     hardening_modulus_mpa: float = 0.0
+    # surface layout of the FE hex mesh: "revolved" | "cube_sphere"
+    fe_layout: str = "revolved"
 
     @property
     def cup_radius_mm(self) -> float:

@@ -27,6 +27,17 @@ class FiniteElementSpec(SpecModel):
             "error under 1% at 0.5 mm elements; 4 gives 1.04%)."
         ),
     )
+    layout: Literal["revolved", "cube_sphere"] = Field(
+        "revolved",
+        description=(
+            "Surface layout of the hex mesh [-]. 'revolved': latitude rings of 4 x rings "
+            "nodes each (the cap's elements are wedges on the pole axis), invariant under the "
+            "rotations about the pole, so the solver splits it into one small band system per "
+            "azimuthal harmonic (exact, fast); 'cube_sphere': the equiangular cube-sphere "
+            "(no pole singularity, 8 symmetries, a sparse factorisation and dense candidate "
+            "compliance: quadratic cost). Specs stored before 0.4 read back 'cube_sphere'."
+        ),
+    )
     penetration_tolerance_mm: float | None = Field(
         None,
         gt=0.0,

@@ -53,6 +53,7 @@ from .hexmesh import (
     HexShellMesh,
     bearing_mesh_from_shell,
     build_hex_shell,
+    contact_patches,
     symmetry_permutations,
 )
 from .plasticity import (
@@ -166,6 +167,45 @@ def solve_foundation(
     return out_p, out_e
 
 
+class _Patches:
+    """Contact unknowns that are patches of nodes (``hexmesh.contact_patches``): a patch's
+    force is spread over its nodes by area (uniform pressure, P_i = w_i q, w_i = A_i / A_patch)
+    and its gap is the w-weighted mean of its nodes' (the transpose), so the contact problem in
+    the patches is the QP of the nodes restricted to patch-wise uniform pressures."""
+
+    def __init__(self, patch: np.ndarray, area: np.ndarray):
+        import scipy.sparse as sp
+
+        self.patch = patch
+        self.n = int(patch.max()) + 1
+        total = np.bincount(patch, weights=area, minlength=self.n)
+        self.w = area / total[patch]
+        n = len(patch)
+        self._t = sp.csr_matrix((self.w, (np.arange(n), patch)), shape=(n, self.n))
+        self._tt = self._t.T.tocsr()
+        self._e = sp.csr_matrix((np.ones(n), (patch, np.arange(n))), shape=(self.n, n))
+
+    @classmethod
+    def of(cls, patch: np.ndarray, mesh: BearingMesh) -> "_Patches | None":
+        """None where every node is its own patch (the cube-sphere)."""
+        if len(np.unique(patch)) == len(patch):
+            return None
+        return cls(patch, mesh.node_area_mm2)
+
+    def mean(self, x):
+        return self._tt @ x
+
+    def total(self, x):
+        return self._e @ x
+
+    def spread(self, q):
+        return self._t @ q
+
+    def weighted_sq(self, x):
+        """sum_i w_i^2 x_i per patch (the diagonal of T^T diag(x) T)."""
+        return np.bincount(self.patch, weights=self.w**2 * x, minlength=self.n)
+
+
 class FiniteElementContact:
     """Contact model ``contact.model = "finite_element"``: linear-elastic hex model of the cup.
 
@@ -215,6 +255,7 @@ class FiniteElementContact:
             inputs.fe_element_size_mm,
             inputs.fe_layers,
             inputs.fe_grading,
+            layout=inputs.fe_layout,
         )
         self.mesh: BearingMesh = bearing_mesh_from_shell(self.shell)
         self.foundation_mpa_per_mm = foundation_stiffness_mpa_per_mm(
@@ -242,7 +283,14 @@ class FiniteElementContact:
         self._on_setup = on_setup  # set-up progress; dropped after the first solve
         self._setup_columns = (0, 0.0)  # compliance columns solved in the set-up, their time [s]
         self._build_stiffness(self.shell)
-        self._symmetry = symmetry_permutations(self.mesh.normals) if use_symmetry else None
+        # revolved mesh: the whole surface compliance as harmonic products (circulant.py);
+        # else dense columns for the candidate nodes, one per symmetry orbit
+        self._operator = self._surface_operator()
+        self._symmetry = (
+            symmetry_permutations(self.mesh.normals)
+            if use_symmetry and self._operator is None
+            else None
+        )
         self._orbit_columns: dict[int, np.ndarray] = {}
         n = self.mesh.n_nodes
         self._candidates = np.zeros(0, dtype=np.int64)
@@ -252,7 +300,8 @@ class FiniteElementContact:
         self._warm_force: np.ndarray | None = None
         self._fields_nt = -1
         self._last_compliance_s = 0.0
-        self._neighbours = self._node_neighbours()
+        self._patches = _Patches.of(contact_patches(self.shell), self.mesh)
+        self._neighbours = self._unknown_neighbours()
 
     # ------------------------------------------------------------------ set-up
     def _build_stiffness(self, shell: HexShellMesh) -> None:
@@ -266,23 +315,119 @@ class FiniteElementContact:
         # J2 plasticity on this K (None: linear elastic); its state is reset with the mesh
         self.plastic = plastic_shell_for(self.stiffness, *self._elastic, *self._plastic_inputs)
 
-    def _node_neighbours(self) -> list[np.ndarray]:
+    def _surface_operator(self):
+        """The ``circulant.SurfaceCompliance`` of a revolved mesh (set-up phase "compliance",
+        one unit of work), else None."""
+        if self.stiffness.circulant is None:
+            return None
+        report = self._on_setup if self._on_setup is not None else (lambda *a: None)
+        report("compliance", 0, 1, 0.0, None)
+        t0 = time.perf_counter()
+        op = self.stiffness.circulant.surface_compliance(self.mesh.normals)
+        el = time.perf_counter() - t0
+        report("compliance", 1, 1, el, 0.0)
+        self.timings_s["compliance"] += el
+        return op
+
+    def surface_displacement(self, force_n: np.ndarray) -> np.ndarray:
+        """w = G P: normal surface displacement (n_t, n) [mm] under nodal normal forces
+        (n_t, n) [N]; with the dense candidate compliance, P must vanish off the candidates."""
+        force = np.asarray(force_n, dtype=np.float64)
+        if self._operator is not None:
+            return self._operator.apply(force.T).T
+        c = self._candidates
+        q = self._u_force(force.T)  # (n_u, n_t): the unknowns' forces
+        off = np.ones(len(q), dtype=bool)
+        off[c] = False
+        if np.any(q[off] != 0.0):
+            raise ValueError("the dense compliance covers forces on the candidates only")
+        return (self._g_sc @ q[c]).T
+
+    def patch_gap(self, gap_mm: np.ndarray) -> np.ndarray:
+        """(n_t, n_u) area-weighted mean gap of each contact patch [mm] from nodal gaps
+        (n_t, n) (``hexmesh.contact_patches``; the nodes themselves on the cube-sphere). The
+        contact conditions hold for these: >= -tolerance, closed where the patch carries load."""
+        return self._u_gap(np.asarray(gap_mm).T).T
+
+    def patch_force(self, force_n: np.ndarray) -> np.ndarray:
+        """(n_t, n_u) total force of each contact patch [N] from nodal forces (n_t, n)."""
+        return self._u_force(np.asarray(force_n).T).T
+
+    def _candidate_products(self):
+        """(G x, G x for the directions) on the candidates, x (n_c, n_t) [N] -> [mm]."""
+        c = self._candidates
+        if self._operator is None:
+            g = self._g_cc
+            g32 = self._g_cc32 if self._g_cc32.shape == g.shape else g
+            return (lambda x: g @ x), (lambda x: (g32 @ x.astype(g32.dtype)).astype(np.float64))
+        op, n_u = self._operator, self._n_unknowns()
+
+        def apply(x, single=False):
+            full = np.zeros((n_u, x.shape[1]))
+            full[c] = x
+            return self._u_gap(op.apply(self._u_nodes(full), single=single))[c]
+
+        return apply, (lambda x: apply(x, single=True))
+
+    def _preconditioner(self, unknowns: np.ndarray):
+        """(precondition, reentry) of the projected CG on ``unknowns`` (``projected_cg.
+        polonsky_keer``): Jacobi, mean(G_ii) / G_ii, for the dense candidate compliance (481 ->
+        366 CG steps over 5 Mc at 2 mm); none for the revolved surface's patches, where the
+        estimated diagonal made it slower (30 instead of 20 steps, unworn at 1 mm)."""
+        if self._operator is not None:
+            return None, None
+        d = np.diag(self._g_cc)
+        d = (d.mean() / d)[:, None]
+        return (lambda g: d * g), d[:, 0]
+
+    def _unknown_neighbours(self) -> list[np.ndarray]:
+        """The contact unknowns (nodes, or patches) that share a quad with each unknown."""
         q = self.shell.quads
+        if self._patches is not None:
+            q = self._patches.patch[q]
+        n_u = self._n_unknowns()
         pairs = np.concatenate([q[:, [a, b]] for a in range(4) for b in range(4) if a != b])
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
         order = np.lexsort((pairs[:, 1], pairs[:, 0]))
         pairs = np.unique(pairs[order], axis=0)
-        split = np.searchsorted(pairs[:, 0], np.arange(self.mesh.n_nodes + 1))
-        return [pairs[split[i] : split[i + 1], 1] for i in range(self.mesh.n_nodes)]
+        split = np.searchsorted(pairs[:, 0], np.arange(n_u + 1))
+        return [pairs[split[i] : split[i + 1], 1] for i in range(n_u)]
+
+    def _n_unknowns(self) -> int:
+        return self.mesh.n_nodes if self._patches is None else self._patches.n
+
+    def _u_gap(self, x: np.ndarray) -> np.ndarray:
+        """Node values (n, ...) -> the unknowns' area-weighted means (n_u, ...)."""
+        return x if self._patches is None else self._patches.mean(x)
+
+    def _u_force(self, force: np.ndarray) -> np.ndarray:
+        """Nodal forces (n, ...) -> the unknowns' total forces (n_u, ...)."""
+        return force if self._patches is None else self._patches.total(force)
+
+    def _u_nodes(self, q: np.ndarray) -> np.ndarray:
+        """The unknowns' forces (n_u, ...) -> nodal forces (n, ...), uniform pressure per patch."""
+        return q if self._patches is None else self._patches.spread(q)
 
     def _add_candidates(self, nodes: np.ndarray) -> None:
         nodes = np.setdiff1d(np.asarray(nodes, dtype=np.int64), self._candidates)
         if len(nodes) == 0:
             return
+        if self._operator is not None:  # the operator covers every node already
+            self._candidates = np.concatenate([self._candidates, nodes])
+            return
         t0 = time.perf_counter()
-        cols = self._compliance_columns(nodes)
+        if self._patches is None:
+            cols = self._compliance_columns(nodes)
+        else:  # a patch's column: its nodes' columns weighted by w_i (uniform pressure)
+            members = np.flatnonzero(np.isin(self._patches.patch, nodes))
+            slot = np.searchsorted(nodes, self._patches.patch[members])
+            cols = np.zeros((self.mesh.n_nodes, len(nodes)))
+            np.add.at(
+                cols.T, slot, (self._compliance_columns(members) * self._patches.w[members]).T
+            )
         self._candidates = np.concatenate([self._candidates, nodes])
         self._g_sc = np.ascontiguousarray(np.hstack([self._g_sc, cols]))
-        g_cc = self._g_sc[self._candidates]
+        g_cc = self._u_gap(self._g_sc)[self._candidates]
         self._g_cc = np.ascontiguousarray(0.5 * (g_cc + g_cc.T))
         # single-precision copy for the CG's search-direction products (step lengths only)
         self._g_cc32 = self._g_cc.astype(np.float32)
@@ -348,7 +493,8 @@ class FiniteElementContact:
             ang = np.arccos(np.clip(n @ (f / fn), -1.0, 1.0))
             reach = ang[p_ef[k] > 0.0].max() + self.candidate_margin_rad
             keep |= ang <= reach
-        return np.flatnonzero(keep)
+        nodes = np.flatnonzero(keep)
+        return nodes if self._patches is None else np.unique(self._patches.patch[nodes])
 
     # ------------------------------------------------------------------ solve
     def solve(self, state) -> None:
@@ -464,25 +610,39 @@ class FiniteElementContact:
             p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
             warm = p_ef * self.mesh.node_area_mm2
         tol = self.penetration_tolerance_mm
+        n_u = self._n_unknowns()
+        kappa_u = None
+        if creep_mm_per_n is not None:  # sum_i w_i^2 kappa_i: the creep term in the unknowns
+            kappa_u = (
+                creep_mm_per_n
+                if self._patches is None
+                else self._patches.weighted_sq(creep_mm_per_n)
+            )
+        plastic_u = None if plastic_gap_mm is None else self._u_gap(plastic_gap_mm.T)
         for _ in range(20):
             c = self._candidates
-            kappa_c = None if creep_mm_per_n is None else creep_mm_per_n[c]
-            plastic_c = None if plastic_gap_mm is None else plastic_gap_mm[:, c].T
+            kappa_c = None if kappa_u is None else kappa_u[c]
+            plastic_c = None if plastic_u is None else plastic_u[c]
             force_c, e = self._solve_candidates(gap0, load, warm, kappa_c, plastic_c)
+            q = np.zeros((n_u, n_t))
+            q[c] = force_c
+            force = self._u_nodes(q).T
             creep_c = np.zeros(n)  # the interval's own creep, kappa sum_k P_k
-            if kappa_c is not None:
-                creep_c[c] = kappa_c * force_c.sum(axis=1)
-            force = np.zeros((n_t, n))
-            force[:, c] = force_c.T
-            gap = (self._g_sc @ force_c).T + (gap0 + creep_c)[None, :] - e @ self.mesh.normals.T
+            if creep_mm_per_n is not None:
+                creep_c = creep_mm_per_n * force.sum(axis=0)
+            gap = (
+                self.surface_displacement(force)
+                + (gap0 + creep_c)[None, :]
+                - e @ self.mesh.normals.T
+            )
             if plastic_gap_mm is not None:
                 gap += plastic_gap_mm
-            outside = np.ones(n, dtype=bool)
+            outside = np.ones(n_u, dtype=bool)
             outside[c] = False
-            closing = outside & np.any(gap < tol, axis=0)
+            closing = outside & np.any(self._u_gap(gap.T).T < tol, axis=0)
             if not closing.any():
                 break
-            # enlarge by the closing nodes and their neighbours, then solve again
+            # enlarge by the closing unknowns and their neighbours, then solve again
             grow = np.flatnonzero(closing)
             ring = np.concatenate([self._neighbours[i] for i in grow])
             self.stats["expansions"] += 1
@@ -512,9 +672,9 @@ class FiniteElementContact:
             (P on the candidates (n_c, n_t) [N], e (n_t, 3) [mm]).
         """
         c = self._candidates
-        nrm = self.mesh.normals[c]  # (n_c, 3)
+        nrm = self._u_gap(self.mesh.normals)[c]  # (n_c, 3); a patch's mean normal
         loaded = np.linalg.norm(load, axis=1) > 0.0
-        p = np.ascontiguousarray(warm_force[:, c].T)
+        p = np.ascontiguousarray(self._u_force(warm_force.T)[c])
         p[:, ~loaded] = 0.0
         # a feasible start (P >= 0, sum P n = F): the warm start rescaled, else the foundation's
         x = balance_multiplicative(np.maximum(p, 0.0), nrm, load, loaded)
@@ -522,23 +682,28 @@ class FiniteElementContact:
         if not balanced or x.min() < 0.0:
             p_ef, _ = solve_foundation(self.mesh, gap0, load, self.foundation_mpa_per_mm)
             x = balance_multiplicative(
-                np.ascontiguousarray((p_ef * self.mesh.node_area_mm2)[:, c].T), nrm, load, loaded
+                np.ascontiguousarray(self._u_force((p_ef * self.mesh.node_area_mm2).T)[c]),
+                nrm,
+                load,
+                loaded,
             )
         if kappa is not None:
             self.stats["coupled_creep"] += 1
         # the direction products only set step lengths: single precision (docs/fe.md)
-        g_dir = self._g_cc32 if self._g_cc32.shape == self._g_cc.shape else self._g_cc
+        apply, apply_dir = self._candidate_products()
+        phi = self._u_gap(gap0)[c][:, None]
         p, e, steps = polonsky_keer(
-            self._g_cc,
-            g_dir,
+            apply,
+            apply_dir,
             nrm,
-            gap0[c][:, None] if plastic_gap_mm is None else gap0[c][:, None] + plastic_gap_mm,
+            phi if plastic_gap_mm is None else phi + plastic_gap_mm,
             load,
             loaded,
             x,
             tolerance_mm=self.penetration_tolerance_mm,
             max_steps=20 * self.max_iterations,
             kappa=kappa,
+            **dict(zip(("precondition", "reentry"), self._preconditioner(c), strict=True)),
         )
         self.stats["cg_iterations"] += steps
         return p, e
@@ -624,6 +789,7 @@ class FiniteElementContact:
         if other.plastic is not None and self.plastic is not None:
             other.plastic.commit(self.plastic.state.copy())  # same elements, same Gauss points
         other._symmetry = None  # the worn mesh is not symmetric
+        other._operator = None  # nor revolved: dense candidate columns
         other._orbit_columns = {}
         cand = self._candidates
         other._candidates = np.zeros(0, dtype=np.int64)

@@ -39,6 +39,8 @@ class HexShellMesh:
         directions: (n_surf, 3) unit radial direction of each radial line [-].
         radii_mm: (layers + 1,) radius of each node layer [mm].
         n_surf: nodes per layer [-].
+        rings, azimuthal: for the revolved layout (``revolved_hemisphere_quads``) the latitude
+            rings below the pole and the nodes per ring [-]; 0 for any other mesh.
     """
 
     points_mm: np.ndarray
@@ -47,6 +49,14 @@ class HexShellMesh:
     directions: np.ndarray
     radii_mm: np.ndarray
     n_surf: int
+    rings: int = 0
+    azimuthal: int = 0
+
+    @property
+    def revolved(self) -> bool:
+        """True for the layout of ``revolved_hemisphere_quads``: invariant under the rotations
+        by 2 pi / azimuthal about the pole axis (``kernels.fe.circulant``)."""
+        return self.azimuthal > 0
 
     @property
     def n_nodes(self) -> int:
@@ -124,6 +134,44 @@ def hemisphere_quads(n_div: int) -> tuple[np.ndarray, np.ndarray]:
     return directions, orient_quads_outward(directions, quads)
 
 
+def revolved_divisions(radius_mm: float, element_size_mm: float) -> int:
+    """Latitude rings of the revolved layout: the smallest n with (pi/2) R / n <= h [-]."""
+    return max(2, int(np.ceil(0.5 * np.pi * radius_mm / element_size_mm)))
+
+
+def revolved_hemisphere_quads(rings: int, azimuthal: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit directions and outward quads of the revolved (latitude-longitude) hemisphere.
+
+    Surface node 0 is the pole; node 1 + (r - 1) * azimuthal + a sits on ring r = 1..rings at
+    the polar angle theta_r = r (pi/2) / rings and the azimuth phi_a = 2 pi a / azimuthal, so
+    ring ``rings`` is the rim z = 0. Quad a of the cap is the degenerate [pole, (1, a),
+    (1, a + 1), pole] (its hexahedra are wedges along the pole axis, which the 2x2x2 Gauss rule
+    integrates with a positive Jacobian); quad (r, a) joins rings r and r + 1. Every rotation
+    by 2 pi / azimuthal about the pole maps the layout onto itself, which ``kernels.fe.
+    circulant`` uses to solve the shell harmonic by harmonic.
+
+    Returns:
+        (directions (1 + rings * azimuthal, 3), quads (rings * azimuthal, 4)): the cap's quads
+        first (a = 0..azimuthal-1), then ring r's for r = 1..rings-1.
+    """
+    if rings < 1 or azimuthal < 3:
+        raise ValueError(f"rings={rings} must be >= 1 and azimuthal={azimuthal} >= 3")
+    theta = 0.5 * np.pi * np.arange(1, rings + 1) / rings
+    phi = 2.0 * np.pi * np.arange(azimuthal) / azimuthal
+    st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
+    ring = np.stack([st * np.cos(phi), st * np.sin(phi), ct * np.ones_like(phi)], axis=-1)
+    directions = np.concatenate([[[0.0, 0.0, 1.0]], ring.reshape(-1, 3)])
+    directions[-azimuthal:, 2] = 0.0  # the rim ring exactly in the plane z = 0
+    node = 1 + np.arange(rings * azimuthal).reshape(rings, azimuthal)
+    nxt = np.roll(node, -1, axis=1)
+    cap = np.stack([np.zeros(azimuthal, np.int64), node[0], nxt[0], np.zeros(azimuthal, np.int64)], 1)
+    band = np.stack([node[:-1], node[1:], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 4)
+    return directions, orient_quads_outward(directions, np.concatenate([cap, band]))
+
+
+LAYOUTS = ("revolved", "cube_sphere")
+
+
 def orient_quads_outward(directions: np.ndarray, quads: np.ndarray) -> np.ndarray:
     """Reverse quads whose corner order does not turn counter-clockwise about the outward radius."""
     p = directions[quads]
@@ -150,22 +198,33 @@ def build_hex_shell(
     element_size_mm: float,
     layers: int,
     grading: float,
+    layout: str = "cube_sphere",
 ) -> HexShellMesh:
     """Hexahedral mesh of the hemispherical shell inner_radius_mm <= r <= outer_radius_mm, z >= 0.
 
     Args:
         inner_radius_mm: bearing-surface radius R_c [mm].
         outer_radius_mm: outer (bonded) radius R_o [mm].
-        element_size_mm: target quad edge on the bearing surface [mm].
+        element_size_mm: target quad edge on the bearing surface [mm] (revolved: the ring
+            spacing along a meridian and the node spacing along the rim).
         layers: elements through the thickness [-].
         grading: outermost / innermost layer thickness [-].
+        layout: "cube_sphere" (``hemisphere_quads``) or "revolved" (``revolved_hemisphere_
+            quads`` with 4 rings' worth of nodes per ring: rim spacing = meridian spacing).
     """
     if not outer_radius_mm > inner_radius_mm > 0.0:
         raise ValueError(
             f"outer radius {outer_radius_mm} mm must exceed inner radius {inner_radius_mm} mm > 0"
         )
-    n_div = cube_sphere_divisions(inner_radius_mm, element_size_mm)
-    directions, quads = hemisphere_quads(n_div)
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout {layout!r} is not one of {LAYOUTS}")
+    rings = azimuthal = 0
+    if layout == "revolved":
+        rings = revolved_divisions(inner_radius_mm, element_size_mm)
+        azimuthal = 4 * rings
+        directions, quads = revolved_hemisphere_quads(rings, azimuthal)
+    else:
+        directions, quads = hemisphere_quads(cube_sphere_divisions(inner_radius_mm, element_size_mm))
     radii = layer_radii(inner_radius_mm, outer_radius_mm, layers, grading)
     n_surf = len(directions)
     points = (radii[:, None, None] * directions[None, :, :]).reshape(-1, 3)
@@ -179,7 +238,35 @@ def build_hex_shell(
         directions=directions,
         radii_mm=radii,
         n_surf=n_surf,
+        rings=rings,
+        azimuthal=azimuthal,
     )
+
+
+def contact_patches(shell: HexShellMesh) -> np.ndarray:
+    """Patch of each bearing-surface node (n_surf,) int: the contact's unknowns.
+
+    On the cube-sphere every node is its own patch. On the revolved layout ring r's nodes are
+    2 pi R sin(theta_r) / M apart, far closer than the element size h near the pole (1/29 of
+    it on ring 1 at 0.5 mm), so each ring is cut into patches of k_r consecutive nodes, k_r the
+    largest divisor of M not above 1 / sin(theta_r) (h = 2 pi R / M): no patch is wider than an
+    element, every patch is the same around its ring (the symmetry survives) and the pole is a
+    patch of its own. The contact conditions hold per patch, for its area-weighted mean gap,
+    under a uniform pressure over it (``kernels.fe.contact``); without the patches the close
+    nodes of the cap make the compliance ill-conditioned (3x the CG steps at 0.5 mm).
+    """
+    if not shell.revolved:
+        return np.arange(shell.n_surf)
+    m_az = shell.azimuthal
+    divisors = np.array([k for k in range(1, m_az + 1) if m_az % k == 0])
+    theta = 0.5 * np.pi * np.arange(1, shell.rings + 1) / shell.rings
+    out = np.zeros(shell.n_surf, dtype=np.int64)
+    first = 1
+    for r, th in enumerate(theta):
+        k = int(divisors[divisors <= max(1.0, 1.0 / np.sin(th)) + 1e-9].max())
+        out[1 + r * m_az : 1 + (r + 1) * m_az] = first + np.arange(m_az) // k
+        first += m_az // k
+    return out
 
 
 def quad_node_areas(points_mm: np.ndarray, quads: np.ndarray) -> np.ndarray:
@@ -257,7 +344,10 @@ def bearing_mesh_from_shell(shell: HexShellMesh) -> BearingMesh:
     use02 = d02 <= d13
     t_a = np.where(use02[:, None], q[:, [0, 1, 2]], q[:, [0, 1, 3]])
     t_b = np.where(use02[:, None], q[:, [0, 2, 3]], q[:, [1, 2, 3]])
-    triangles = orient_outward(pts, np.concatenate([t_a, t_b]))
+    tris = np.concatenate([t_a, t_b])
+    # a degenerate quad (the revolved layout's cap) leaves one triangle with a repeated node
+    tris = tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])]
+    triangles = orient_outward(pts, tris)
     r_in, r_out = float(shell.radii_mm[0]), float(shell.radii_mm[-1])
     return BearingMesh(
         points_mm=pts.copy(),

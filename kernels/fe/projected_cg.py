@@ -6,8 +6,8 @@
 Every iterate has P >= 0 (negative forces clipped, penetrating free nodes re-entered within the
 iteration) and sum P n = F (restored multiplicatively, P_i (1 + n_i . mu), which keeps the
 sign), so force balance holds to round-off and contact-set changes happen inside one CG
-sequence, which cannot cycle. The time points share each dense product (one BLAS-3 call per
-step). Reference: Polonsky & Keer, Wear 231 (1999) 206.
+sequence, which cannot cycle. The time points share each compliance product (one BLAS-3 call
+or one set of harmonic products per step). Reference: Polonsky & Keer, Wear 231 (1999) 206.
 """
 
 import numpy as np
@@ -30,13 +30,20 @@ class ContactNotConvergedError(ContactSolveError):
         return (type(self), (self.message, self.time_point, self.cycle))
 
 
-def balance_multiplicative(p, nrm, load, loaded):
+def outer_normals(nrm):
+    """(n_c, 9) n_i n_j per node, so that sum_c w_ct n_c n_c^T is one matrix product."""
+    return (nrm[:, :, None] * nrm[:, None, :]).reshape(len(nrm), 9)
+
+
+def balance_multiplicative(p, nrm, load, loaded, nn=None):
     """P_i (1 + n_i . mu) with mu such that sum P n = F; keeps the sign of P while the
     correction is small (1 + n_i . mu > 0).
 
-    Args: p (n_c, n_t) [N]; nrm (n_c, 3); load (n_t, 3) [N]; loaded (n_t,) bool.
+    Args: p (n_c, n_t) [N]; nrm (n_c, 3); load (n_t, 3) [N]; loaded (n_t,) bool;
+    nn: ``outer_normals(nrm)`` if already computed.
     """
-    m = np.einsum("ct,ci,cj->tij", p, nrm, nrm)
+    nn = outer_normals(nrm) if nn is None else nn
+    m = (p.T @ nn).reshape(-1, 3, 3)
     m[~loaded] = np.eye(3)
     resid = load - p.T @ nrm
     mu = np.linalg.solve(m, resid[:, :, None])[:, :, 0]
@@ -46,28 +53,43 @@ def balance_multiplicative(p, nrm, load, loaded):
     return out
 
 
-def rigid_approach(u, nrm, contact, loaded):
+def rigid_approach(u, nrm, contact, loaded, nn=None):
     """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
     w = contact.astype(np.float64)
-    s_mat = np.einsum("ct,ci,cj->tij", w, nrm, nrm)
+    nn = outer_normals(nrm) if nn is None else nn
+    s_mat = (w.T @ nn).reshape(-1, 3, 3)
     s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
-    rhs = np.einsum("ct,ci,ct->ti", w, nrm, u)
+    rhs = (w * u).T @ nrm
     return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
 
 
-def kkt_check(u, nrm, p, loaded, tolerance_mm):
+def kkt_check(u, nrm, p, loaded, tolerance_mm, nn=None):
     """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
     a time point is done when its gap is within the tolerance on the loaded nodes and no
     free node penetrates beyond it (e by least squares over the loaded nodes)."""
     contact = (p > 0.0) & loaded[None, :]
-    e = rigid_approach(u, nrm, contact, loaded)
+    e = rigid_approach(u, nrm, contact, loaded, nn)
     gap = u - nrm @ e.T
     pen = np.max(np.abs(np.where(contact, gap, 0.0)), axis=0)
     free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
     return ~loaded | ((pen <= tolerance_mm) & (free_pen >= -tolerance_mm)), e, gap
 
 
-def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_steps, kappa=None):
+def polonsky_keer(
+    apply,
+    apply_dir,
+    nrm,
+    phi,
+    load,
+    loaded,
+    p,
+    *,
+    tolerance_mm,
+    max_steps,
+    kappa=None,
+    precondition=None,
+    reentry=None,
+):
     """Projected CG over all time points; returns (P (n_c, n_t) [N], e (n_t, 3) [mm], steps).
 
     Without ``kappa`` the time points are independent problems that share each dense product
@@ -76,12 +98,19 @@ def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_s
     them, so the coupling enters every search direction.
 
     Args:
-        g_cc: (n_c, n_c) compliance of the candidates [mm/N]; g_dir: the same, possibly in
-            single precision, for the direction products (they only set the step length
-            tau; u = G P + phi, whose gaps decide convergence, stays in double).
+        apply: x (n_c, n_t) [N] -> G x (n_c, n_t) [mm], the compliance of the candidates
+            (a dense matrix product or ``circulant.SurfaceCompliance``); apply_dir: the same,
+            possibly in single precision, for the direction products (they only set the step
+            length tau; u = G P + phi, whose gaps decide convergence, stays in double).
         nrm: (n_c, 3) normals; phi: (n_c, 1) c + h [mm]; load: (n_t, 3) [N]; loaded: (n_t,).
         p: (n_c, n_t) a feasible start (P >= 0, balanced).
         tolerance_mm: accepted penetration on the contact set [mm]; max_steps: CG steps.
+        precondition: z = M^-1 g for gaps g (n_c, n_t) that vanish off the contact set, M^-1
+            symmetric positive definite (None: z = g, the plain Polonsky-Keer CG); the search
+            direction is z on the contact set. ``reentry`` (n_c,) [-] scales the step a
+            penetrating free node re-enters with, -tau * reentry * gap (None: 1); it should be
+            the diagonal of M^-1. The stopping test and the answer are those of the problem
+            in P whatever the preconditioner.
 
     Raises:
         ContactNotConvergedError: not converged in ``max_steps`` (names the first time point).
@@ -89,8 +118,8 @@ def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_s
     n_t = p.shape[1]
     coupled = kappa is not None
 
-    def hessian(x, matrix=g_cc):
-        out = (matrix @ x.astype(matrix.dtype)).astype(np.float64)
+    def hessian(x, op=apply):
+        out = op(x)
         if coupled:
             out += kappa[:, None] * x.sum(axis=1, keepdims=True)
         return out
@@ -99,6 +128,10 @@ def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_s
         per_t = np.einsum("ct,ct->t", a, b)
         return np.full(n_t, per_t.sum()) if coupled else per_t
 
+    d = np.ones((p.shape[0], 1)) if reentry is None else np.asarray(reentry, np.float64)[:, None]
+    if precondition is None:
+        precondition = lambda g: g  # noqa: E731
+    nn = outer_normals(nrm)
     t = np.zeros_like(p)
     g_old = np.ones(n_t)
     delta = np.zeros(n_t)
@@ -107,17 +140,18 @@ def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_s
     for step in range(1, max_steps + 1):
         u = hessian(p) + phi
         contact = (p > 0.0) & loaded[None, :]
-        done, e, gap = kkt_check(u, nrm, p, loaded, tolerance_mm)
+        done, e, gap = kkt_check(u, nrm, p, loaded, tolerance_mm, nn)
         g_in = np.where(contact, gap, 0.0)
         if done.all():
             return p, np.where(loaded[:, None], e, 0.0), step
         if coupled:
             done = ~loaded  # one CG: every loaded time point moves until all are done
-        g_norm = dot(g_in, g_in)
-        t = np.where(contact, g_in + (delta * g_norm / g_old) * t, 0.0)
+        z = precondition(g_in)
+        g_norm = dot(g_in, z)
+        t = np.where(contact, z + (delta * g_norm / g_old) * t, 0.0)
         g_old = np.where(g_norm > 0.0, g_norm, 1.0)
-        r = hessian(t, g_dir)
-        r = r - nrm @ rigid_approach(r, nrm, contact, loaded).T
+        r = hessian(t, apply_dir)
+        r = r - nrm @ rigid_approach(r, nrm, contact, loaded, nn).T
         rt = dot(np.where(contact, r, 0.0), t)
         tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
         p = np.maximum(p - tau * t, 0.0)
@@ -125,8 +159,8 @@ def polonsky_keer(g_cc, g_dir, nrm, phi, load, loaded, p, *, tolerance_mm, max_s
         delta = np.where(overlap.any(axis=0), 0.0, 1.0)
         if coupled:
             delta = np.full(n_t, 0.0 if overlap.any() else 1.0)
-        p = np.where(overlap, -tau * gap, p)
-        p = balance_multiplicative(p, nrm, load, loaded)
+        p = np.where(overlap, -tau * d * gap, p)
+        p = balance_multiplicative(p, nrm, load, loaded, nn)
     raise ContactNotConvergedError(
         "Polonsky-Keer contact iteration did not converge", int(np.argmin(done))
     )

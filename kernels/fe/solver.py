@@ -7,8 +7,10 @@ degree on K + K^T, symmetric mode, i.e. an LDL^T without pivoting) and reused fo
 hand side. With the optional extra ``fe-fast`` (``pypardiso``, Intel MKL PARDISO: nested-
 dissection ordering, supernodal, multithreaded, many right-hand sides per call) K is factorised
 as an LDL^T of its upper triangle instead (``mtype = 2``, symmetric positive definite); the
-backend used is logged and kept in ``ShellStiffness.backend``. The normal compliance of the
-bearing surface,
+backend used is logged and kept in ``ShellStiffness.backend``. A revolved mesh
+(``hexmesh.revolved_hemisphere_quads``, the default) is solved by neither: ``circulant.
+CirculantShell`` splits it into one small band matrix per azimuthal harmonic, exactly, without
+assembling K. The normal compliance of the bearing surface,
 
     G_ij = n_i . (K^-1 n_j e_j)   [mm/N],
 
@@ -32,11 +34,14 @@ from .hexmesh import HexShellMesh
 
 logger = logging.getLogger(__name__)
 
-BACKENDS = ("pardiso", "superlu")
+BACKENDS = ("circulant", "pardiso", "superlu")
 
 
-def default_backend() -> str:
-    """'pardiso' when pypardiso (and MKL) can be loaded, else 'superlu'."""
+def default_backend(shell: HexShellMesh | None = None) -> str:
+    """'circulant' for a revolved ``shell``; else 'pardiso' when pypardiso (and MKL) can be
+    loaded, else 'superlu'."""
+    if shell is not None and shell.revolved:
+        return "circulant"
     try:
         import pypardiso  # noqa: F401
     except ImportError:
@@ -84,7 +89,8 @@ class ShellStiffness:
         elastic_modulus_mpa: Young's modulus E [MPa].
         poisson_ratio: nu [-].
         fixed_dofs: boolean mask (3 * n_nodes) of constrained dofs (zero displacement).
-        backend: "pardiso" or "superlu"; default ``default_backend()``.
+        backend: "circulant" (revolved meshes only), "pardiso" or "superlu"; default
+            ``default_backend(shell)``.
         on_setup: progress callback ``(phase, done, total, elapsed_s, eta_s)`` told when the
             "assembly" and the "factorization" start (0 of 1) and end (1 of 1); neither has a
             known remaining time while it runs (``eta_s`` None).
@@ -92,6 +98,9 @@ class ShellStiffness:
     Attributes:
         backend: the linear solver used.
         timings_s: wall time of "assembly" and "factorization" [s].
+        matrix: the assembled K (CSC, free dofs) of the sparse back ends; None for
+            "circulant", which integrates one sector only and never assembles it.
+        circulant: the ``CirculantShell`` of that back end, else None.
     """
 
     def __init__(
@@ -103,15 +112,19 @@ class ShellStiffness:
         backend: str | None = None,
         on_setup=None,
     ):
-        backend = default_backend() if backend is None else backend
+        backend = default_backend(shell) if backend is None else backend
         if backend not in BACKENDS:
             raise ValueError(f"linear-solver backend {backend!r} is not one of {BACKENDS}")
         self.backend = backend
         self.shell = shell
         self.timings_s: dict[str, float] = {}
+        self.circulant = None
         report = on_setup if on_setup is not None else (lambda *a: None)
         report("assembly", 0, 1, 0.0, None)
         t0 = time.perf_counter()
+        if backend == "circulant":
+            self._init_circulant(shell, elastic_modulus_mpa, poisson_ratio, fixed_dofs, report, t0)
+            return
         vals = element_stiffness_values(
             shell.points_mm, shell.hexes, elastic_modulus_mpa, poisson_ratio
         )
@@ -148,6 +161,35 @@ class ShellStiffness:
             self._lu.nnz,
             t1 - t0,
             t2 - t1,
+        )
+
+    def _init_circulant(self, shell, e_mpa, nu, fixed_dofs, report, t0) -> None:
+        """The "circulant" back end: the sector's element stiffness and the harmonic factors
+        are one step (reported as the assembly, the factorisation taking no time)."""
+        from .circulant import CirculantShell
+
+        free = ~np.asarray(fixed_dofs, bool)
+        index = np.full(3 * shell.n_nodes, -1, dtype=np.int64)
+        index[free] = np.arange(int(free.sum()))
+        self.dof_index = index
+        self.n_free = int(free.sum())
+        self.matrix = None
+        self._lu = self.circulant = CirculantShell(shell, e_mpa, nu, fixed_dofs)
+        t1 = time.perf_counter()
+        report("assembly", 1, 1, t1 - t0, 0.0)
+        report("factorization", 0, 1, 0.0, None)
+        report("factorization", 1, 1, 0.0, 0.0)
+        self.timings_s["assembly"] = t1 - t0
+        self.timings_s["factorization"] = 0.0
+        logger.info(
+            "FE stiffness (circulant): %d free dofs, %d harmonics of %d dofs (bandwidth %d), "
+            "%d axis dofs, %.2fs",
+            self.n_free,
+            self._lu.harmonics,
+            self._lu.n_mer,
+            self._lu.bandwidth,
+            self._lu.n_axis,
+            t1 - t0,
         )
 
     def solve(self, force_n: np.ndarray) -> np.ndarray:

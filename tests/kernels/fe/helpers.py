@@ -12,6 +12,7 @@ def fe_inputs(
     outer_mm=44.0,
     clearance_mm=0.04,
     yield_stress_mpa=None,
+    layout="revolved",
 ):
     """Kernel inputs of an FE job; linear elastic unless ``yield_stress_mpa`` is given.
 
@@ -28,7 +29,7 @@ def fe_inputs(
         material={"yield_stress_mpa": yield_stress_mpa},
         contact={
             "model": "finite_element",
-            "fe": {"element_size_mm": element_size_mm, "layers": layers},
+            "fe": {"element_size_mm": element_size_mm, "layers": layers, "layout": layout},
         },
     )
     return spec.to_kernel_inputs()

@@ -18,9 +18,9 @@ def wear_like_penetration_mm(mesh, depth_mm=0.2, inclination_deg=35.0):
     return depth_mm * np.clip((cos - 0.5) / 0.5, 0.0, None) ** 2
 
 
-@pytest.fixture(scope="module")
-def model():
-    return FiniteElementContact(fe_inputs(element_size_mm=2.0))
+@pytest.fixture(scope="module", params=["revolved", "cube_sphere"])
+def model(request):
+    return FiniteElementContact(fe_inputs(element_size_mm=2.0, layout=request.param))
 
 
 def peak_and_area(model, force):
@@ -44,11 +44,15 @@ def test_contact_balances_the_load_without_tension_or_penetration(model, depth_m
     assert p.min() >= 0.0 and p.max() > 1.0
     force, e, gap = model.solve_arrays(state.penetration_mm.to_numpy(), load)
     tol = model.penetration_tolerance_mm
-    assert gap.min() >= -tol  # no penetration beyond tolerance anywhere
-    assert np.abs(gap[force > 0.0]).max() <= tol  # closed where loaded: exact complementarity
+    # the contact conditions hold per contact patch (its mean gap; single nodes on the
+    # cube-sphere, hexmesh.contact_patches), the gap recomputed from the nodal one here
+    patch_gap, patch_force = model.patch_gap(gap), model.patch_force(force)
+    assert np.allclose(patch_force.sum(axis=1), force.sum(axis=1), rtol=1e-12)
+    assert patch_gap.min() >= -tol  # no penetration beyond tolerance anywhere
+    assert np.abs(patch_gap[patch_force > 0.0]).max() <= tol  # exact complementarity
     np.testing.assert_allclose(state.head_disp_mm.to_numpy(), e, rtol=0, atol=10 * tol)
-    level = state.contact_level_mm.to_numpy()
-    assert np.all(level[p > 0.0] > -tol) and np.all(level[gap > tol] < 0.0)
+    level = model.patch_gap(state.contact_level_mm.to_numpy())  # p / K_ef - g per patch
+    assert np.all(level[patch_force > 0.0] > -tol) and np.all(level[patch_gap > tol] < 0.0)
 
 
 def test_contact_with_implicit_creep_is_the_complementarity_of_the_crept_gap(model):
@@ -66,11 +70,11 @@ def test_contact_with_implicit_creep_is_the_complementarity_of_the_crept_gap(mod
     assert rel.max() <= 1e-8 and force.min() >= 0.0
     creep = kappa * force.sum(axis=0)
     assert creep.max() > 0.01  # the coupling matters: ~0.05 mm of creep
-    c = model._candidates
-    gap = (model._g_sc @ force[:, c].T).T + (0.04 + h + creep)[None, :] - e @ mesh.normals.T
+    gap = model.surface_displacement(force) + (0.04 + h + creep)[None, :] - e @ mesh.normals.T
     tol = model.penetration_tolerance_mm
-    assert gap.min() >= -tol
-    assert np.abs(gap[force > 0.0]).max() <= tol
+    patch_gap, patch_force = model.patch_gap(gap), model.patch_force(force)
+    assert patch_gap.min() >= -tol
+    assert np.abs(patch_gap[patch_force > 0.0]).max() <= tol
     plain, _, _ = model.solve_arrays(h, load)
     tiny, _, _ = model.solve_arrays(h, load, creep_mm_per_n=1e-9 * kappa)
     np.testing.assert_allclose(tiny, plain, rtol=0, atol=1e-6 * plain.max())
@@ -91,8 +95,9 @@ def test_thin_cup_agrees_with_the_elastic_foundation():
     assert np.abs(dp).max() < 0.04  # every time point, 300 N to 3 kN
     k = int(np.argmax(np.linalg.norm(load, axis=1)))
     assert abs(dp[k]) < 0.02
-    # node-counted area: the FE edge spreads over about d, one element here
-    assert abs(a[force[k] > 0].sum() / a[p_ef[k] > 0].sum() - 1.0) < 0.05
+    # node-counted area: the FE edge spreads over about d, one element here (and on the
+    # revolved cap over a contact patch, up to one element along the ring)
+    assert abs(a[force[k] > 0].sum() / a[p_ef[k] > 0].sum() - 1.0) < 0.06
 
 
 def test_reusing_the_unworn_compliance_stays_within_one_percent(model):

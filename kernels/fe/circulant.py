@@ -1,0 +1,424 @@
+"""The shell of revolution solved harmonic by harmonic: K^-1 and the surface compliance of a
+revolved hex mesh through the discrete Fourier transform in azimuth (NumPy/SciPy, docs/fe.md).
+
+The revolved layout (``hexmesh.revolved_hemisphere_quads``) maps onto itself under the rotation
+by 2 pi / M about the pole axis, node (k, r, a) -> (k, r, a + 1); so do the trilinear element
+stiffness, the bonded outer surface and the rim. With every ring node's displacement written in
+its own cylindrical frame (e_rho, e_phi, e_z) at the azimuth phi_a = 2 pi a / M, the stiffness of
+the ring nodes is block circulant,
+
+    K[(a, i), (b, j)] = C_ij(b - a),   C(d) = 0 unless d in {-1, 0, 1},
+
+(i, j: the meridional dofs (ring, layer, component)), and the discrete Fourier transform in a
+splits it into one Hermitian band matrix per harmonic m = 0 .. M/2,
+
+    K_m = C(0) + C(1) w^m + C(-1) w^-m,   w = exp(2 pi i / M),
+
+of the size of one meridian (rings x layers x 3 dofs, bandwidth ~ 3 (layers + 1)). The nodes on
+the pole axis (one per layer, the wedges' shared edge) are fixed points of the rotation; they
+are eliminated through their Schur complement S = K_aa - B^T A^-1 B, which takes as many ring
+solves as the axis has free dofs (3 per layer). Everything is exact: the harmonics are the
+same linear algebra as K^-1 (tests compare with SuperLU to round-off); what changes is the
+cost. Only the elements of one sector (and the pole's wedges) are integrated; a solve costs
+M log M per meridional dof plus one band solve per harmonic; and the normal compliance of
+the bearing surface is one rings x rings matrix per harmonic,
+
+    G_m = N^T K_m^-1 N,   (G P)_r(a) = irfft_a( sum_s G_m[r, s] rfft_a(P_s) ),
+
+which is real by the mirror symmetry phi -> -phi (the normal has no e_phi part), plus a rank
+n_axis correction for the axis. A product with the whole compliance of 8101 nodes (0.5 mm)
+costs ~0.2 Mflop per load case against 66 Mflop for a dense matrix.
+
+Reference: Zienkiewicz & Taylor, The Finite Element Method, vol. 1 (2000), §9.6 (solids of
+revolution under non-symmetric loads); Davis, Circulant Matrices (1979), ch. 5.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.fft as sfft
+import scipy.linalg as sla
+
+from .elasticity import element_stiffness_values
+from .hexmesh import HexShellMesh
+
+
+class NotRevolvedError(ValueError):
+    """The mesh or its constraints are not invariant under the rotations about the pole axis."""
+
+
+class CirculantShell:
+    """Factorised stiffness of a revolved ``HexShellMesh`` (``hexmesh.revolved_hemisphere_quads``).
+
+    Args:
+        shell: the mesh (``shell.revolved``).
+        elastic_modulus_mpa, poisson_ratio: isotropic elasticity [MPa], [-].
+        fixed_dofs: (3 n_nodes,) bool, constrained Cartesian dofs. On every ring they must be
+            the same at each azimuth, with x fixed exactly where y is (so that the constraint
+            holds in the cylindrical frame): the bonded outer layer, u_z = 0 on the rim.
+
+    Attributes:
+        n_free: free dofs [-]; harmonics: M // 2 + 1 [-]; bandwidth: of the K_m [-];
+        nnz: stored factor entries (band factors, the axis coupling) [-].
+
+    Raises:
+        NotRevolvedError: the mesh is not revolved or the constraints break the symmetry.
+    """
+
+    def __init__(
+        self,
+        shell: HexShellMesh,
+        elastic_modulus_mpa: float,
+        poisson_ratio: float,
+        fixed_dofs: np.ndarray,
+    ):
+        if not shell.revolved:
+            raise NotRevolvedError("the circulant solver needs the revolved mesh layout")
+        self.shell = shell
+        m_az, rings, n_layer = shell.azimuthal, shell.rings, shell.layers + 1
+        self._m, self._rings, self._n_layer = m_az, rings, n_layer
+        fixed = np.asarray(fixed_dofs, bool).reshape(n_layer, shell.n_surf, 3)
+        ring_fixed = fixed[:, 1:].reshape(n_layer, rings, m_az, 3)
+        if not (ring_fixed == ring_fixed[:, :, :1]).all() or not (
+            ring_fixed[..., 0] == ring_fixed[..., 1]
+        ).all():
+            raise NotRevolvedError("the constraints are not the same around every ring")
+        # meridional dofs (ring r, layer k, component rho/phi/z), ring-major: a band matrix
+        mer = np.full((rings, n_layer, 3), -1, dtype=np.int64)
+        free_mer = ~ring_fixed[:, :, 0, :].transpose(1, 0, 2)  # (rings, layers, 3)
+        mer[free_mer] = np.arange(int(free_mer.sum()))
+        self._mer = mer
+        self.n_mer = int(free_mer.sum())
+        axis = np.full((n_layer, 3), -1, dtype=np.int64)
+        free_ax = ~fixed[:, 0]
+        axis[free_ax] = np.arange(int(free_ax.sum()))
+        self._axis = axis
+        self.n_axis = int(free_ax.sum())
+        self.n_free = int((~fixed).sum())
+        phi = 2.0 * np.pi * np.arange(m_az) / m_az
+        self._cos, self._sin = np.cos(phi), np.sin(phi)
+
+        c_blocks, b_axis, c_axis = self._sector_blocks(
+            elastic_modulus_mpa, poisson_ratio, shell.points_mm, shell.hexes
+        )
+        self.harmonics = m_az // 2 + 1
+        self._factor_harmonics(c_blocks)
+        # the axis: Z = A^-1 B (ring solves, one per axis dof), S = K_aa - B^T Z
+        self._b = b_axis  # (M, n_mer, n_axis)
+        self._z = self._ring_solve(b_axis) if self.n_axis else b_axis
+        s = c_axis - b_axis.reshape(-1, self.n_axis).T @ self._z.reshape(-1, self.n_axis)
+        self._s = sla.cho_factor(0.5 * (s + s.T)) if self.n_axis else None
+        self.nnz = int(self._bands.size + b_axis.size)
+
+    # ------------------------------------------------------------------ set-up
+    def _sector_blocks(self, e_mpa, nu, points, hexes):
+        """C(-1), C(0), C(1) from the elements of sector 0; B and K_aa from the pole's wedges."""
+        sh, m_az, rings = self.shell, self._m, self._rings
+        n_quads = len(sh.quads)
+        layers = sh.layers
+        # quads: the cap's M wedges first, then M per band between rings r and r + 1
+        sector0 = np.concatenate([[0], m_az * np.arange(1, rings)])
+        pole = np.arange(m_az)
+        per_layer = np.arange(layers)[:, None] * n_quads
+        sel0 = (per_layer + sector0[None, :]).ravel()
+        selp = (per_layer + pole[None, :]).ravel()
+        sel = np.concatenate([sel0, selp])
+        ke = element_stiffness_values(points, hexes[sel], e_mpa, nu).reshape(len(sel), 8, 3, 8, 3)
+        nodes = hexes[sel]
+        k_layer, j = np.divmod(nodes, sh.n_surf)
+        on_axis = j == 0
+        rr, aa = np.divmod(np.maximum(j - 1, 0), m_az)
+        # rotation of each element node into its cylindrical frame (identity on the axis)
+        c = np.where(on_axis, 1.0, self._cos[aa])
+        s = np.where(on_axis, 0.0, self._sin[aa])
+        q = np.zeros(nodes.shape + (3, 3))
+        q[..., 0, 0], q[..., 0, 1], q[..., 1, 0], q[..., 1, 1] = c, -s, s, c
+        q[..., 2, 2] = 1.0
+        kl = np.einsum("epji,epjqk,eqkl->epiql", q, ke, q)  # Q^T K Q per node pair
+        # dof numbers: meridional (ring nodes) and axis
+        mer = np.where(on_axis[..., None], -1, self._mer[rr, k_layer])  # (e, 8, 3)
+        ax = np.where(on_axis[..., None], self._axis[k_layer], -1)
+        n0 = len(sel0)
+        n_mer, n_ax = self.n_mer, self.n_axis
+        c_blocks = np.zeros((3, n_mer, n_mer))
+        # ring-ring pairs of sector 0: C(d), d = a_q - a_p in {-1, 0, 1}
+        e_, p_, ci, q_, cj = np.nonzero(
+            (mer[:n0, :, :, None, None] >= 0) & (mer[:n0, None, None, :, :] >= 0)
+        )
+        d = aa[:n0][e_, q_] - aa[:n0][e_, p_]
+        d = np.where(d > 1, d - m_az, np.where(d < -1, d + m_az, d))
+        np.add.at(
+            c_blocks,
+            (d + 1, mer[:n0][e_, p_, ci], mer[:n0][e_, q_, cj]),
+            kl[:n0][e_, p_, ci, q_, cj],
+        )
+        # the pole's wedges: ring-axis coupling B (rows at each azimuth) and K_aa
+        b_axis = np.zeros((m_az, n_mer, n_ax))
+        c_axis = np.zeros((n_ax, n_ax))
+        mp, axp, klp, ap = mer[n0:], ax[n0:], kl[n0:], aa[n0:]
+        e_, p_, ci, q_, cj = np.nonzero((mp[:, :, :, None, None] >= 0) & (axp[:, None, None] >= 0))
+        np.add.at(
+            b_axis,
+            (ap[e_, p_], mp[e_, p_, ci], axp[e_, q_, cj]),
+            klp[e_, p_, ci, q_, cj],
+        )
+        e_, p_, ci, q_, cj = np.nonzero((axp[:, :, :, None, None] >= 0) & (axp[:, None, None] >= 0))
+        np.add.at(c_axis, (axp[e_, p_, ci], axp[e_, q_, cj]), klp[e_, p_, ci, q_, cj])
+        return c_blocks, b_axis, 0.5 * (c_axis + c_axis.T)
+
+    def _factor_harmonics(self, c_blocks: np.ndarray) -> None:
+        """Band Cholesky factors (upper storage) of the real K'_m = D^H K_m D, m = 0 .. M/2.
+
+        D = diag(1, i, 1) on the (rho, phi, z) components: by the mirror phi -> -phi the
+        rho-phi and phi-z entries of K_m are imaginary and the others real, so D makes K_m
+        real symmetric (a real band Cholesky, ~4x fewer flops than the complex one)."""
+        rows, cols = np.nonzero(np.abs(c_blocks).sum(axis=0))
+        self.bandwidth = u = int(np.max(np.abs(rows - cols))) if len(rows) else 0
+        n = self.n_mer
+        w = np.exp(2j * np.pi * np.arange(self.harmonics) / self._m)
+        comp = np.zeros(n, dtype=np.int64)
+        for c in range(3):
+            comp[self._mer[..., c][self._mer[..., c] >= 0]] = c
+        self._phase = np.where(comp == 1, 1j, 1.0)  # D
+        upper = rows <= cols
+        r, c = rows[upper], cols[upper]
+        turn = np.conj(self._phase[r]) * self._phase[c]
+        bands = np.zeros((self.harmonics, u + 1, n))
+        imag = 0.0
+        for m in range(self.harmonics):
+            km = (c_blocks[1, r, c] + c_blocks[2, r, c] * w[m] + c_blocks[0, r, c] / w[m]) * turn
+            imag = max(imag, float(np.abs(km.imag).max() / max(np.abs(km.real).max(), 1e-300)))
+            bands[m, u + r - c, c] = km.real
+        if imag > 1e-10:
+            raise NotRevolvedError(f"the harmonic stiffness is not mirror symmetric ({imag:.2g})")
+        for m in range(self.harmonics):
+            bands[m] = sla.cholesky_banded(bands[m], lower=False, check_finite=False)
+        self._bands = bands
+
+    # ------------------------------------------------------------------ solves
+    def _harmonic_solve(self, f_hat: np.ndarray) -> np.ndarray:
+        """K_m^-1 f_m = D K'_m^-1 D^H f_m for every harmonic: f_hat (harmonics, n_mer, nrhs)
+        complex; real and imaginary parts go through the real factor together."""
+        g = np.conj(self._phase)[None, :, None] * f_hat
+        nrhs = g.shape[2]
+        stacked = np.concatenate([g.real, g.imag], axis=2)
+        out = np.empty_like(stacked)
+        for m in range(self.harmonics):
+            out[m] = sla.cho_solve_banded((self._bands[m], False), stacked[m], check_finite=False)
+        return self._phase[None, :, None] * (out[:, :, :nrhs] + 1j * out[:, :, nrhs:])
+
+    def _ring_solve(self, f: np.ndarray) -> np.ndarray:
+        """A^-1 f for ring loads f (M, n_mer, nrhs) in the cylindrical frames (axis held)."""
+        f_hat = np.fft.rfft(f, axis=0)
+        return np.fft.irfft(self._harmonic_solve(f_hat), n=self._m, axis=0)
+
+    def _split(self, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Free-dof vectors (n_free, nrhs) -> ring part (M, n_mer, nrhs) in the cylindrical
+        frames and axis part (n_axis, nrhs)."""
+        sh, m_az = self.shell, self._m
+        nrhs = rhs.shape[1]
+        full = np.zeros((3 * sh.n_nodes, nrhs))
+        full[self._free_mask()] = rhs
+        full = full.reshape(self._n_layer, sh.n_surf, 3, nrhs)
+        ring = full[:, 1:].reshape(self._n_layer, self._rings, m_az, 3, nrhs)
+        cs, sn = self._cos[None, None, :, None], self._sin[None, None, :, None]
+        loc = np.stack(
+            [
+                cs * ring[..., 0, :] + sn * ring[..., 1, :],
+                -sn * ring[..., 0, :] + cs * ring[..., 1, :],
+                ring[..., 2, :],
+            ],
+            axis=3,
+        )  # (layer, ring, a, 3, nrhs)
+        loc = loc.transpose(2, 1, 0, 3, 4)  # (a, ring, layer, 3, nrhs)
+        f_ring = loc[:, self._mer >= 0]  # (a, n_mer, nrhs), meridional order
+        f_axis = full[:, 0][self._axis >= 0]
+        return f_ring, f_axis
+
+    def _join(self, x_ring: np.ndarray, x_axis: np.ndarray) -> np.ndarray:
+        sh, m_az = self.shell, self._m
+        nrhs = x_ring.shape[-1]
+        loc = np.zeros((m_az, self._rings, self._n_layer, 3, nrhs))
+        loc[:, self._mer >= 0] = x_ring
+        loc = loc.transpose(2, 1, 0, 3, 4)  # (layer, ring, a, 3, nrhs)
+        cs, sn = self._cos[None, None, :, None], self._sin[None, None, :, None]
+        cart = np.stack(
+            [
+                cs * loc[..., 0, :] - sn * loc[..., 1, :],
+                sn * loc[..., 0, :] + cs * loc[..., 1, :],
+                loc[..., 2, :],
+            ],
+            axis=3,
+        )
+        full = np.zeros((self._n_layer, sh.n_surf, 3, nrhs))
+        full[:, 1:] = cart.reshape(self._n_layer, -1, 3, nrhs)
+        axis = np.zeros((self._n_layer, 3, nrhs))
+        axis[self._axis >= 0] = x_axis
+        full[:, 0] = axis
+        return full.reshape(3 * sh.n_nodes, nrhs)[self._free_mask()]
+
+    def _free_mask(self) -> np.ndarray:
+        mask = getattr(self, "_mask", None)
+        if mask is None:
+            n_layer, sh = self._n_layer, self.shell
+            mask = np.zeros((n_layer, sh.n_surf, 3), dtype=bool)
+            mask[:, 0] = self._axis >= 0
+            ring = (self._mer >= 0).transpose(1, 0, 2)  # (layer, ring, 3)
+            mask[:, 1:] = np.repeat(ring[:, :, None, :], self._m, axis=2).reshape(
+                n_layer, -1, 3
+            )
+            mask = self._mask = mask.ravel()
+        return mask
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """K^-1 rhs for free-dof vectors rhs (n_free,) or (n_free, nrhs), in the Cartesian dofs
+        of ``ShellStiffness`` (node-major, x y z, constrained dofs left out)."""
+        rhs = np.asarray(rhs, dtype=np.float64)
+        vec = rhs.ndim == 1
+        rhs2 = rhs[:, None] if vec else rhs
+        f_ring, f_axis = self._split(rhs2)
+        y = self._ring_solve(f_ring)
+        if self.n_axis:
+            flat_b = self._b.reshape(-1, self.n_axis)
+            x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
+            y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
+        else:
+            x_axis = f_axis
+        out = self._join(y, x_axis)
+        return out[:, 0] if vec else out
+
+    # ------------------------------------------------------------------ surface
+    def surface_compliance(self, normals: np.ndarray) -> SurfaceCompliance:
+        """The normal compliance of the bearing surface (layer 0) as a ``SurfaceCompliance``.
+
+        Args:
+            normals: (n_surf, 3) unit normals of the layer-0 nodes; the normal of ring r must be
+                the same in its cylindrical frame at every azimuth (radial ones are).
+        """
+        rings, m_az = self._rings, self._m
+        n_ring = normals[1:].reshape(rings, m_az, 3)
+        loc = np.stack(
+            [
+                self._cos * n_ring[..., 0] + self._sin * n_ring[..., 1],
+                -self._sin * n_ring[..., 0] + self._cos * n_ring[..., 1],
+                n_ring[..., 2],
+            ],
+            axis=-1,
+        )  # (ring, a, 3)
+        if not np.allclose(loc, loc[:, :1], rtol=0.0, atol=1e-12):
+            raise NotRevolvedError("the surface normals are not the same around every ring")
+        nloc = loc[:, 0]  # (ring, 3)
+        if np.any(self._mer[:, 0] < 0) or np.any(self._axis[0] < 0):
+            raise NotRevolvedError("the bearing surface has constrained dofs")
+        n_hat = np.zeros((self.n_mer, rings))
+        for c in range(3):
+            n_hat[self._mer[:, 0, c], np.arange(rings)] = nloc[:, c]
+        # D^H N = N (the normal has no e_phi part), so G_m = N^T K'_m^-1 N = W^T W with
+        # U^T W = N (K'_m = U^T U): one band triangular solve and a Gram product per harmonic
+        g_m = np.empty((self.harmonics, rings, rings))
+        for m in range(self.harmonics):
+            w_m, info = sla.lapack.dtbtrs(self._bands[m], n_hat, uplo="U", trans="T")
+            if info != 0:
+                raise np.linalg.LinAlgError(f"band triangular solve failed (info {info})")
+            g_m[m] = w_m.T @ w_m
+        # the axis: normal components of Z at the surface rings, and the pole's own dof
+        y = np.einsum("ri,arix->rax", nloc, self._surface_rows(self._z))  # (ring, a, n_axis)
+        pole_vec = np.zeros(self.n_axis)  # the pole's normal in the Cartesian axis dofs
+        pole_vec[self._axis[0]] = normals[0]
+        s_inv = sla.cho_solve(self._s, np.eye(self.n_axis)) if self.n_axis else np.zeros((0, 0))
+        return SurfaceCompliance(g_m, y.reshape(rings * m_az, -1), pole_vec, s_inv, m_az)
+
+    def _surface_rows(self, x_ring: np.ndarray) -> np.ndarray:
+        """(M, n_mer, n) ring vectors -> (M, rings, 3, n) at layer 0 (cylindrical frames)."""
+        idx = self._mer[:, 0]  # (rings, 3)
+        return x_ring[:, idx]
+
+
+class SurfaceCompliance:
+    """Normal compliance of the revolved bearing surface [mm/N] as an operator (``apply``).
+
+    Surface node 0 is the pole, node 1 + r M + a is ring r at azimuth a. With P_0 the pole's
+    force and P_r the ring forces [N], the normal displacements are
+
+        x = S^-1 (p P_0 - Y^T P_ring),
+        w_ring = G_circ P_ring - Y x,   w_0 = p . x,
+
+    where G_circ is the block circulant compliance with the axis held (one real rings x rings
+    matrix per harmonic), Y (rings M, n_axis) the ring normal displacements under unit axis
+    forces with the axis held, S the axis Schur complement and p the pole's normal in the axis
+    dofs. Memory: harmonics x rings^2 + rings M n_axis numbers.
+    """
+
+    def __init__(self, g_m, y, pole, s_inv, azimuthal):
+        self.g_m = np.ascontiguousarray(g_m)
+        self.g_m32 = self.g_m.astype(np.float32)
+        self.y = np.ascontiguousarray(y)
+        self.pole = pole
+        self.s_inv = s_inv
+        self.azimuthal = azimuthal
+        self.rings = g_m.shape[1]
+        self.n_nodes = 1 + self.rings * azimuthal
+        self._g_inv = None
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.g_m.nbytes + self.g_m32.nbytes + self.y.nbytes + self.s_inv.nbytes)
+
+    def apply(self, force: np.ndarray, single: bool = False) -> np.ndarray:
+        """w = G P for force (n_nodes, n_cases) [N] -> (n_nodes, n_cases) [mm].
+
+        ``single``: the harmonic products in float32 (for the CG's step lengths)."""
+        out = self._circulant(self.g_m32 if single else self.g_m, force)
+        if len(self.pole):
+            x = self.s_inv @ (self.pole[:, None] * force[0][None, :] - self.y.T @ force[1:])
+            out[1:] -= self.y @ x
+            out[0] = self.pole @ x
+        return out
+
+    def apply_preconditioner(self, gap: np.ndarray) -> np.ndarray:
+        """An approximate inverse z = M^-1 g (n_nodes, n_cases) [mm -> N], symmetric positive
+        definite: the circulant part's exact inverse on the rings (one rings x rings inverse
+        per harmonic) and 1 / G_00 on the pole, i.e. G^-1 without the rank n_axis coupling.
+        A principal submatrix of it preconditions the contact set's CG (``projected_cg``)."""
+        if self._g_inv is None:
+            self._g_inv = np.linalg.inv(self.g_m)
+            self._g_inv = 0.5 * (self._g_inv + self._g_inv.transpose(0, 2, 1))
+            self._pole_inv = 1.0 / self.diagonal()[0]
+        out = self._circulant(self._g_inv, gap)
+        out[0] = self._pole_inv * gap[0]
+        return out
+
+    def preconditioner_diagonal(self) -> np.ndarray:
+        """The diagonal of ``apply_preconditioner`` (n_nodes,) [N/mm]."""
+        self.apply_preconditioner(np.zeros((self.n_nodes, 1)))
+        ring = np.fft.irfft(np.einsum("mrr->mr", self._g_inv), n=self.azimuthal, axis=0)[0]
+        return np.concatenate([[self._pole_inv], np.repeat(ring, self.azimuthal)])
+
+    def _circulant(self, blocks: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The block circulant product on the rings: irfft(blocks_m rfft(x_ring)); the pole
+        row of the result is left at zero. The harmonics' real and imaginary parts are the
+        interleaved columns of one real batched matrix product (views, no copies)."""
+        n_t = x.shape[1]
+        rings, m_az = self.rings, self.azimuthal
+        x_hat = sfft.rfft(x[1:].reshape(rings, m_az, n_t), axis=1)  # (ring, H, n_t)
+        stacked = np.ascontiguousarray(x_hat.transpose(1, 0, 2)).view(np.float64)
+        prod = np.matmul(blocks, stacked.astype(blocks.dtype, copy=False))
+        w_hat = prod.astype(np.float64, copy=False).view(np.complex128).transpose(1, 0, 2)
+        out = np.empty((self.n_nodes, n_t))
+        out[0] = 0.0
+        out[1:] = sfft.irfft(w_hat, n=m_az, axis=1).reshape(-1, n_t)
+        return out
+
+    def diagonal(self) -> np.ndarray:
+        """G_ii (n_nodes,) [mm/N]: the circulant part's d = 0 term plus the axis correction."""
+        ring = np.fft.irfft(np.einsum("mrr->mr", self.g_m), n=self.azimuthal, axis=0)[0]
+        out = np.empty(self.n_nodes)
+        out[1:] = np.repeat(ring, self.azimuthal)
+        if len(self.pole):
+            out[1:] += np.einsum("ix,xy,iy->i", self.y, self.s_inv, self.y)
+            out[0] = self.pole @ self.s_inv @ self.pole
+        return out
+
+    def dense(self) -> np.ndarray:
+        """The whole matrix (n_nodes, n_nodes) [mm/N] (tests and small meshes only)."""
+        return self.apply(np.eye(self.n_nodes))
