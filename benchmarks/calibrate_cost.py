@@ -111,7 +111,7 @@ def child(spec_json: str) -> None:
             "candidates": len(model._candidates),
             "solved_columns": len(model._orbit_columns),
             "factor_nnz": model.stiffness._lu.nnz,
-            "matrix_nnz": model.stiffness.matrix.nnz,
+            "matrix_nnz": 0 if model.stiffness.matrix is None else model.stiffness.matrix.nnz,
             "backend": model.stiffness.backend,
             "cg_iterations": model.stats["cg_iterations"],
             **{f"{k}_s": v for k, v in model.timings_s.items()},

@@ -121,6 +121,17 @@ FE_CPU_S_PER_SOLVE = 0.05
 
 #: Peak load of each gait preset [N] (``kernels.gait``: both knot tables peak at 3.0 kN and
 #: the shape-preserving cubic does not overshoot its knots).
+#: the revolved layout (``kernels.fe.circulant``, calibrated at 0.5 mm on 2 cores,
+#: benchmarks/bench_fe.py): bytes per hexahedron of the mesh, its Taichi arrays and the
+#: harmonic factors; bytes per hexahedron of the J2 check (Gauss-point states, the n_t
+#: displacement fields and the kernels' scratch); CPU seconds per (node, time point) of one CG
+#: step (two harmonic products and the projections); and per (hexahedron, time point) of the
+#: yield check after each contact solve (a harmonic solve and the Gauss-point stresses)
+FE_REVOLVED_BYTES_PER_ELEMENT = 2_400
+FE_PLASTIC_BYTES_PER_ELEMENT = 6_000
+FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 7.5e-8
+FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 7.5e-7
+
 PRESET_PEAK_LOAD_N = {"prosim_walking": 3000.0, "iso14242_1": 3000.0}
 
 #: JobSpec paths of the inputs the estimate depends on, by the name used below.
@@ -198,6 +209,7 @@ class _Params:
     foundation_mpa_per_mm: float
     peak_load_n: float
     plastic: bool = False
+    layout: str = "revolved"
 
 
 # -------------------------------------------------------------------------- exact counts
@@ -255,8 +267,14 @@ def fe_divisions(cup_radius_mm: float, element_size_mm: float) -> int:
     return max(2, n + (n % 2))
 
 
-def fe_counts(cup_radius_mm: float, element_size_mm: float, layers: int) -> tuple[int, int, int]:
+def fe_counts(
+    cup_radius_mm: float, element_size_mm: float, layers: int, layout: str = "revolved"
+) -> tuple[int, int, int]:
     """(bearing nodes, hexahedra, free dofs) of ``kernels.fe.hexmesh.build_hex_shell``."""
+    if layout == "revolved":  # rings of 4 x rings nodes and the pole
+        rings = max(2, int(math.ceil(0.5 * math.pi * cup_radius_mm / element_size_mm)))
+        surface = 1 + 4 * rings * rings
+        return surface, 4 * rings * rings * layers, 3 * surface * layers
     n = fe_divisions(cup_radius_mm, element_size_mm)
     surface = 3 * n * n + 2 * n + 1  # top face (N+1)^2 + four half side faces 4N x N/2
     return surface, 3 * n * n * layers, 3 * surface * layers
@@ -353,6 +371,7 @@ def _params(spec: JobSpec) -> _Params:
         foundation_mpa_per_mm=(1.0 - nu) * e / ((1.0 + nu) * (1.0 - 2.0 * nu) * b.thickness_mm),
         peak_load_n=max(peak, 1.0),
         plastic=spec.contact.model == "finite_element" and m.yield_stress_mpa is not None,
+        layout=fe.layout,
     )
 
 
@@ -375,9 +394,24 @@ def _estimate(p: _Params) -> JobCost:
         work = solves * (EF_CPU_S_PER_NODE_POINT * n * n_t + EF_CPU_S_PER_SOLVE)
         return JobCost(p.model, int(memory), work, n, n_t, updates, solves)
 
-    n, elements, dofs = fe_counts(p.cup_radius_mm, p.element_size_mm, p.layers)
-    n_div = fe_divisions(p.cup_radius_mm, p.element_size_mm)
+    n, elements, dofs = fe_counts(p.cup_radius_mm, p.element_size_mm, p.layers, p.layout)
     n_c = min(n, math.ceil(FE_CANDIDATE_GROWTH * candidate_fraction(p) * n))
+    solves = updates + 2
+    cg_steps = solves * (FE_CG_STEPS_MIN + FE_CG_STEPS_REF * (n / 6441.0) ** FE_CG_STEPS_EXPONENT)
+    if p.layout == "revolved":
+        # linear in the mesh: no assembled K, no dense compliance (kernels.fe.circulant)
+        state = EF_BYTES_PER_NODE_TIME_POINT * 3 * n * n_t + EF_BYTES_PER_NODE * n
+        memory = FE_REVOLVED_BYTES_PER_ELEMENT * elements + state + JOB_FIXED_BYTES
+        work = (
+            FE_CPU_S_FIXED
+            + cg_steps * (FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP * n * n_t + FE_CPU_S_PER_CG_STEP)
+            + solves * (EF_CPU_S_PER_NODE_POINT * n * n_t + EF_CPU_S_PER_SOLVE)
+        )
+        if p.plastic:
+            memory += FE_PLASTIC_BYTES_PER_ELEMENT * elements
+            work += solves * n_t * elements * FE_PLASTIC_CPU_S_PER_ELEMENT_POINT
+        return JobCost(p.model, int(memory), work, n, n_t, updates, solves, elements, dofs, n_c)
+    n_div = fe_divisions(p.cup_radius_mm, p.element_size_mm)
     orbits = min(n_c, math.ceil(n / 8.0) + n_div)
     nnz_l = (
         FE_FACTOR_NNZ_REF
@@ -394,8 +428,6 @@ def _estimate(p: _Params) -> JobCost:
     # 6 strains + 1 equivalent strain per hex) and the n_t displacement fields of the check
     plastic = (3 * 8.0 * 8 * 7 * elements + 2 * 8.0 * n_t * dofs) if p.plastic else 0.0
     memory = factor + max(setup, compliance) + state + plastic + JOB_FIXED_BYTES
-    solves = updates + 2
-    cg_steps = solves * (FE_CG_STEPS_MIN + FE_CG_STEPS_REF * (n / 6441.0) ** FE_CG_STEPS_EXPONENT)
     work = (
         FE_CPU_S_FIXED
         + FE_CPU_S_PER_ELEMENT * elements

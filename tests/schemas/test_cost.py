@@ -28,9 +28,16 @@ GB = 1_000_000_000
 LIMITS = {"max_memory_bytes": 4 * GB, "max_work_s": 3600.0}  # 4 GB, 1 CPU-hour
 
 
-def fe(size: float, layers: int = 6, **extra) -> JobSpec:
+def fe(size: float, layers: int = 6, layout: str = "cube_sphere", **extra) -> JobSpec:
+    """An FE spec; the cube-sphere unless named, whose candidate and compliance model most of
+    these tests check (the revolved layout's cost is linear in the mesh)."""
     return JobSpec.model_validate(
-        {"contact": {"model": "finite_element", "fe": {"element_size_mm": size, "layers": layers}}}
+        {
+            "contact": {
+                "model": "finite_element",
+                "fe": {"element_size_mm": size, "layers": layers, "layout": layout},
+            }
+        }
         | extra
     )
 
@@ -115,14 +122,19 @@ def test_ef_node_count_equals_the_hemisphere_mesh(bearing_nodes):
         (0.7, 3, 36.0),
     ],
 )
-def test_fe_counts_equal_the_hex_mesh(size, layers, head_mm):
+@pytest.mark.parametrize("layout", ["revolved", "cube_sphere"])
+def test_fe_counts_equal_the_hex_mesh(size, layers, head_mm, layout):
     from hipwear.kernels.fe.hexmesh import build_hex_shell
 
-    spec = fe(size, layers, bearing={"head_diameter_mm": head_mm, "cup_outer_diameter_mm": 54.0})
+    bearing = {"head_diameter_mm": head_mm, "cup_outer_diameter_mm": 54.0}
+    spec = fe(size, layers, layout, bearing=bearing)
     k = spec.to_kernel_inputs()
-    shell = build_hex_shell(k.cup_radius_mm, k.cup_outer_radius_mm, size, layers, k.fe_grading)
+    shell = build_hex_shell(
+        k.cup_radius_mm, k.cup_outer_radius_mm, size, layers, k.fe_grading, layout=layout
+    )
     free_dofs = 3 * (shell.n_nodes - len(shell.layer_nodes(shell.layers)))  # outer layer bonded
-    assert fe_counts(k.cup_radius_mm, size, layers) == (shell.n_surf, shell.n_elements, free_dofs)
+    counts = (shell.n_surf, shell.n_elements, free_dofs)
+    assert fe_counts(k.cup_radius_mm, size, layers, layout) == counts
     cost = estimate_cost(spec)
     assert (cost.nodes, cost.elements, cost.dofs) == (shell.n_surf, shell.n_elements, free_dofs)
 
@@ -130,9 +142,10 @@ def test_fe_counts_equal_the_hex_mesh(size, layers, head_mm):
 def test_fe_free_dofs_equal_the_assembled_stiffness(taichi_arch):
     from hipwear.kernels.fe.contact import FiniteElementContact
 
-    spec = fe(2.0)
-    model = FiniteElementContact(spec.to_kernel_inputs())
-    assert estimate_cost(spec).dofs == model.stiffness.n_free
+    for layout in ("revolved", "cube_sphere"):
+        spec = fe(2.0, layout=layout)
+        model = FiniteElementContact(spec.to_kernel_inputs())
+        assert estimate_cost(spec).dofs == model.stiffness.n_free
 
 
 def test_preset_peak_loads_equal_the_gait_knots():
@@ -162,6 +175,7 @@ def _initial_candidates(spec: JobSpec) -> tuple[int, int]:
     model.shell = build_hex_shell(
         k.cup_radius_mm, k.cup_outer_radius_mm, k.fe_element_size_mm, k.fe_layers, k.fe_grading
     )
+    model._patches = None
     model.mesh = bearing_mesh_from_shell(model.shell)
     model.foundation_mpa_per_mm = foundation_stiffness_mpa_per_mm(
         k.elastic_modulus_mpa, k.poisson_ratio, k.thickness_mm

@@ -219,6 +219,7 @@ def _stored_by_an_earlier_release(yield_stress_mpa: float | None) -> str:
     old = JobSpec().model_dump(mode="json")
     del old["spec_version"]
     del old["material"]["hardening_modulus_mpa"]
+    del old["contact"]["fe"]["layout"]  # 0.4's
     if yield_stress_mpa is None:
         del old["material"]["yield_stress_mpa"]
     else:
@@ -231,14 +232,18 @@ def test_a_spec_stored_by_version_0_1_reads_back_linear_elastic():
     linear elastic: the stored job must read back as computed, not with 0.3's plasticity."""
     spec = JobSpec.from_stored_json(_stored_by_an_earlier_release(10.8))
     assert spec.material.yield_stress_mpa is None
-    assert spec == JobSpec(material={"yield_stress_mpa": None})
+    assert spec == JobSpec(
+        material={"yield_stress_mpa": None}, contact={"fe": {"layout": "cube_sphere"}}
+    )
     assert spec.to_kernel_inputs().yield_stress_mpa is None
 
 
 def test_a_spec_stored_by_version_0_2_reads_back_linear_elastic():
     spec = JobSpec.from_stored_json(_stored_by_an_earlier_release(None))
     assert spec.material.yield_stress_mpa is None
-    assert spec == JobSpec(material={"yield_stress_mpa": None})
+    assert spec == JobSpec(
+        material={"yield_stress_mpa": None}, contact={"fe": {"layout": "cube_sphere"}}
+    )
 
 
 def test_a_spec_stored_by_this_version_keeps_its_yield_stress():
@@ -250,8 +255,8 @@ def test_a_spec_stored_by_this_version_keeps_its_yield_stress():
 
 
 def test_a_request_without_spec_version_is_the_current_version():
-    """A client does not name the version: a request without it is a 0.3 spec with the
-    plastic default, and a request naming an older version is refused."""
+    """A client does not name the version: a request without it is a current (0.4) spec with
+    the plastic default, and a request naming an older version is refused."""
     assert JobSpec.model_validate({}).material.yield_stress_mpa == 10.8
     try:
         JobSpec.model_validate({"spec_version": "0.2"})
@@ -275,3 +280,17 @@ def test_a_bad_yield_stress_is_refused_with_its_field_named():
         assert "hardening_modulus_mpa" in str(err)
     else:
         raise AssertionError("a negative hardening modulus must be refused")
+
+
+def test_a_spec_stored_by_version_0_3_reads_back_on_the_cube_sphere():
+    """0.3 had one FE mesh, the cube-sphere: a stored 0.3 spec re-runs on it, not on 0.4's
+    revolved default; the version reads back as the current one."""
+    old = JobSpec(contact={"model": "finite_element"}).model_dump(mode="json")
+    old["spec_version"] = "0.3"
+    del old["contact"]["fe"]["layout"]
+    spec = JobSpec.from_stored_json(json.dumps(old))
+    assert spec.contact.fe.layout == "cube_sphere"
+    assert spec.spec_version == "0.4" and spec.material.yield_stress_mpa == 10.8
+    assert spec.to_kernel_inputs().fe_layout == "cube_sphere"
+    assert JobSpec().contact.fe.layout == "revolved"
+    assert JobSpec.from_stored_json(JobSpec().model_dump_json()).contact.fe.layout == "revolved"

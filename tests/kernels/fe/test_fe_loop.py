@@ -87,8 +87,10 @@ def test_coupled_creep_solve_equals_the_fixed_point_over_the_initial_phase():
     loop derives from that law. Four log-spaced updates to 2000 min at 2.0 mm and 4 layers,
     creep tolerance 1e-6: they agree to 1e-7 (measured 5e-8 creep volume, 2e-9 wear volume);
     tolerance 1e-5. A 5% error in kappa moves the creep volume by 0.12%, the largest creep by
-    0.35% and the wear volume by 1%."""
-    base = fe_inputs(element_size_mm=2.0, layers=4)
+    0.35% and the wear volume by 1%. On the cube-sphere: on the revolved layout the plain
+    iteration stalls at |T(h) - h| = 6.6e-8 mm, 3x this tolerance (the contact solves'
+    penetration tolerance, 4e-8 mm, is its noise floor), so it cannot reach 1e-6."""
+    base = fe_inputs(element_size_mm=2.0, layers=4, layout="cube_sphere")
     inputs = dataclasses.replace(base, cycles=64_000, initial_phase_steps=4, creep_tolerance=1e-6)
     model = FiniteElementContact(inputs)
     coupled = run_simulation(inputs, contact_model=model).summary

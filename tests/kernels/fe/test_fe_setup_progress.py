@@ -9,19 +9,43 @@ from hipwear.schemas import JobSpec
 
 pytestmark = pytest.mark.usefixtures("taichi_arch")
 
-SHORT_FE = {
-    "contact": {"model": "finite_element", "fe": {"element_size_mm": 2.0, "layers": 2}},
-    "schedule": {"cycles": 100_000, "time_points_per_cycle": 4, "initial_phase_steps": 2},
-}
+def _short_fe(layout):
+    return {
+        "contact": {
+            "model": "finite_element",
+            "fe": {"element_size_mm": 2.0, "layers": 2, "layout": layout},
+        },
+        "schedule": {"cycles": 100_000, "time_points_per_cycle": 4, "initial_phase_steps": 2},
+    }
+
+
+def _setup_reports(layout):
+    seen: list[SetupReport] = []
+    inputs = JobSpec.model_validate(_short_fe(layout)).to_kernel_inputs()
+    result = run_simulation(inputs, on_setup=seen.append)
+    assert result.completed
+    return seen
 
 
 @pytest.fixture(scope="module")
 def reports():
-    seen: list[SetupReport] = []
-    inputs = JobSpec.model_validate(SHORT_FE).to_kernel_inputs()
-    result = run_simulation(inputs, on_setup=seen.append)
-    assert result.completed
-    return seen
+    """The cube-sphere's set-up, whose compliance is solved column by column."""
+    return _setup_reports("cube_sphere")
+
+
+def test_the_revolved_setup_reports_each_phase_once_started_and_once_done():
+    """The default mesh: the sector's element stiffness and harmonic factors ("assembly"),
+    no separate factorisation, and the harmonic compliance as one unit of work."""
+    reports = _setup_reports("revolved")
+    assert [(r.phase, r.done, r.total) for r in reports] == [
+        ("assembly", 0, 1),
+        ("assembly", 1, 1),
+        ("factorization", 0, 1),
+        ("factorization", 1, 1),
+        ("compliance", 0, 1),
+        ("compliance", 1, 1),
+    ]
+    assert [r.eta_s for r in reports] == [None, 0.0, None, 0.0, None, 0.0]
 
 
 def test_setup_reports_the_phases_in_order_with_columns_and_eta(reports):

@@ -334,9 +334,11 @@ def test_yield_stress_changes_the_fe_contact_only_where_the_cup_yields():
     # force balance sum P n = F, recomputed here
     np.testing.assert_allclose(p_pl @ plastic.mesh.normals, load, atol=1e-8 * 3000.0)
     # complementarity with the plastic gap: no penetration, no force where open
+    # (per contact patch: hexmesh.contact_patches)
     tol = 1e-3 * plastic.clearance_mm
-    assert gap.min() > -tol
-    assert np.all(p_pl[gap > tol] == 0.0)
+    patch_gap, patch_force = plastic.patch_gap(gap), plastic.patch_force(p_pl)
+    assert patch_gap.min() > -tol
+    assert np.all(patch_force[patch_gap > tol] == 0.0)
 
 
 def test_plastic_state_survives_a_checkpoint_round_trip():
