@@ -79,9 +79,10 @@ class CirculantShell:
         self._m, self._rings, self._n_layer = m_az, rings, n_layer
         fixed = np.asarray(fixed_dofs, bool).reshape(n_layer, shell.n_surf, 3)
         ring_fixed = fixed[:, 1:].reshape(n_layer, rings, m_az, 3)
-        if not (ring_fixed == ring_fixed[:, :, :1]).all() or not (
-            ring_fixed[..., 0] == ring_fixed[..., 1]
-        ).all():
+        if (
+            not (ring_fixed == ring_fixed[:, :, :1]).all()
+            or not (ring_fixed[..., 0] == ring_fixed[..., 1]).all()
+        ):
             raise NotRevolvedError("the constraints are not the same around every ring")
         # meridional dofs (ring r, layer k, component rho/phi/z), ring-major: a band matrix
         mer = np.full((rings, n_layer, 3), -1, dtype=np.int64)
@@ -95,6 +96,7 @@ class CirculantShell:
         self._axis = axis
         self.n_axis = int(free_ax.sum())
         self.n_free = int((~fixed).sum())
+        self._free = ~fixed.ravel()  # node-major Cartesian dofs, as ShellStiffness numbers them
         phi = 2.0 * np.pi * np.arange(m_az) / m_az
         self._cos, self._sin = np.cos(phi), np.sin(phi)
 
@@ -218,7 +220,7 @@ class CirculantShell:
         sh, m_az = self.shell, self._m
         nrhs = rhs.shape[1]
         full = np.zeros((3 * sh.n_nodes, nrhs))
-        full[self._free_mask()] = rhs
+        full[self._free] = rhs
         full = full.reshape(self._n_layer, sh.n_surf, 3, nrhs)
         ring = full[:, 1:].reshape(self._n_layer, self._rings, m_az, 3, nrhs)
         cs, sn = self._cos[None, None, :, None], self._sin[None, None, :, None]
@@ -255,20 +257,7 @@ class CirculantShell:
         axis = np.zeros((self._n_layer, 3, nrhs))
         axis[self._axis >= 0] = x_axis
         full[:, 0] = axis
-        return full.reshape(3 * sh.n_nodes, nrhs)[self._free_mask()]
-
-    def _free_mask(self) -> np.ndarray:
-        mask = getattr(self, "_mask", None)
-        if mask is None:
-            n_layer, sh = self._n_layer, self.shell
-            mask = np.zeros((n_layer, sh.n_surf, 3), dtype=bool)
-            mask[:, 0] = self._axis >= 0
-            ring = (self._mer >= 0).transpose(1, 0, 2)  # (layer, ring, 3)
-            mask[:, 1:] = np.repeat(ring[:, :, None, :], self._m, axis=2).reshape(
-                n_layer, -1, 3
-            )
-            mask = self._mask = mask.ravel()
-        return mask
+        return full.reshape(3 * sh.n_nodes, nrhs)[self._free]
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """K^-1 rhs for free-dof vectors rhs (n_free,) or (n_free, nrhs), in the Cartesian dofs
@@ -358,7 +347,6 @@ class SurfaceCompliance:
         self.azimuthal = azimuthal
         self.rings = g_m.shape[1]
         self.n_nodes = 1 + self.rings * azimuthal
-        self._g_inv = None
 
     @property
     def nbytes(self) -> int:
@@ -374,25 +362,6 @@ class SurfaceCompliance:
             out[1:] -= self.y @ x
             out[0] = self.pole @ x
         return out
-
-    def apply_preconditioner(self, gap: np.ndarray) -> np.ndarray:
-        """An approximate inverse z = M^-1 g (n_nodes, n_cases) [mm -> N], symmetric positive
-        definite: the circulant part's exact inverse on the rings (one rings x rings inverse
-        per harmonic) and 1 / G_00 on the pole, i.e. G^-1 without the rank n_axis coupling.
-        A principal submatrix of it preconditions the contact set's CG (``projected_cg``)."""
-        if self._g_inv is None:
-            self._g_inv = np.linalg.inv(self.g_m)
-            self._g_inv = 0.5 * (self._g_inv + self._g_inv.transpose(0, 2, 1))
-            self._pole_inv = 1.0 / self.diagonal()[0]
-        out = self._circulant(self._g_inv, gap)
-        out[0] = self._pole_inv * gap[0]
-        return out
-
-    def preconditioner_diagonal(self) -> np.ndarray:
-        """The diagonal of ``apply_preconditioner`` (n_nodes,) [N/mm]."""
-        self.apply_preconditioner(np.zeros((self.n_nodes, 1)))
-        ring = np.fft.irfft(np.einsum("mrr->mr", self._g_inv), n=self.azimuthal, axis=0)[0]
-        return np.concatenate([[self._pole_inv], np.repeat(ring, self.azimuthal)])
 
     def _circulant(self, blocks: np.ndarray, x: np.ndarray) -> np.ndarray:
         """The block circulant product on the rings: irfft(blocks_m rfft(x_ring)); the pole

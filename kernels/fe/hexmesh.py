@@ -164,7 +164,9 @@ def revolved_hemisphere_quads(rings: int, azimuthal: int) -> tuple[np.ndarray, n
     directions[-azimuthal:, 2] = 0.0  # the rim ring exactly in the plane z = 0
     node = 1 + np.arange(rings * azimuthal).reshape(rings, azimuthal)
     nxt = np.roll(node, -1, axis=1)
-    cap = np.stack([np.zeros(azimuthal, np.int64), node[0], nxt[0], np.zeros(azimuthal, np.int64)], 1)
+    cap = np.stack(
+        [np.zeros(azimuthal, np.int64), node[0], nxt[0], np.zeros(azimuthal, np.int64)], 1
+    )
     band = np.stack([node[:-1], node[1:], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 4)
     return directions, orient_quads_outward(directions, np.concatenate([cap, band]))
 
@@ -224,7 +226,9 @@ def build_hex_shell(
         azimuthal = 4 * rings
         directions, quads = revolved_hemisphere_quads(rings, azimuthal)
     else:
-        directions, quads = hemisphere_quads(cube_sphere_divisions(inner_radius_mm, element_size_mm))
+        directions, quads = hemisphere_quads(
+            cube_sphere_divisions(inner_radius_mm, element_size_mm)
+        )
     radii = layer_radii(inner_radius_mm, outer_radius_mm, layers, grading)
     n_surf = len(directions)
     points = (radii[:, None, None] * directions[None, :, :]).reshape(-1, 3)
@@ -346,7 +350,9 @@ def bearing_mesh_from_shell(shell: HexShellMesh) -> BearingMesh:
     t_b = np.where(use02[:, None], q[:, [0, 2, 3]], q[:, [1, 2, 3]])
     tris = np.concatenate([t_a, t_b])
     # a degenerate quad (the revolved layout's cap) leaves one triangle with a repeated node
-    tris = tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])]
+    tris = tris[
+        (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+    ]
     triangles = orient_outward(pts, tris)
     r_in, r_out = float(shell.radii_mm[0]), float(shell.radii_mm[-1])
     return BearingMesh(

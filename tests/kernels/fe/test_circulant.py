@@ -96,7 +96,9 @@ def test_surface_compliance_equals_the_columns_of_the_sparse_solve(shell):
     assert np.abs(g - g.T).max() <= 1e-12 * np.abs(g).max()
     assert np.allclose(op.diagonal(), np.diag(ref), rtol=1e-10)
     p = np.random.default_rng(4).random((shell.n_surf, 3))
-    assert np.allclose(op.apply(p, single=True), ref @ p, rtol=0.0, atol=1e-6 * np.abs(ref @ p).max())
+    assert np.allclose(
+        op.apply(p, single=True), ref @ p, rtol=0.0, atol=1e-6 * np.abs(ref @ p).max()
+    )
 
 
 def test_contact_patches_are_at_most_an_element_wide_and_the_same_around_each_ring(shell):
@@ -121,9 +123,8 @@ def test_lame_closed_form_on_the_revolved_mesh():
     """The thick sphere under internal pressure (closed form in test_lame) on the revolved
     mesh: the mean bearing-surface displacement within 1.2% at 1 mm / 4 layers, where the
     cube-sphere is within 1.6% (a mesh-independent check of the wedges at the pole too)."""
-    from tests.kernels.fe.test_lame import P_MPA, exact_inner_displacement_mm
-
     from hipwear.kernels.fe.elasticity import pressure_load
+    from tests.kernels.fe.test_lame import P_MPA, exact_inner_displacement_mm
 
     for layout, tol in (("revolved", 0.012), ("cube_sphere", 0.016)):
         sh = build_hex_shell(A_MM, B_MM, 1.0, 4, 1.5, layout=layout)

@@ -26,9 +26,7 @@ SIZES_MM = (2.0, 1.0, 0.5)
 @functools.cache
 def fe_model(element_size_mm, layout="revolved"):
     """One model per mesh for the whole module."""
-    return FiniteElementContact(
-        fe_inputs(element_size_mm=element_size_mm, layers=6, layout=layout)
-    )
+    return FiniteElementContact(fe_inputs(element_size_mm=element_size_mm, layers=6, layout=layout))
 
 
 @pytest.fixture(autouse=True, scope="module")

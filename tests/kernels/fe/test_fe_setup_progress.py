@@ -9,6 +9,7 @@ from hipwear.schemas import JobSpec
 
 pytestmark = pytest.mark.usefixtures("taichi_arch")
 
+
 def _short_fe(layout):
     return {
         "contact": {
