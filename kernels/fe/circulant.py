@@ -89,6 +89,7 @@ class CirculantShell:
         free_mer = ~ring_fixed[:, :, 0, :].transpose(1, 0, 2)  # (rings, layers, 3)
         mer[free_mer] = np.arange(int(free_mer.sum()))
         self._mer = mer
+        self._mer_free = np.flatnonzero(mer.ravel() >= 0)  # (ring, layer, comp) positions
         self.n_mer = int(free_mer.sum())
         axis = np.full((n_layer, 3), -1, dtype=np.int64)
         free_ax = ~fixed[:, 0]
@@ -265,16 +266,54 @@ class CirculantShell:
         rhs = np.asarray(rhs, dtype=np.float64)
         vec = rhs.ndim == 1
         rhs2 = rhs[:, None] if vec else rhs
-        f_ring, f_axis = self._split(rhs2)
-        y = self._ring_solve(f_ring)
-        if self.n_axis:
-            flat_b = self._b.reshape(-1, self.n_axis)
-            x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
-            y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
-        else:
-            x_axis = f_axis
-        out = self._join(y, x_axis)
+        out = self._join(*self._solve_parts(*self._split(rhs2)))
         return out[:, 0] if vec else out
+
+    def _solve_parts(self, f_ring: np.ndarray, f_axis: np.ndarray):
+        """(ring part, axis part) of K^-1 f: the ring solve with the axis held, then the axis
+        through its Schur complement and its correction of the rings."""
+        y = self._ring_solve(f_ring)
+        if not self.n_axis:
+            return y, f_axis
+        flat_b = self._b.reshape(-1, self.n_axis)
+        x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
+        y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
+        return y, x_axis
+
+    def solve_nodal(self, force_n: np.ndarray) -> np.ndarray:
+        """K^-1 f for m nodal load cases (m, n_nodes, 3) [N] -> (m, n_nodes, 3) [mm], as
+        ``solve`` (forces on constrained dofs ignored, zero displacement there) but straight
+        from and to nodal arrays: the rotation into the cylindrical frames and back is done
+        on the ring nodes' views, with no detour through free-dof vectors."""
+        f = np.asarray(force_n, dtype=np.float64)
+        m = len(f)
+        if m == 0:
+            return np.zeros((0, self.shell.n_nodes, 3))
+        m_az, rings, n_layer, n_surf = self._m, self._rings, self._n_layer, self.shell.n_surf
+        cs, sn = self._cos, self._sin
+        f = f.reshape(m, n_layer, n_surf, 3)
+        ring = f[:, :, 1:].reshape(m, n_layer, rings, m_az, 3)
+        loc = np.empty((m_az, rings, n_layer, 3, m))
+        loc[..., 0, :] = (cs * ring[..., 0] + sn * ring[..., 1]).transpose(3, 2, 1, 0)
+        loc[..., 1, :] = (cs * ring[..., 1] - sn * ring[..., 0]).transpose(3, 2, 1, 0)
+        loc[..., 2, :] = ring[..., 2].transpose(3, 2, 1, 0)
+        mer_free = self._mer_free
+        f_ring = loc.reshape(m_az, -1, m)[:, mer_free]
+        f_axis = f[:, :, 0].transpose(1, 2, 0)[self._axis >= 0]
+        y, x_axis = self._solve_parts(f_ring, f_axis)
+        loc = np.zeros((m_az, rings * n_layer * 3, m))
+        loc[:, mer_free] = y
+        loc = loc.reshape(m_az, rings, n_layer, 3, m)
+        ux, uy = loc[..., 0, :].transpose(3, 2, 1, 0), loc[..., 1, :].transpose(3, 2, 1, 0)
+        out = np.empty((m, n_layer, n_surf, 3))
+        ring = out[:, :, 1:].reshape(m, n_layer, rings, m_az, 3)
+        ring[..., 0] = cs * ux - sn * uy
+        ring[..., 1] = sn * ux + cs * uy
+        ring[..., 2] = loc[..., 2, :].transpose(3, 2, 1, 0)
+        axis = np.zeros((n_layer, 3, m))
+        axis[self._axis >= 0] = x_axis
+        out[:, :, 0] = axis.transpose(2, 0, 1)
+        return out.reshape(m, -1, 3)
 
     # ------------------------------------------------------------------ surface
     def surface_compliance(self, normals: np.ndarray) -> SurfaceCompliance:

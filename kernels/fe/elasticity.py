@@ -184,20 +184,23 @@ def element_stiffness_values(
         return vals.to_numpy()
 
 
-def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def shape_gradients(
+    points_mm: np.ndarray, hexes: np.ndarray, gauss: float = _GAUSS
+) -> tuple[np.ndarray, np.ndarray]:
     """Physical shape-function gradients (n_e, 8 Gauss points, 8 nodes, 3) [1/mm] and Gauss
     weights w_g det J_g (n_e, 8) [mm^3] of every hexahedron (``compute_shape_gradients``),
-    for the Gauss-point work of ``kernels.fe.plasticity``.
+    for the Gauss-point work of ``kernels.fe.plasticity``. ``gauss``: the points' reference
+    coordinate (default 1/sqrt(3); 0 puts all 8 at the element's centre).
 
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
     with _Scratch() as s:
-        grad, wts = _gradients(s, points_mm, hexes)
+        grad, wts = _gradients(s, points_mm, hexes, gauss)
         return grad.to_numpy(), wts.to_numpy()
 
 
-def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray):
+def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray, gauss: float = _GAUSS):
     """Shape gradients and Gauss weights in ndarrays of the scratch ``s`` (finalised here),
     with every element's Jacobian checked positive."""
     n_e = len(hexes)
@@ -208,7 +211,7 @@ def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray):
     s.finalize()
     pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
     hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
-    compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
+    compute_shape_gradients(pts, hx, float(gauss), grad, wts)
     det = wts.to_numpy()
     if not np.all(det > 0.0):
         bad = int(np.argmin(det.min(axis=1)))

@@ -63,10 +63,15 @@ _HEXES = ti.types.ndarray(dtype=_VEC8I, ndim=1)
 _GRADS = ti.types.ndarray(dtype=_VEC3, ndim=3)
 _GAUSS6 = ti.types.ndarray(dtype=_VEC6, ndim=2)
 _GAUSS1 = ti.types.ndarray(dtype=REAL, ndim=2)
+_FIELDS3 = ti.types.ndarray(dtype=_VEC3, ndim=2)
+_CORNERS3 = ti.types.ndarray(dtype=_VEC3, ndim=2)
+_PAIRS = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
 _NODES1 = ti.types.ndarray(dtype=REAL, ndim=1)
 
 #: sqrt(3/2): |dev sigma| -> von Mises stress, and the flow direction's length in eps_p.
 _SQRT_3_2 = math.sqrt(1.5)
+#: sqrt(6) mu |eps| bounds the von Mises stress 2 mu sqrt(3/2) |dev eps| of an elastic strain
+_SQRT_6 = math.sqrt(6.0)
 
 
 class PlasticityNotConvergedError(SimulationError, ArithmeticError):
@@ -100,6 +105,21 @@ def deviator(v: _VEC6) -> _VEC6:
     return v - m * ti.Vector([1.0, 1.0, 1.0, 0.0, 0.0, 0.0], REAL)
 
 
+@ti.func
+def symmetric_part(du: ti.types.matrix(3, 3, REAL)) -> _VEC6:
+    """sym du as a 6-vector [xx, yy, zz, yz, xz, xy] (tensor components)."""
+    return ti.Vector(
+        [
+            du[0, 0],
+            du[1, 1],
+            du[2, 2],
+            0.5 * (du[1, 2] + du[2, 1]),
+            0.5 * (du[0, 2] + du[2, 0]),
+            0.5 * (du[0, 1] + du[1, 0]),
+        ]
+    )
+
+
 @ti.kernel
 def compute_gauss_strain(u_mm: _NODES3, hexes: _HEXES, grad_per_mm: _GRADS, strain: _GAUSS6):
     """Small strain eps = sym grad u at every Gauss point.
@@ -111,16 +131,145 @@ def compute_gauss_strain(u_mm: _NODES3, hexes: _HEXES, grad_per_mm: _GRADS, stra
         du = ti.Matrix.zero(REAL, 3, 3)
         for a in ti.static(range(8)):
             du += u_mm[hexes[e][a]].outer_product(grad_per_mm[e, g, a])
-        strain[e, g] = ti.Vector(
-            [
-                du[0, 0],
-                du[1, 1],
-                du[2, 2],
-                0.5 * (du[1, 2] + du[2, 1]),
-                0.5 * (du[0, 2] + du[2, 0]),
-                0.5 * (du[0, 1] + du[1, 0]),
-            ]
+        strain[e, g] = symmetric_part(du)
+
+
+@ti.func
+def hex_trial_yield(
+    u_mm: ti.template(),
+    k,
+    e,
+    hexes: ti.template(),
+    grad_per_mm: ti.template(),
+    plastic_strain: ti.template(),
+    equivalent: ti.template(),
+    lame_lambda_mpa: REAL,
+    lame_mu_mpa: REAL,
+    yield_stress_mpa: REAL,
+    hardening_mpa: REAL,
+):
+    """The yield test of ``return_map_j2`` on hex e under field k of u_mm (n_fields, n_nodes):
+    (the largest f = q_trial - (sigma_y + H alpha), the largest q_trial) over its 8 Gauss
+    points [MPa]."""
+    nodes = hexes[e]
+    u_e = ti.Matrix.zero(REAL, 8, 3)  # the hex's nodal displacements, gathered once
+    for a in ti.static(range(8)):
+        u_a = u_mm[k, nodes[a]]
+        for d in ti.static(range(3)):
+            u_e[a, d] = u_a[d]
+    f_max = -ti.math.inf
+    q_max = 0.0
+    for g in ti.static(range(8)):
+        du = ti.Matrix.zero(REAL, 3, 3)
+        for a in ti.static(range(8)):
+            grad = grad_per_mm[e, g, a]
+            for i, j in ti.static(ti.ndrange(3, 3)):
+                du[i, j] += u_e[a, i] * grad[j]
+        sigma = elastic_stress(
+            symmetric_part(du) - plastic_strain[e, g], lame_lambda_mpa, lame_mu_mpa
         )
+        q = _SQRT_3_2 * deviator_norm(deviator(sigma))
+        f_max = ti.max(f_max, q - (yield_stress_mpa + hardening_mpa * equivalent[e, g]))
+        q_max = ti.max(q_max, q)
+    return ti.Vector([f_max, q_max], REAL)
+
+
+@ti.kernel
+def trial_yield_excess(
+    u_mm: _FIELDS3,
+    hexes: _HEXES,
+    grad_per_mm: _GRADS,
+    plastic_strain: _GAUSS6,
+    equivalent: _GAUSS1,
+    lame_lambda_mpa: REAL,
+    lame_mu_mpa: REAL,
+    yield_stress_mpa: REAL,
+    hardening_mpa: REAL,
+    pairs: _PAIRS,
+    excess_mpa: _NODES1,
+    trial_von_mises_mpa: _NODES1,
+):
+    """The yield test of ``return_map_j2`` alone (``hex_trial_yield``), for (hex, field) pairs
+    of many displacement fields from one plastic state; nothing is written per Gauss point.
+
+    Reads: u_mm (n_fields, n_nodes) [mm], hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm],
+        plastic_strain (n_e, 8) [-], equivalent (n_e, 8) alpha [-], pairs (n_p) (hex, field).
+    Writes: excess_mpa (n_p) [MPa] (the largest f, > 0: the field yields in that hex),
+        trial_von_mises_mpa (n_p) [MPa] (the largest q_trial).
+    """
+    for p in range(pairs.shape[0]):
+        fq = hex_trial_yield(
+            u_mm,
+            pairs[p][1],
+            pairs[p][0],
+            hexes,
+            grad_per_mm,
+            plastic_strain,
+            equivalent,
+            lame_lambda_mpa,
+            lame_mu_mpa,
+            yield_stress_mpa,
+            hardening_mpa,
+        )
+        excess_mpa[p] = fq[0]
+        trial_von_mises_mpa[p] = fq[1]
+
+
+@ti.kernel
+def trial_von_mises_bounds(
+    u_mm: _FIELDS3,
+    hexes: _HEXES,
+    centre_grad_per_mm: _CORNERS3,
+    centre_offset_mm: _CORNERS3,
+    gradient_spread_per_mm: _GAUSS1,
+    lame_mu_mpa: REAL,
+    lower_mpa: _GAUSS1,
+    upper_mpa: _GAUSS1,
+):
+    """Bounds on the elastic trial von Mises stress of a hex without plastic strain, at all 8
+    Gauss points, from its centre (docs/fe.md, "The elastic pass"). With A the displacement
+    gradient at the centre (gradients c_a), the affine part of u, ubar + A (x_a - xbar), is
+    reproduced exactly by the trilinear element, so at Gauss point g
+
+        grad u_g - A = sum_a r_a (x) (grad N_a,g - c_a),   r_a = u_a - ubar - A (x_a - xbar),
+
+    and q is a seminorm of the strain, q(eps) = sqrt(6) mu |dev eps| <= sqrt(6) mu |eps|:
+
+        |q_g - q(sym A)| <= sqrt(6) mu sum_a |r_a| s_a,   s_a = max_g |grad N_a,g - c_a|.
+
+    Reads: u_mm (n_fields, n_nodes) [mm], hexes (n_e), centre_grad_per_mm (n_e, 8) c_a
+        [1/mm], centre_offset_mm (n_e, 8) x_a - xbar [mm], gradient_spread_per_mm (n_e, 8)
+        s_a [1/mm], lame_mu_mpa [MPa].
+    Writes: lower_mpa, upper_mpa (n_e, n_fields): q(sym A) -/+ the bound [MPa].
+    """
+    for e in range(hexes.shape[0]):
+        nodes = hexes[e]
+        for k in range(u_mm.shape[0]):
+            u_e = ti.Matrix.zero(REAL, 8, 3)  # the hex's nodal displacements, gathered once
+            mean = ti.Vector.zero(REAL, 3)
+            for a in ti.static(range(8)):
+                u_a = u_mm[k, nodes[a]]
+                mean += 0.125 * u_a
+                for d in ti.static(range(3)):
+                    u_e[a, d] = u_a[d]
+            du = ti.Matrix.zero(REAL, 3, 3)
+            for a in ti.static(range(8)):
+                c = centre_grad_per_mm[e, a]
+                for i, j in ti.static(ti.ndrange(3, 3)):
+                    du[i, j] += (u_e[a, i] - mean[i]) * c[j]
+            q = 2.0 * lame_mu_mpa * _SQRT_3_2 * deviator_norm(deviator(symmetric_part(du)))
+            spread = 0.0
+            for a in ti.static(range(8)):
+                x = centre_offset_mm[e, a]
+                r2 = 0.0
+                for i in ti.static(range(3)):
+                    affine = du[i, 0] * x[0] + du[i, 1] * x[1] + du[i, 2] * x[2]
+                    r_i = u_e[a, i] - mean[i] - affine
+                    r2 += r_i * r_i
+                spread += ti.sqrt(r2) * gradient_spread_per_mm[e, a]
+            bound = _SQRT_6 * lame_mu_mpa * spread
+            lower_mpa[e, k] = q - bound
+            upper_mpa[e, k] = q + bound
 
 
 @ti.kernel
@@ -276,6 +425,8 @@ class ElasticPlasticShell:
             the factorisation), "plastic_passes" (contact solves that needed more than one
             iteration), "elastic_passes" (contact solves elastic from the committed state).
         max_von_mises_mpa: largest trial von Mises stress of the last iteration [MPa].
+        bounded_fraction: of the (hex, time point) pairs of the last elastic pass, those its
+            centre bounds cleared without their Gauss points (``trial_yield``) [-].
     """
 
     def __init__(
@@ -306,6 +457,16 @@ class ElasticPlasticShell:
         self._hexes = np.ascontiguousarray(shell.hexes, dtype=np.int32)
         self._grad = np.ascontiguousarray(grad)
         self._weight = np.ascontiguousarray(weight)
+        # for the bounds of the elastic pass (``trial_von_mises_bounds``): the gradients at
+        # each hex's centre, its corners' offsets from their mean, and how far the Gauss
+        # points' gradients stray from the centre's
+        centre = shape_gradients(shell.points_mm, shell.hexes, gauss=0.0)[0][:, 0]
+        corners = shell.points_mm[shell.hexes]
+        self._centre_grad = np.ascontiguousarray(centre)
+        self._centre_offset = np.ascontiguousarray(corners - corners.mean(axis=1, keepdims=True))
+        self._spread = np.ascontiguousarray(
+            np.linalg.norm(grad - centre[:, None], axis=-1).max(axis=1)
+        )
         self._strain = np.zeros((n_e, 8, 6))
         self._node_sum = np.zeros(n_nodes)
         self._node_count = np.zeros(n_nodes)
@@ -315,6 +476,7 @@ class ElasticPlasticShell:
         self._state_load: tuple[PlasticState, np.ndarray] | None = None
         self.stats = {"iterations": 0, "solves": 0, "plastic_passes": 0, "elastic_passes": 0}
         self.max_von_mises_mpa = 0.0
+        self.bounded_fraction = 0.0
         self.last_stress_mpa = np.zeros((n_e, 8, 6))
 
     # -------------------------------------------------------------- Gauss-point work
@@ -354,6 +516,64 @@ class ElasticPlasticShell:
         self.last_stress_mpa = stress
         vm = float(vm_trial.max()) if n_e else 0.0
         return PlasticState(eps_p, alpha), vm
+
+    def trial_yield(self, u_mm: np.ndarray, start: PlasticState) -> tuple[np.ndarray, np.ndarray]:
+        """The yield test of ``return_map`` for m displacement fields (m, n_nodes, 3) [mm] from
+        ``start``, without a return map per field.
+
+        Hexes without plastic strain in ``start`` are first bounded from their centres
+        (``trial_von_mises_bounds``); the Gauss points (``trial_yield_excess``) are then
+        evaluated only where the upper bound reaches min(sigma_y, the largest lower bound of
+        the field), and everywhere in hexes with plastic strain. No hex left out can yield or
+        hold the largest stress, so both answers are those of every Gauss point.
+
+        Returns:
+            (excess (m,) [MPa]: > 0 exactly where ``return_map`` would flow (its largest f
+            q_trial - (sigma_y + H alpha)); otherwise <= 0, the largest f of the hexes
+            evaluated; the largest trial von Mises stress of each field (m,) [MPa]).
+        """
+        m, n_e = len(u_mm), self.shell.n_elements
+        if m == 0 or n_e == 0:
+            return np.full(m, -math.inf), np.zeros(m)
+        u = np.ascontiguousarray(u_mm, dtype=np.float64)
+        lower, upper = np.empty((n_e, m)), np.empty((n_e, m))
+        trial_von_mises_bounds(
+            u,
+            self._hexes,
+            self._centre_grad,
+            self._centre_offset,
+            self._spread,
+            self.lame[1],
+            lower,
+            upper,
+        )
+        plastic = np.any(start.plastic_strain != 0.0, axis=(1, 2)) | np.any(
+            start.equivalent != 0.0, axis=1
+        )
+        lower[plastic], upper[plastic] = -math.inf, math.inf
+        # the bounds hold in exact arithmetic; the slack covers their round-off
+        slack = 1e-9 * self.yield_stress_mpa + 1e-12 * np.abs(upper[~plastic]).max(initial=0.0)
+        threshold = np.minimum(self.yield_stress_mpa, lower.max(axis=0)) - slack
+        pairs = np.argwhere(upper >= threshold[None, :]).astype(np.int32)
+        excess_p, vm_p = np.empty(len(pairs)), np.empty(len(pairs))
+        trial_yield_excess(
+            u,
+            self._hexes,
+            self._grad,
+            start.plastic_strain,
+            start.equivalent,
+            *self.lame,
+            self.yield_stress_mpa,
+            self.hardening_modulus_mpa,
+            np.ascontiguousarray(pairs),
+            excess_p,
+            vm_p,
+        )
+        self.bounded_fraction = 1.0 - len(pairs) / (n_e * m)
+        excess, vm = np.full(m, -math.inf), np.zeros(m)
+        np.maximum.at(excess, pairs[:, 1], excess_p)
+        np.maximum.at(vm, pairs[:, 1], vm_p)
+        return excess, vm
 
     def nodal_values(self, gauss_values: np.ndarray) -> np.ndarray:
         """(n_nodes,) Gauss-point values (n_e, 8) extrapolated to the nodes and averaged over
@@ -471,15 +691,22 @@ class ElasticPlasticShell:
             the committed state; the largest out-of-balance force |f_p(new) - f_p(old)| over
             the time points (2-norm on the free dofs) [N]).
         """
-        new: list[PlasticState] = []
         prev = self.state
+        # the time points before the first one that yields from the committed state keep it
+        # (the common, elastic, case: one sweep instead of a return map per time point)
+        excess, vm_committed = self.trial_yield(u_mm, prev)
+        yields = np.flatnonzero(excess > 0.0)
+        first = int(yields[0]) if len(yields) else len(states)
+        new: list[PlasticState] = []
         worst = 0.0
-        vm_max = 0.0
+        vm_max = float(vm_committed[:first].max()) if first else 0.0
         for k in range(len(states)):
-            cand, vm = self.return_map(u_mm[k], prev)
-            vm_max = max(vm_max, vm)
-            if np.array_equal(cand.equivalent, prev.equivalent):
-                cand = prev  # no plastic flow at this time point: the same state object
+            cand = prev
+            if k >= first:
+                cand, vm = self.return_map(u_mm[k], prev)
+                vm_max = max(vm_max, vm)
+                if np.array_equal(cand.equivalent, prev.equivalent):
+                    cand = prev  # no plastic flow at this time point: the same state object
             if cand is not states[k]:
                 diff = self.plastic_load_n(cand.plastic_strain) - self.plastic_load_n(
                     states[k].plastic_strain

@@ -204,6 +204,8 @@ class ShellStiffness:
         """Nodal displacements (m, n_nodes, 3) [mm] under m load cases (m, n_nodes, 3) [N],
         all through one call of the factorisation (many right-hand sides, BLAS-3); forces on
         constrained dofs are ignored, as in ``solve``."""
+        if self.circulant is not None:
+            return self.circulant.solve_nodal(force_n)
         f = np.asarray(force_n, dtype=np.float64).reshape(len(force_n), -1)
         free = self.dof_index >= 0
         u = np.zeros_like(f)

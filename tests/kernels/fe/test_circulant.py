@@ -69,6 +69,15 @@ def test_harmonic_solve_equals_superlu_on_the_assembled_stiffness(shell, rim_sym
     assert np.abs(x - x_ref).max() <= 1e-10 * np.abs(x_ref).max()
     assert np.abs(ref.matrix @ x - b).max() <= 1e-10 * np.abs(b).max()
     assert np.allclose(circ.solve(b[:, 0]), x[:, 0], rtol=0.0, atol=1e-14 * np.abs(x).max())
+    # the nodal path (ShellStiffness.solve_many): nodal forces, those on constrained dofs
+    # ignored, zero displacement there, the same free-dof answer as SuperLU
+    f = np.random.default_rng(4).standard_normal((3, shell.n_nodes, 3))
+    u = circ.solve_nodal(f)
+    free = ref.dof_index >= 0
+    u_ref = ref._lu.solve(f.reshape(3, -1)[:, free].T).T
+    assert np.abs(u.reshape(3, -1)[:, free] - u_ref).max() <= 1e-10 * np.abs(u_ref).max()
+    assert np.all(u.reshape(3, -1)[:, ~free] == 0.0)
+    assert circ.solve_nodal(f[:0]).shape == (0, shell.n_nodes, 3)
 
 
 def test_a_constraint_that_breaks_the_symmetry_is_refused(shell):

@@ -172,6 +172,41 @@ def test_one_element_in_uniaxial_stress_follows_the_bilinear_closed_form():
     assert iterations > 1
 
 
+def test_the_one_sweep_yield_test_agrees_with_the_return_map_and_the_closed_form():
+    """``trial_yield`` (the elastic pass's check of all time points at once) against closed
+    form 1 and against ``return_map`` per field. Uniaxial strain u = (eps x, 0, 0) from the
+    virgin state: q_trial = 2 mu eps exactly, so f = 2 mu eps - sigma_y; it yields just
+    above eps = sigma_y / (2 mu) and not just below. Random fields from a hardened state
+    (eps_p, alpha > 0, yield surface at 15 MPa) unloaded to 13 MPa stay elastic and reloaded
+    to 17 MPa flow, as the return map says (alpha changes), with the same trial stress."""
+    cube, plastic = _unit_cube(100.0)
+    x = cube.points_mm[:, 0]
+    onset = SY_MPA / (2.0 * MU_MPA)
+    strains = np.array([0.5, 0.999, 1.001, 3.0]) * onset
+    fields = np.zeros((len(strains), 8, 3))
+    fields[:, :, 0] = strains[:, None] * x[None, :]
+    excess, vm = plastic.trial_yield(fields, PlasticState.zero(1))
+    np.testing.assert_allclose(vm, 2.0 * MU_MPA * strains, rtol=1e-12)
+    np.testing.assert_allclose(excess, 2.0 * MU_MPA * strains - SY_MPA, rtol=1e-12, atol=1e-12)
+    assert list(excess > 0.0) == [False, False, True, True]
+
+    u15, hardened, _ = plastic.equilibrate(_uniaxial_force(cube.points_mm, 15.0))
+    assert hardened.equivalent.min() > 0.0
+    # elastic unloading to 13 MPa (inside the hardened surface q = 15 MPa, outside the
+    # initial one) and reloading to 17 MPa, each with and without a random perturbation
+    step = plastic.stiffness.solve(_uniaxial_force(cube.points_mm, 2.0))
+    noise = 1e-4 * np.random.default_rng(7).normal(size=(8, 3))
+    fields = np.stack([u15 - step, u15 + step, u15 - step + noise, u15 + step + noise])
+    excess, vm = plastic.trial_yield(fields, hardened)
+    flows = []
+    for k, u in enumerate(fields):
+        state, q = plastic.return_map(u, hardened)
+        flows.append(not np.array_equal(state.equivalent, hardened.equivalent))
+        assert vm[k] == pytest.approx(q, rel=1e-12)
+    assert list(excess > 0.0) == flows == [False, True, False, True]
+    assert vm[0] == pytest.approx(13.0, rel=1e-9) and vm[1] == pytest.approx(17.0, rel=1e-9)
+
+
 def test_one_perfectly_plastic_element_carries_sigma_y_and_no_more():
     """Closed form 2's limit load: 0.99 sigma_y stays elastic, 1.01 sigma_y finds no
     equilibrium (the out-of-balance force does not vanish)."""
