@@ -207,6 +207,66 @@ def test_the_one_sweep_yield_test_agrees_with_the_return_map_and_the_closed_form
     assert vm[0] == pytest.approx(13.0, rel=1e-9) and vm[1] == pytest.approx(17.0, rel=1e-9)
 
 
+def test_centre_bounds_enclose_every_gauss_point_and_leave_the_answer_exact():
+    """``trial_von_mises_bounds`` against the Gauss points themselves, on the paper's cup at
+    2 mm (revolved, wedges at the pole included) under smooth non-affine fields (quadratic and
+    sinusoidal, where the bound is not trivially exact): for every (hex, field) the largest
+    Gauss-point q_trial (``trial_yield_excess`` on every pair) lies within [lower, upper], and
+    ``trial_yield`` gives the brute-force answer: the same largest stress, and excess > 0 for
+    the same fields when sigma_y is set between the fields' peaks."""
+    from hipwear.kernels.fe import plasticity as pl
+
+    model = _contact(44.0, SY_MPA)
+    plastic, shell = model.plastic, model.shell
+    x = shell.points_mm / 22.0
+    fields = np.stack(
+        [
+            1e-3 * np.stack([x[:, 1] ** 2, x[:, 0] * x[:, 2], np.sin(3.0 * x[:, 0])], axis=1),
+            4e-3 * np.stack([np.cos(2.0 * x[:, 2]), x[:, 1] ** 3, x[:, 0] * x[:, 1]], axis=1),
+            2e-2 * np.stack([x[:, 2] ** 2, np.sin(5.0 * x[:, 1]), x[:, 0] ** 2], axis=1),
+        ]
+    )
+    n_e, m = shell.n_elements, len(fields)
+    lower, upper = np.empty((n_e, m)), np.empty((n_e, m))
+    pl.trial_von_mises_bounds(
+        fields,
+        plastic._hexes,
+        plastic._centre_grad,
+        plastic._centre_offset,
+        plastic._spread,
+        plastic.lame[1],
+        lower,
+        upper,
+    )
+    pairs = np.stack(np.meshgrid(np.arange(n_e), np.arange(m), indexing="ij"), -1).reshape(-1, 2)
+    excess, vm = np.empty(len(pairs)), np.empty(len(pairs))
+    virgin = PlasticState.zero(n_e)
+    pl.trial_yield_excess(
+        fields,
+        plastic._hexes,
+        plastic._grad,
+        virgin.plastic_strain,
+        virgin.equivalent,
+        *plastic.lame,
+        SY_MPA,
+        0.0,
+        pairs.astype(np.int32),
+        excess,
+        vm,
+    )
+    vm = vm.reshape(n_e, m)
+    slack = 1e-9 * vm.max()
+    assert np.all(lower <= vm + slack) and np.all(vm <= upper + slack)
+    assert np.median((upper - lower) / np.maximum(vm, 1e-300)) < 1.0  # bounds that bite
+    peaks = vm.max(axis=0)
+    for sigma_y in [0.5 * (peaks[0] + peaks[1]), 1.01 * peaks.max()]:
+        plastic.yield_stress_mpa = sigma_y
+        ex, q = plastic.trial_yield(fields, virgin)
+        np.testing.assert_allclose(q, peaks, rtol=1e-12)
+        assert list(ex > 0.0) == list(peaks > sigma_y)
+        assert plastic.bounded_fraction > 0.3  # the bounds did clear pairs
+
+
 def test_one_perfectly_plastic_element_carries_sigma_y_and_no_more():
     """Closed form 2's limit load: 0.99 sigma_y stays elastic, 1.01 sigma_y finds no
     equilibrium (the out-of-balance force does not vanish)."""
