@@ -108,10 +108,14 @@ class CirculantShell:
         self._factor_harmonics(c_blocks)
         # the axis: Z = A^-1 B (ring solves, one per axis dof), S = K_aa - B^T Z
         self._b = b_axis  # (M, n_mer, n_axis)
+        # B couples the axis to the wedges' ring only: its non-zero rows, for the solves
+        flat = b_axis.reshape(b_axis.shape[0] * b_axis.shape[1], self.n_axis)
+        self._b_rows = np.flatnonzero(np.any(flat != 0.0, axis=1))
+        self._b_nonzero = flat[self._b_rows]
         self._z = self._ring_solve(b_axis) if self.n_axis else b_axis
         s = c_axis - b_axis.reshape(-1, self.n_axis).T @ self._z.reshape(-1, self.n_axis)
         self._s = sla.cho_factor(0.5 * (s + s.T)) if self.n_axis else None
-        self.nnz = int(self._bands.size + b_axis.size)
+        self.nnz = int(self._bands.size + self._d_inv.size + self._c_blocks.size + b_axis.size)
 
     # ------------------------------------------------------------------ set-up
     def _sector_blocks(self, e_mpa, nu, points, hexes):
@@ -197,6 +201,49 @@ class CirculantShell:
         for m in range(self.harmonics):
             bands[m] = sla.cholesky_banded(bands[m], lower=False, check_finite=False)
         self._bands = bands
+        self._block_factors()
+
+    def _block_factors(self) -> None:
+        """The band factors U_m as block bidiagonal matrices, for solves batched over the
+        harmonics: with blocks of b = bandwidth rows, U_m = blockdiag(D_I) + blocksuper(C_I)
+        (U[i, j] = 0 for j - i > b), stored as D_I^-1 and C_I, (blocks, harmonics, b, b)
+        each (padding rows: identity). ``_block_solve`` then costs two batched b x b matrix
+        products per block and direction, all harmonics in one BLAS call each."""
+        u, n, n_h = self.bandwidth, self.n_mer, self.harmonics
+        b = max(u, 1)
+        nb = -(-n // b)
+        d_blocks = np.zeros((nb, n_h, b, b))
+        c_blocks = np.zeros((max(nb - 1, 0), n_h, b, b))
+        d, j = (a.ravel() for a in np.meshgrid(np.arange(u + 1), np.arange(n), indexing="ij"))
+        keep = j >= d
+        d, j = d[keep], j[keep]
+        i = j - d  # band storage: bands[m, u - d, j] = U_m[j - d, j]
+        same = i // b == j // b
+        for sel, out in ((same, d_blocks), (~same, c_blocks)):
+            out[i[sel] // b, :, i[sel] % b, j[sel] % b] = self._bands[:, u - d[sel], j[sel]].T
+        pad = np.arange(n - (nb - 1) * b, b)
+        d_blocks[nb - 1, :, pad, pad] = 1.0
+        self._block = b
+        self._d_inv = np.linalg.inv(d_blocks)
+        self._c_blocks = c_blocks
+
+    def _block_solve(self, f: np.ndarray) -> np.ndarray:
+        """U_m^-1 U_m^-T f_m = K'_m^-1 f_m for f (harmonics, n_mer, nrhs) real."""
+        n_h, n, k = f.shape
+        b, d_inv, c_blk = self._block, self._d_inv, self._c_blocks
+        nb = len(d_inv)
+        g = np.zeros((nb * b, n_h, k))
+        g[:n] = f.transpose(1, 0, 2)
+        g = g.reshape(nb, b, n_h, k).transpose(0, 2, 1, 3)  # (block, harmonic, b, nrhs)
+        z = np.empty((nb, n_h, b, k))
+        d_inv_t, c_t = d_inv.swapaxes(-1, -2), c_blk.swapaxes(-1, -2)
+        z[0] = d_inv_t[0] @ g[0]  # U^T z = f: D_I^T z_I = f_I - C_{I-1}^T z_{I-1}
+        for blk in range(1, nb):
+            z[blk] = d_inv_t[blk] @ (g[blk] - c_t[blk - 1] @ z[blk - 1])
+        z[nb - 1] = d_inv[nb - 1] @ z[nb - 1]  # U x = z: D_I x_I = z_I - C_I x_{I+1}
+        for blk in range(nb - 2, -1, -1):
+            z[blk] = d_inv[blk] @ (z[blk] - c_blk[blk] @ z[blk + 1])
+        return z.transpose(0, 2, 1, 3).reshape(nb * b, n_h, k)[:n].transpose(1, 0, 2)
 
     # ------------------------------------------------------------------ solves
     def _harmonic_solve(self, f_hat: np.ndarray) -> np.ndarray:
@@ -205,9 +252,7 @@ class CirculantShell:
         g = np.conj(self._phase)[None, :, None] * f_hat
         nrhs = g.shape[2]
         stacked = np.concatenate([g.real, g.imag], axis=2)
-        out = np.empty_like(stacked)
-        for m in range(self.harmonics):
-            out[m] = sla.cho_solve_banded((self._bands[m], False), stacked[m], check_finite=False)
+        out = self._block_solve(stacked)
         return self._phase[None, :, None] * (out[:, :, :nrhs] + 1j * out[:, :, nrhs:])
 
     def _ring_solve(self, f: np.ndarray) -> np.ndarray:
@@ -275,8 +320,8 @@ class CirculantShell:
         y = self._ring_solve(f_ring)
         if not self.n_axis:
             return y, f_axis
-        flat_b = self._b.reshape(-1, self.n_axis)
-        x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
+        y_rows = y.reshape(-1, y.shape[-1])[self._b_rows]
+        x_axis = sla.cho_solve(self._s, f_axis - self._b_nonzero.T @ y_rows)
         y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
         return y, x_axis
 

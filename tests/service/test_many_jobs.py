@@ -43,9 +43,13 @@ def test_200_concurrent_jobs_are_all_accepted_finish_and_none_runs_twice(
     backend = request.getfixturevalue(
         "sqlite_backend" if backend_name == "sqlite" else "redis_pg_backend"
     )
-    # one owner submits them all: the per-owner quota (default 100 active jobs) is raised
-    url = procs.api(backend, max_active_jobs_per_owner=N_JOBS)
-    procs.worker(backend, n=2)
+    # one owner submits them all: the per-owner quota (default 100 active jobs) is raised.
+    # The lease is far longer than any stall of a loaded 2-core machine (the suite's 2 s one
+    # ran out once under CI plus a benchmark, and the reaper rightly ran that job again):
+    # "none runs twice" must be the claim's doing, never a lease that expired meanwhile
+    # (test_crash_resume covers the expiry itself)
+    url = procs.api(backend, max_active_jobs_per_owner=N_JOBS, lease_s=30.0)
+    procs.worker(backend, n=2, lease_s=30.0)
 
     def submit(i: int) -> httpx.Response:
         with httpx.Client(base_url=url, timeout=60.0) as c:
