@@ -108,13 +108,21 @@ class CirculantShell:
         self._factor_harmonics(c_blocks)
         # the axis: Z = A^-1 B (ring solves, one per axis dof), S = K_aa - B^T Z
         self._b = b_axis  # (M, n_mer, n_axis)
-        # B couples the axis to the wedges' ring only: its non-zero rows, for the solves
-        flat = b_axis.reshape(b_axis.shape[0] * b_axis.shape[1], self.n_axis)
-        self._b_rows = np.flatnonzero(np.any(flat != 0.0, axis=1))
-        self._b_nonzero = flat[self._b_rows]
         self._z = self._ring_solve(b_axis) if self.n_axis else b_axis
         s = c_axis - b_axis.reshape(-1, self.n_axis).T @ self._z.reshape(-1, self.n_axis)
         self._s = sla.cho_factor(0.5 * (s + s.T)) if self.n_axis else None
+        # the axis forces load the rings as harmonics 0 and 1 only (cos/sin phi for x, y;
+        # uniform for z), so B and Z = A^-1 B act on those harmonics alone (``_solve_parts``);
+        # kept where that holds to round-off
+        self._bz_hat = None
+        if self.n_axis and m_az >= 3:
+            b_hat, z_hat = np.fft.rfft(b_axis, axis=0), np.fft.rfft(self._z, axis=0)
+            high = max(
+                float(np.abs(h[2:]).max(initial=0.0)) / max(float(np.abs(h).max()), 1e-300)
+                for h in (b_hat, z_hat)
+            )
+            if high <= 1e-12:
+                self._bz_hat = (b_hat[:2].copy(), z_hat[:2].copy())
         self.nnz = int(self._bands.size + self._d_inv.size + self._c_blocks.size + b_axis.size)
 
     # ------------------------------------------------------------------ set-up
@@ -317,13 +325,24 @@ class CirculantShell:
     def _solve_parts(self, f_ring: np.ndarray, f_axis: np.ndarray):
         """(ring part, axis part) of K^-1 f: the ring solve with the axis held, then the axis
         through its Schur complement and its correction of the rings."""
-        y = self._ring_solve(f_ring)
-        if not self.n_axis:
-            return y, f_axis
-        y_rows = y.reshape(-1, y.shape[-1])[self._b_rows]
-        x_axis = sla.cho_solve(self._s, f_axis - self._b_nonzero.T @ y_rows)
-        y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
-        return y, x_axis
+        if self._bz_hat is None:
+            y = self._ring_solve(f_ring)
+            if not self.n_axis:
+                return y, f_axis
+            flat_b = self._b.reshape(-1, self.n_axis)
+            x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
+            y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
+            return y, x_axis
+        # the same on harmonics 0 and 1 (Parseval: B^T y = (Re B^_0^T y^_0 + 2 Re(B^_1^H
+        # y^_1)) / M; Z x is added to y^_0, y^_1 before the irfft)
+        y_hat = self._harmonic_solve(np.fft.rfft(f_ring, axis=0))
+        (b0, b1), (z0, z1) = self._bz_hat
+        y0, y1 = y_hat[0], y_hat[1]
+        proj = (b0.real.T @ y0.real + 2.0 * (b1.real.T @ y1.real + b1.imag.T @ y1.imag)) / self._m
+        x_axis = sla.cho_solve(self._s, f_axis - proj)
+        y_hat[0] -= z0 @ x_axis
+        y_hat[1] -= z1 @ x_axis
+        return np.fft.irfft(y_hat, n=self._m, axis=0), x_axis
 
     def solve_nodal(self, force_n: np.ndarray) -> np.ndarray:
         """K^-1 f for m nodal load cases (m, n_nodes, 3) [N] -> (m, n_nodes, 3) [mm], as
@@ -431,6 +450,14 @@ class SurfaceCompliance:
         self.azimuthal = azimuthal
         self.rings = g_m.shape[1]
         self.n_nodes = 1 + self.rings * azimuthal
+        # The axis forces (x, y, z at the pole) load each ring as cos/sin phi (x, y) and
+        # uniformly (z): Y has azimuthal harmonics 0 and 1 only, so its two products act on
+        # those harmonics of the rfft the circulant product computes anyway (Parseval).
+        # Kept only where that holds to round-off (else the products stay in physical space).
+        y_hat = np.fft.rfft(self.y.reshape(self.rings, azimuthal, -1), axis=1)
+        scale = max(float(np.abs(y_hat).max(initial=0.0)), 1e-300)
+        low = azimuthal >= 3 and float(np.abs(y_hat[:, 2:]).max(initial=0.0)) <= 1e-12 * scale
+        self._y_hat = np.ascontiguousarray(y_hat[:, :2]) if low and len(pole) else None
 
     @property
     def nbytes(self) -> int:
@@ -440,6 +467,8 @@ class SurfaceCompliance:
         """w = G P for force (n_nodes, n_cases) [N] -> (n_nodes, n_cases) [mm].
 
         ``single``: the harmonic products in float32 (for the CG's step lengths)."""
+        if self._y_hat is not None:
+            return self._circulant(self.g_m32 if single else self.g_m, force, axis=True)
         out = self._circulant(self.g_m32 if single else self.g_m, force)
         if len(self.pole):
             x = self.s_inv @ (self.pole[:, None] * force[0][None, :] - self.y.T @ force[1:])
@@ -447,10 +476,14 @@ class SurfaceCompliance:
             out[0] = self.pole @ x
         return out
 
-    def _circulant(self, blocks: np.ndarray, x: np.ndarray) -> np.ndarray:
+    def _circulant(self, blocks: np.ndarray, x: np.ndarray, axis: bool = False) -> np.ndarray:
         """The block circulant product on the rings: irfft(blocks_m rfft(x_ring)); the pole
         row of the result is left at zero. The harmonics' real and imaginary parts are the
-        interleaved columns of one real batched matrix product (views, no copies)."""
+        interleaved columns of one real batched matrix product (views, no copies).
+
+        ``axis``: the axis term of ``apply`` too, on harmonics 0 and 1 (``_y_hat``): with
+        f^ = rfft(P_ring), Y^T P_ring = (Re Y^_0^T f^_0 + 2 Re(Y^_1^H f^_1)) / M, and Y x
+        adds Y^_m x to the harmonics m = 0, 1 of w before the irfft."""
         n_t = x.shape[1]
         rings, m_az = self.rings, self.azimuthal
         x_hat = sfft.rfft(x[1:].reshape(rings, m_az, n_t), axis=1)  # (ring, H, n_t)
@@ -459,6 +492,14 @@ class SurfaceCompliance:
         w_hat = prod.astype(np.float64, copy=False).view(np.complex128).transpose(1, 0, 2)
         out = np.empty((self.n_nodes, n_t))
         out[0] = 0.0
+        if axis:
+            y0, y1 = self._y_hat[:, 0], self._y_hat[:, 1]  # (ring, n_axis)
+            f0, f1 = x_hat[:, 0], x_hat[:, 1]  # (ring, n_t)
+            proj = (y0.real.T @ f0.real + 2.0 * (y1.real.T @ f1.real + y1.imag.T @ f1.imag)) / m_az
+            a = self.s_inv @ (self.pole[:, None] * x[0][None, :] - proj)
+            w_hat[:, 0] -= y0 @ a
+            w_hat[:, 1] -= y1 @ a
+            out[0] = self.pole @ a
         out[1:] = sfft.irfft(w_hat, n=m_az, axis=1).reshape(-1, n_t)
         return out
 

@@ -360,12 +360,18 @@ class FiniteElementContact:
             g = self._g_cc
             g32 = self._g_cc32 if self._g_cc32.shape == g.shape else g
             return (lambda x: g @ x), (lambda x: (g32 @ x.astype(g32.dtype)).astype(np.float64))
-        op, n_u = self._operator, self._n_unknowns()
+        import scipy.sparse as sp
+
+        op, n = self._operator, self.mesh.n_nodes
+        if self._patches is None:  # each node its own unknown: selections of the candidates
+            spread = sp.csr_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(n, len(c)))
+            mean = spread.T.tocsr()
+        else:  # the patch maps restricted to the candidates, composed once per candidate set
+            spread = self._patches._t[:, c].tocsr()
+            mean = self._patches._tt[c].tocsr()
 
         def apply(x, single=False):
-            full = np.zeros((n_u, x.shape[1]))
-            full[c] = x
-            return self._u_gap(op.apply(self._u_nodes(full), single=single))[c]
+            return mean @ op.apply(spread @ x, single=single)
 
         return apply, (lambda x: apply(x, single=True))
 
