@@ -119,18 +119,19 @@ FE_CPU_S_PER_CG_ENTRY = 3.0e-10
 FE_CPU_S_PER_CG_STEP = 0.01
 FE_CPU_S_PER_SOLVE = 0.05
 
-#: the revolved layout (``kernels.fe.circulant``, calibrated at 0.5 mm on 2 cores,
-#: benchmarks/bench_fe.py): bytes per hexahedron of the mesh, its Taichi arrays and the
-#: harmonic factors; bytes per hexahedron of the J2 check (Gauss-point states, the centre
-#: bounds' gradients, offsets and per-time-point bounds, the n_t
-#: displacement fields and the kernels' scratch); CPU seconds per (node, time point) of one CG
-#: step (two harmonic products and the projections); and per (hexahedron, time point) of the
-#: yield check after each contact solve (a harmonic solve and the bounded Gauss-point check:
-#: 13.6 s over 32 x 16 x 48,600 at 0.5 mm, docs/benchmarks.md)
-FE_REVOLVED_BYTES_PER_ELEMENT = 2_400
+#: the revolved layout (``kernels.fe.circulant``, fitted on 2 cores to benchmarks/
+#: calibrate_cost.py's FE cases, docs/benchmarks.md; CPU = user + system time, up to twice
+#: the wall time on 2 cores): bytes per hexahedron of the mesh, its Taichi arrays, the harmonic
+#: band factors and their block inverses (more per hex with more layers: 12 layers at 1 mm is
+#: the worst case fitted); bytes per hexahedron of the J2 check (Gauss-point states, the centre
+#: bounds' gradients and offsets, the n_t displacement fields and the kernels' scratch); CPU
+#: seconds per (node, time point) of one CG step (two harmonic products and the projections);
+#: and per (hexahedron, time point) of the elastic pass after each contact solve (the volume
+#: solve of the time points and the bounded Gauss-point check)
+FE_REVOLVED_BYTES_PER_ELEMENT = 5_000
 FE_PLASTIC_BYTES_PER_ELEMENT = 6_800
 FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 7.5e-8
-FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 5.5e-7
+FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 1.2e-6
 
 #: Peak load of each gait preset [N] (``kernels.gait``: both knot tables peak at 3.0 kN and
 #: the shape-preserving cubic does not overshoot its knots).
