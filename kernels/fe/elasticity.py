@@ -184,23 +184,46 @@ def element_stiffness_values(
         return vals.to_numpy()
 
 
-def shape_gradients(
-    points_mm: np.ndarray, hexes: np.ndarray, gauss: float = _GAUSS
-) -> tuple[np.ndarray, np.ndarray]:
+def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Physical shape-function gradients (n_e, 8 Gauss points, 8 nodes, 3) [1/mm] and Gauss
     weights w_g det J_g (n_e, 8) [mm^3] of every hexahedron (``compute_shape_gradients``),
-    for the Gauss-point work of ``kernels.fe.plasticity``. ``gauss``: the points' reference
-    coordinate (default 1/sqrt(3); 0 puts all 8 at the element's centre).
+    for the Gauss-point work of ``kernels.fe.plasticity``.
 
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
     with _Scratch() as s:
-        grad, wts = _gradients(s, points_mm, hexes, gauss)
+        grad, wts = _gradients(s, points_mm, hexes)
         return grad.to_numpy(), wts.to_numpy()
 
 
-def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray, gauss: float = _GAUSS):
+#: corner signs (xi, eta, zeta) of the 8 hex nodes, as ``trilinear_sign``
+CORNER_SIGNS = np.array(
+    [
+        [-1, -1, -1],
+        [1, -1, -1],
+        [1, 1, -1],
+        [-1, 1, -1],
+        [-1, -1, 1],
+        [1, -1, 1],
+        [1, 1, 1],
+        [-1, 1, 1],
+    ],
+    dtype=np.float64,
+)
+
+
+def centre_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> np.ndarray:
+    """dN_a/dx (n_e, 8 nodes, 3) [1/mm] at each hexahedron's centre (xi = 0), in NumPy: there
+    dN_a/dxi = s_a / 8, J = sum_a x_a (x) s_a / 8 and grad N_a = J^-T s_a / 8."""
+    dxi = CORNER_SIGNS / 8.0  # (8, 3)
+    jac = np.einsum("eai,aj->eij", points_mm[hexes], dxi)  # dx_i / dxi_j
+    return np.linalg.solve(
+        np.swapaxes(jac, 1, 2)[:, None], np.broadcast_to(dxi, (len(hexes), 8, 3))[..., None]
+    )[..., 0]
+
+
+def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray):
     """Shape gradients and Gauss weights in ndarrays of the scratch ``s`` (finalised here),
     with every element's Jacobian checked positive."""
     n_e = len(hexes)
@@ -211,7 +234,7 @@ def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray, gauss: flo
     s.finalize()
     pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
     hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
-    compute_shape_gradients(pts, hx, float(gauss), grad, wts)
+    compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
     det = wts.to_numpy()
     if not np.all(det > 0.0):
         bad = int(np.argmin(det.min(axis=1)))

@@ -50,7 +50,7 @@ from hipwear.kernels.errors import SimulationError
 from hipwear.kernels.material import lame_constants
 from hipwear.kernels.runtime import REAL
 
-from .elasticity import shape_gradients, trilinear_sign
+from .elasticity import centre_gradients, shape_gradients, trilinear_sign
 from .solver import ShellStiffness
 
 logger = logging.getLogger(__name__)
@@ -460,7 +460,7 @@ class ElasticPlasticShell:
         # for the bounds of the elastic pass (``trial_von_mises_bounds``): the gradients at
         # each hex's centre, its corners' offsets from their mean, and how far the Gauss
         # points' gradients stray from the centre's
-        centre = shape_gradients(shell.points_mm, shell.hexes, gauss=0.0)[0][:, 0]
+        centre = centre_gradients(shell.points_mm, shell.hexes)
         corners = shell.points_mm[shell.hexes]
         self._centre_grad = np.ascontiguousarray(centre)
         self._centre_offset = np.ascontiguousarray(corners - corners.mean(axis=1, keepdims=True))

@@ -11,7 +11,12 @@ import itertools
 import numpy as np
 import pytest
 
-from hipwear.kernels.fe.elasticity import element_stiffness_values, pressure_load
+from hipwear.kernels.fe.elasticity import (
+    centre_gradients,
+    element_stiffness_values,
+    pressure_load,
+    shape_gradients,
+)
 
 pytestmark = pytest.mark.usefixtures("taichi_arch")
 
@@ -78,6 +83,27 @@ def test_element_stiffness_of_a_distorted_hexahedron_matches_the_numpy_integrati
     got = element_stiffness_values(x, np.arange(8)[None, :], E_MPA, NU).reshape(24, 24)
     want = reference_stiffness(x)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+def test_centre_gradients_reproduce_affine_fields_and_lie_between_the_gauss_points():
+    """``centre_gradients`` (the plasticity's centre bounds) on distorted hexahedra, against two
+    identities of the trilinear element that hold at any point: the gradients sum to zero and
+    sum_a x_a (x) grad N_a = I (an affine field's gradient is reproduced); and, at xi = 0, the
+    mean of the 8 Gauss points' gradients is exact for a parallelepiped (J constant)."""
+    rng = np.random.default_rng(11)
+    x = np.stack(
+        [0.5 * CORNERS * [1.0, 1.5, 0.8] + rng.uniform(-0.15, 0.15, size=(8, 3)) for _ in range(5)]
+    )
+    hexes = np.arange(40).reshape(5, 8)
+    got = centre_gradients(x.reshape(-1, 3), hexes)
+    np.testing.assert_allclose(got.sum(axis=1), 0.0, atol=1e-12)
+    identity = np.einsum("eai,eaj->eij", x, got)
+    np.testing.assert_allclose(identity, np.broadcast_to(np.eye(3), (5, 3, 3)), atol=1e-12)
+    box = (0.5 * CORNERS * [1.0, 1.5, 0.8]) @ np.array([[1, 0.2, 0], [0, 1, 0.1], [0, 0, 1]])
+    grad, _ = shape_gradients(box, np.arange(8)[None, :])
+    np.testing.assert_allclose(
+        centre_gradients(box, np.arange(8)[None, :])[0], grad[0].mean(axis=0), atol=1e-12
+    )
 
 
 def test_pressure_on_a_flat_square_face_gives_a_quarter_of_the_force_at_each_corner():
