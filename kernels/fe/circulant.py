@@ -47,6 +47,18 @@ class NotRevolvedError(ValueError):
     """The mesh or its constraints are not invariant under the rotations about the pole axis."""
 
 
+def _check_low_harmonics(azimuthal: int, *spectra: np.ndarray, what: str) -> None:
+    """Refuse an axis term with azimuthal harmonics above 1 (rfft spectra, harmonic axis
+    first): the products on harmonics 0 and 1 alone would then be wrong. A revolved mesh has
+    none above round-off (the pole's forces load its rings as cos, sin phi and uniformly)."""
+    high = max(
+        float(np.abs(h[2:]).max(initial=0.0)) / max(float(np.abs(h).max(initial=0.0)), 1e-300)
+        for h in spectra
+    )
+    if azimuthal < 3 or high > 1e-12:
+        raise NotRevolvedError(f"{what} is not of azimuthal harmonics 0 and 1 ({high:.2g})")
+
+
 class CirculantShell:
     """Factorised stiffness of a revolved ``HexShellMesh`` (``hexmesh.revolved_hemisphere_quads``).
 
@@ -107,22 +119,17 @@ class CirculantShell:
         self.harmonics = m_az // 2 + 1
         self._factor_harmonics(c_blocks)
         # the axis: Z = A^-1 B (ring solves, one per axis dof), S = K_aa - B^T Z
-        self._b = b_axis  # (M, n_mer, n_axis)
-        self._z = self._ring_solve(b_axis) if self.n_axis else b_axis
-        s = c_axis - b_axis.reshape(-1, self.n_axis).T @ self._z.reshape(-1, self.n_axis)
+        z_axis = self._ring_solve(b_axis) if self.n_axis else b_axis
+        s = c_axis - b_axis.reshape(-1, self.n_axis).T @ z_axis.reshape(-1, self.n_axis)
         self._s = sla.cho_factor(0.5 * (s + s.T)) if self.n_axis else None
+        self._z = z_axis  # (M, n_mer, n_axis)
         # the axis forces load the rings as harmonics 0 and 1 only (cos/sin phi for x, y;
-        # uniform for z), so B and Z = A^-1 B act on those harmonics alone (``_solve_parts``);
-        # kept where that holds to round-off
+        # uniform for z), so B and Z = A^-1 B act on those harmonics alone (``_solve_parts``)
         self._bz_hat = None
-        if self.n_axis and m_az >= 3:
-            b_hat, z_hat = np.fft.rfft(b_axis, axis=0), np.fft.rfft(self._z, axis=0)
-            high = max(
-                float(np.abs(h[2:]).max(initial=0.0)) / max(float(np.abs(h).max()), 1e-300)
-                for h in (b_hat, z_hat)
-            )
-            if high <= 1e-12:
-                self._bz_hat = (b_hat[:2].copy(), z_hat[:2].copy())
+        if self.n_axis:
+            b_hat, z_hat = np.fft.rfft(b_axis, axis=0), np.fft.rfft(z_axis, axis=0)
+            _check_low_harmonics(m_az, b_hat, z_hat, what="the axis coupling")
+            self._bz_hat = (b_hat[:2].copy(), z_hat[:2].copy())
         self.nnz = int(self._bands.size + self._d_inv.size + self._c_blocks.size + b_axis.size)
 
     # ------------------------------------------------------------------ set-up
@@ -268,72 +275,23 @@ class CirculantShell:
         f_hat = np.fft.rfft(f, axis=0)
         return np.fft.irfft(self._harmonic_solve(f_hat), n=self._m, axis=0)
 
-    def _split(self, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Free-dof vectors (n_free, nrhs) -> ring part (M, n_mer, nrhs) in the cylindrical
-        frames and axis part (n_axis, nrhs)."""
-        sh, m_az = self.shell, self._m
-        nrhs = rhs.shape[1]
-        full = np.zeros((3 * sh.n_nodes, nrhs))
-        full[self._free] = rhs
-        full = full.reshape(self._n_layer, sh.n_surf, 3, nrhs)
-        ring = full[:, 1:].reshape(self._n_layer, self._rings, m_az, 3, nrhs)
-        cs, sn = self._cos[None, None, :, None], self._sin[None, None, :, None]
-        loc = np.stack(
-            [
-                cs * ring[..., 0, :] + sn * ring[..., 1, :],
-                -sn * ring[..., 0, :] + cs * ring[..., 1, :],
-                ring[..., 2, :],
-            ],
-            axis=3,
-        )  # (layer, ring, a, 3, nrhs)
-        loc = loc.transpose(2, 1, 0, 3, 4)  # (a, ring, layer, 3, nrhs)
-        f_ring = loc[:, self._mer >= 0]  # (a, n_mer, nrhs), meridional order
-        f_axis = full[:, 0][self._axis >= 0]
-        return f_ring, f_axis
-
-    def _join(self, x_ring: np.ndarray, x_axis: np.ndarray) -> np.ndarray:
-        sh, m_az = self.shell, self._m
-        nrhs = x_ring.shape[-1]
-        loc = np.zeros((m_az, self._rings, self._n_layer, 3, nrhs))
-        loc[:, self._mer >= 0] = x_ring
-        loc = loc.transpose(2, 1, 0, 3, 4)  # (layer, ring, a, 3, nrhs)
-        cs, sn = self._cos[None, None, :, None], self._sin[None, None, :, None]
-        cart = np.stack(
-            [
-                cs * loc[..., 0, :] - sn * loc[..., 1, :],
-                sn * loc[..., 0, :] + cs * loc[..., 1, :],
-                loc[..., 2, :],
-            ],
-            axis=3,
-        )
-        full = np.zeros((self._n_layer, sh.n_surf, 3, nrhs))
-        full[:, 1:] = cart.reshape(self._n_layer, -1, 3, nrhs)
-        axis = np.zeros((self._n_layer, 3, nrhs))
-        axis[self._axis >= 0] = x_axis
-        full[:, 0] = axis
-        return full.reshape(3 * sh.n_nodes, nrhs)[self._free]
-
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """K^-1 rhs for free-dof vectors rhs (n_free,) or (n_free, nrhs), in the Cartesian dofs
         of ``ShellStiffness`` (node-major, x y z, constrained dofs left out)."""
         rhs = np.asarray(rhs, dtype=np.float64)
-        vec = rhs.ndim == 1
-        rhs2 = rhs[:, None] if vec else rhs
-        out = self._join(*self._solve_parts(*self._split(rhs2)))
-        return out[:, 0] if vec else out
+        rhs2 = rhs[:, None] if rhs.ndim == 1 else rhs
+        full = np.zeros((rhs2.shape[1], 3 * self.shell.n_nodes))
+        full[:, self._free] = rhs2.T
+        out = self.solve_nodal(full.reshape(len(full), -1, 3)).reshape(len(full), -1)
+        out = out[:, self._free].T
+        return out[:, 0] if rhs.ndim == 1 else out
 
     def _solve_parts(self, f_ring: np.ndarray, f_axis: np.ndarray):
         """(ring part, axis part) of K^-1 f: the ring solve with the axis held, then the axis
         through its Schur complement and its correction of the rings."""
         if self._bz_hat is None:
-            y = self._ring_solve(f_ring)
-            if not self.n_axis:
-                return y, f_axis
-            flat_b = self._b.reshape(-1, self.n_axis)
-            x_axis = sla.cho_solve(self._s, f_axis - flat_b.T @ y.reshape(len(flat_b), -1))
-            y = y - (self._z.reshape(-1, self.n_axis) @ x_axis).reshape(y.shape)
-            return y, x_axis
-        # the same on harmonics 0 and 1 (Parseval: B^T y = (Re B^_0^T y^_0 + 2 Re(B^_1^H
+            return self._ring_solve(f_ring), f_axis
+        # the axis on harmonics 0 and 1 (Parseval: B^T y = (Re B^_0^T y^_0 + 2 Re(B^_1^H
         # y^_1)) / M; Z x is added to y^_0, y^_1 before the irfft)
         y_hat = self._harmonic_solve(np.fft.rfft(f_ring, axis=0))
         (b0, b1), (z0, z1) = self._bz_hat
@@ -453,11 +411,11 @@ class SurfaceCompliance:
         # The axis forces (x, y, z at the pole) load each ring as cos/sin phi (x, y) and
         # uniformly (z): Y has azimuthal harmonics 0 and 1 only, so its two products act on
         # those harmonics of the rfft the circulant product computes anyway (Parseval).
-        # Kept only where that holds to round-off (else the products stay in physical space).
-        y_hat = np.fft.rfft(self.y.reshape(self.rings, azimuthal, -1), axis=1)
-        scale = max(float(np.abs(y_hat).max(initial=0.0)), 1e-300)
-        low = azimuthal >= 3 and float(np.abs(y_hat[:, 2:]).max(initial=0.0)) <= 1e-12 * scale
-        self._y_hat = np.ascontiguousarray(y_hat[:, :2]) if low and len(pole) else None
+        self._y_hat = None
+        if len(pole):
+            y_hat = np.fft.rfft(self.y.reshape(self.rings, azimuthal, -1), axis=1)
+            _check_low_harmonics(azimuthal, y_hat.swapaxes(0, 1), what="the axis compliance")
+            self._y_hat = np.ascontiguousarray(y_hat[:, :2])
 
     @property
     def nbytes(self) -> int:
@@ -467,21 +425,14 @@ class SurfaceCompliance:
         """w = G P for force (n_nodes, n_cases) [N] -> (n_nodes, n_cases) [mm].
 
         ``single``: the harmonic products in float32 (for the CG's step lengths)."""
-        if self._y_hat is not None:
-            return self._circulant(self.g_m32 if single else self.g_m, force, axis=True)
-        out = self._circulant(self.g_m32 if single else self.g_m, force)
-        if len(self.pole):
-            x = self.s_inv @ (self.pole[:, None] * force[0][None, :] - self.y.T @ force[1:])
-            out[1:] -= self.y @ x
-            out[0] = self.pole @ x
-        return out
+        return self._circulant(self.g_m32 if single else self.g_m, force)
 
-    def _circulant(self, blocks: np.ndarray, x: np.ndarray, axis: bool = False) -> np.ndarray:
-        """The block circulant product on the rings: irfft(blocks_m rfft(x_ring)); the pole
-        row of the result is left at zero. The harmonics' real and imaginary parts are the
-        interleaved columns of one real batched matrix product (views, no copies).
+    def _circulant(self, blocks: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The block circulant product on the rings: irfft(blocks_m rfft(x_ring)). The
+        harmonics' real and imaginary parts are the interleaved columns of one real batched
+        matrix product (views, no copies).
 
-        ``axis``: the axis term of ``apply`` too, on harmonics 0 and 1 (``_y_hat``): with
+        The axis term (where the pole has free dofs) on harmonics 0 and 1 (``_y_hat``): with
         f^ = rfft(P_ring), Y^T P_ring = (Re Y^_0^T f^_0 + 2 Re(Y^_1^H f^_1)) / M, and Y x
         adds Y^_m x to the harmonics m = 0, 1 of w before the irfft."""
         n_t = x.shape[1]
@@ -492,7 +443,7 @@ class SurfaceCompliance:
         w_hat = prod.astype(np.float64, copy=False).view(np.complex128).transpose(1, 0, 2)
         out = np.empty((self.n_nodes, n_t))
         out[0] = 0.0
-        if axis:
+        if self._y_hat is not None:
             y0, y1 = self._y_hat[:, 0], self._y_hat[:, 1]  # (ring, n_axis)
             f0, f1 = x_hat[:, 0], x_hat[:, 1]  # (ring, n_t)
             proj = (y0.real.T @ f0.real + 2.0 * (y1.real.T @ f1.real + y1.imag.T @ f1.imag)) / m_az

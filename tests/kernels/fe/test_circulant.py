@@ -8,7 +8,7 @@ sphere (areas, node positions), the Lame closed form and the cube-sphere mesh's 
 import numpy as np
 import pytest
 
-from hipwear.kernels.fe.circulant import CirculantShell, NotRevolvedError
+from hipwear.kernels.fe.circulant import CirculantShell, NotRevolvedError, SurfaceCompliance
 from hipwear.kernels.fe.hexmesh import (
     bearing_mesh_from_shell,
     build_hex_shell,
@@ -88,6 +88,15 @@ def test_a_constraint_that_breaks_the_symmetry_is_refused(shell):
         CirculantShell(shell, E_MPA, NU, fixed)
     with pytest.raises(NotRevolvedError, match="revolved"):
         CirculantShell(build_hex_shell(A_MM, B_MM, 2.0, 2, 1.5), E_MPA, NU, fixed)
+    # an axis term with azimuthal harmonics above 1, which the products on harmonics 0 and 1
+    # could not represent, is refused rather than applied wrongly
+    op = CirculantShell(shell, E_MPA, NU, _outer_fixed(shell)).surface_compliance(
+        bearing_mesh_from_shell(shell).normals
+    )
+    phi = 2.0 * np.pi * np.arange(op.azimuthal) / op.azimuthal
+    bad = op.y + np.tile(np.cos(2.0 * phi), op.rings)[:, None] * np.abs(op.y).max()
+    with pytest.raises(NotRevolvedError, match="harmonics 0 and 1"):
+        SurfaceCompliance(op.g_m, bad, op.pole, op.s_inv, op.azimuthal)
 
 
 def test_surface_compliance_equals_the_columns_of_the_sparse_solve(shell):
