@@ -201,6 +201,11 @@ class _Patches:
     def spread(self, q):
         return self._t @ q
 
+    def restricted(self, unknowns: np.ndarray):
+        """(spread, mean) as sparse matrices on the given unknowns only: nodal forces from
+        their forces (n, n_c), and their mean gaps from nodal gaps (n_c, n)."""
+        return self._t[:, unknowns].tocsr(), self._tt[unknowns].tocsr()
+
     def weighted_sq(self, x):
         """sum_i w_i^2 x_i per patch (the diagonal of T^T diag(x) T)."""
         return np.bincount(self.patch, weights=self.w**2 * x, minlength=self.n)
@@ -367,8 +372,7 @@ class FiniteElementContact:
             spread = sp.csr_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(n, len(c)))
             mean = spread.T.tocsr()
         else:  # the patch maps restricted to the candidates, composed once per candidate set
-            spread = self._patches._t[:, c].tocsr()
-            mean = self._patches._tt[c].tocsr()
+            spread, mean = self._patches.restricted(c)
 
         def apply(x, single=False):
             return mean @ op.apply(spread @ x, single=single)

@@ -20,12 +20,22 @@ from hipwear.kernels.runtime import REAL
 _GAUSS = 1.0 / np.sqrt(3.0)
 
 
+#: corner signs of the 8 hex nodes in the trilinear ordering, one row per axis (xi, eta,
+#: zeta): ``trilinear_sign`` in the kernels, ``CORNER_SIGNS`` (8, 3) in NumPy
+_CORNER_SIGNS = (
+    (-1, 1, 1, -1, -1, 1, 1, -1),
+    (-1, -1, 1, 1, -1, -1, 1, 1),
+    (-1, -1, -1, -1, 1, 1, 1, 1),
+)
+CORNER_SIGNS = np.array(_CORNER_SIGNS, dtype=np.float64).T
+
+
 @ti.func
 def trilinear_sign(a: ti.i32) -> ti.types.vector(3, ti.i32):
     """Corner signs (xi, eta, zeta) of hex node a in the trilinear ordering."""
-    sx = ti.Vector([-1, 1, 1, -1, -1, 1, 1, -1])
-    sy = ti.Vector([-1, -1, 1, 1, -1, -1, 1, 1])
-    sz = ti.Vector([-1, -1, -1, -1, 1, 1, 1, 1])
+    sx = ti.Vector(_CORNER_SIGNS[0])
+    sy = ti.Vector(_CORNER_SIGNS[1])
+    sz = ti.Vector(_CORNER_SIGNS[2])
     return ti.Vector([sx[a], sy[a], sz[a]])
 
 
@@ -195,22 +205,6 @@ def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarra
     with _Scratch() as s:
         grad, wts = _gradients(s, points_mm, hexes)
         return grad.to_numpy(), wts.to_numpy()
-
-
-#: corner signs (xi, eta, zeta) of the 8 hex nodes, as ``trilinear_sign``
-CORNER_SIGNS = np.array(
-    [
-        [-1, -1, -1],
-        [1, -1, -1],
-        [1, 1, -1],
-        [-1, 1, -1],
-        [-1, -1, 1],
-        [1, -1, 1],
-        [1, 1, 1],
-        [-1, 1, 1],
-    ],
-    dtype=np.float64,
-)
 
 
 def centre_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> np.ndarray:

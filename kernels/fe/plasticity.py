@@ -135,6 +135,18 @@ def compute_gauss_strain(u_mm: _NODES3, hexes: _HEXES, grad_per_mm: _GRADS, stra
 
 
 @ti.func
+def hex_displacements(u_mm: ti.template(), k, nodes) -> ti.types.matrix(8, 3, REAL):
+    """(8, 3) nodal displacements of one hex (node indices ``nodes``) under field k of u_mm
+    (n_fields, n_nodes), gathered once for all its Gauss points [mm]."""
+    u_e = ti.Matrix.zero(REAL, 8, 3)
+    for a in ti.static(range(8)):
+        u_a = u_mm[k, nodes[a]]
+        for d in ti.static(range(3)):
+            u_e[a, d] = u_a[d]
+    return u_e
+
+
+@ti.func
 def hex_trial_yield(
     u_mm: ti.template(),
     k,
@@ -151,12 +163,7 @@ def hex_trial_yield(
     """The yield test of ``return_map_j2`` on hex e under field k of u_mm (n_fields, n_nodes):
     (the largest f = q_trial - (sigma_y + H alpha), the largest q_trial) over its 8 Gauss
     points [MPa]."""
-    nodes = hexes[e]
-    u_e = ti.Matrix.zero(REAL, 8, 3)  # the hex's nodal displacements, gathered once
-    for a in ti.static(range(8)):
-        u_a = u_mm[k, nodes[a]]
-        for d in ti.static(range(3)):
-            u_e[a, d] = u_a[d]
+    u_e = hex_displacements(u_mm, k, hexes[e])
     f_max = -ti.math.inf
     q_max = 0.0
     for g in ti.static(range(8)):
@@ -245,13 +252,10 @@ def trial_von_mises_bounds(
     for e in range(hexes.shape[0]):
         nodes = hexes[e]
         for k in range(u_mm.shape[0]):
-            u_e = ti.Matrix.zero(REAL, 8, 3)  # the hex's nodal displacements, gathered once
+            u_e = hex_displacements(u_mm, k, nodes)
             mean = ti.Vector.zero(REAL, 3)
             for a in ti.static(range(8)):
-                u_a = u_mm[k, nodes[a]]
-                mean += 0.125 * u_a
-                for d in ti.static(range(3)):
-                    u_e[a, d] = u_a[d]
+                mean += 0.125 * ti.Vector([u_e[a, 0], u_e[a, 1], u_e[a, 2]])
             du = ti.Matrix.zero(REAL, 3, 3)
             for a in ti.static(range(8)):
                 c = centre_grad_per_mm[e, a]
