@@ -19,6 +19,15 @@ from hipwear.kernels.runtime import REAL
 
 _GAUSS = 1.0 / np.sqrt(3.0)
 
+# NumPy arrays passed to the kernels as external arrays: one compiled kernel per process (a
+# template field argument compiles once per field, i.e. once per mesh)
+_POINTS = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=1)
+_HEXES = ti.types.ndarray(dtype=ti.types.vector(8, ti.i32), ndim=1)
+_QUADS = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
+_GRADS = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=3)
+_WEIGHTS = ti.types.ndarray(dtype=REAL, ndim=2)
+_VALUES = ti.types.ndarray(dtype=REAL, ndim=1)
+
 
 #: corner signs of the 8 hex nodes in the trilinear ordering, one row per axis (xi, eta,
 #: zeta): ``trilinear_sign`` in the kernels, ``CORNER_SIGNS`` (8, 3) in NumPy
@@ -41,11 +50,11 @@ def trilinear_sign(a: ti.i32) -> ti.types.vector(3, ti.i32):
 
 @ti.kernel
 def compute_shape_gradients(
-    points_mm: ti.template(),
-    hexes: ti.template(),
+    points_mm: _POINTS,
+    hexes: _HEXES,
     gauss: REAL,
-    grad_per_mm: ti.template(),
-    weight_mm3: ti.template(),
+    grad_per_mm: _GRADS,
+    weight_mm3: _WEIGHTS,
 ):
     """Physical shape-function gradients and Gauss weights of every hexahedron.
 
@@ -54,39 +63,33 @@ def compute_shape_gradients(
         weight_mm3 (n_e, 8) w_g det J_g [mm^3] (negative flags an inverted element).
     """
     for e, g in ti.ndrange(hexes.shape[0], 8):
-        sg = trilinear_sign(g)
-        xi = ti.Vector([sg[0] * gauss, sg[1] * gauss, sg[2] * gauss])
+        xi = trilinear_sign(g) * gauss
         jac = ti.Matrix.zero(REAL, 3, 3)
-        dn = ti.Matrix.zero(REAL, 8, 3)
-        for a in ti.static(range(8)):
-            s = trilinear_sign(a)
-            fx = 1.0 + s[0] * xi[0]
-            fy = 1.0 + s[1] * xi[1]
-            fz = 1.0 + s[2] * xi[2]
-            d = ti.Vector([s[0] * fy * fz, s[1] * fx * fz, s[2] * fx * fy]) * 0.125
-            x = points_mm[hexes[e][a]]
-            for i in ti.static(range(3)):
-                dn[a, i] = d[i]
-                for j in ti.static(range(3)):
-                    jac[i, j] += x[i] * d[j]
-        det = jac.determinant()
+        for a in range(8):  # loops, not unrolled: compiled in a fraction of the time
+            jac += points_mm[hexes[e][a]].outer_product(trilinear_derivative(a, xi))
         inv = jac.inverse()
-        for a in ti.static(range(8)):
-            for i in ti.static(range(3)):
-                v = 0.0
-                for j in ti.static(range(3)):
-                    v += dn[a, j] * inv[j, i]
-                grad_per_mm[e, g, a][i] = v
-        weight_mm3[e, g] = det
+        for a in range(8):
+            grad_per_mm[e, g, a] = inv.transpose() @ trilinear_derivative(a, xi)
+        weight_mm3[e, g] = jac.determinant()
+
+
+@ti.func
+def trilinear_derivative(a: ti.i32, xi: ti.template()) -> ti.types.vector(3, REAL):
+    """dN_a/dxi (3,) of the trilinear shape function of node a at the local point xi."""
+    s = trilinear_sign(a)
+    fx = 1.0 + s[0] * xi[0]
+    fy = 1.0 + s[1] * xi[1]
+    fz = 1.0 + s[2] * xi[2]
+    return ti.Vector([s[0] * fy * fz, s[1] * fx * fz, s[2] * fx * fy], REAL) * 0.125
 
 
 @ti.kernel
 def compute_element_stiffness(
-    grad_per_mm: ti.template(),
-    weight_mm3: ti.template(),
+    grad_per_mm: _GRADS,
+    weight_mm3: _WEIGHTS,
     lame_lambda_mpa: REAL,
     lame_mu_mpa: REAL,
-    stiffness_n_per_mm: ti.template(),
+    stiffness_n_per_mm: _VALUES,
 ):
     """24 x 24 element stiffness of every hexahedron, one 3 x 3 node-pair block per thread.
 
@@ -114,11 +117,11 @@ def compute_element_stiffness(
 
 @ti.kernel
 def compute_pressure_load(
-    points_mm: ti.template(),
-    quads: ti.template(),
+    points_mm: _POINTS,
+    quads: _QUADS,
     pressure_mpa: REAL,
     gauss: REAL,
-    force_n: ti.template(),
+    force_n: _POINTS,
 ):
     """Consistent nodal forces of a uniform pressure on oriented bilinear faces.
 
@@ -128,7 +131,7 @@ def compute_pressure_load(
     Reads: points_mm [mm], quads (4 node indices), pressure_mpa [MPa].
     Writes: force_n (n_nodes) [N], cleared then scattered with atomic += (faces share nodes).
     """
-    for i in force_n:
+    for i in range(force_n.shape[0]):
         force_n[i] = ti.Vector.zero(REAL, 3)
     for q, g in ti.ndrange(quads.shape[0], 4):
         sxi = ti.Vector([-1.0, 1.0, 1.0, -1.0])
@@ -147,37 +150,6 @@ def compute_pressure_load(
             force_n[quads[q][a]] += pressure_mpa * shape * area_vec  # atomic: shared nodes
 
 
-class _Scratch:
-    """Temporary fields in their own SNode tree, destroyed on exit (set-up work only)."""
-
-    def __enter__(self):
-        self._fb = ti.FieldsBuilder()
-        self._tree = None
-        return self
-
-    def vector(self, n: int, dtype, shape):
-        f = ti.Vector.field(n, dtype)
-        self._fb.dense(_axes(len(shape)), shape).place(f)
-        return f
-
-    def scalar(self, dtype, shape):
-        f = ti.field(dtype)
-        self._fb.dense(_axes(len(shape)), shape).place(f)
-        return f
-
-    def finalize(self):
-        self._tree = self._fb.finalize()
-
-    def __exit__(self, *exc):
-        if self._tree is not None:
-            self._tree.destroy()
-        return False
-
-
-def _axes(n: int):
-    return (ti.i, ti.ij, ti.ijk, ti.ijkl)[n - 1]
-
-
 def element_stiffness_values(
     points_mm: np.ndarray, hexes: np.ndarray, elastic_modulus_mpa: float, poisson_ratio: float
 ) -> np.ndarray:
@@ -186,12 +158,11 @@ def element_stiffness_values(
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
-    with _Scratch() as s:
-        vals = s.scalar(REAL, (len(hexes) * 576,))
-        grad, wts = _gradients(s, points_mm, hexes)
-        lam, mu = lame_constants(elastic_modulus_mpa, poisson_ratio)
-        compute_element_stiffness(grad, wts, lam, mu, vals)
-        return vals.to_numpy()
+    grad, wts = shape_gradients(points_mm, hexes)
+    vals = np.empty(len(hexes) * 576)
+    lam, mu = lame_constants(elastic_modulus_mpa, poisson_ratio)
+    compute_element_stiffness(grad, wts, lam, mu, vals)
+    return vals
 
 
 def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -202,9 +173,19 @@ def shape_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> tuple[np.ndarra
     Raises:
         ValueError: an element has a non-positive Jacobian at a Gauss point.
     """
-    with _Scratch() as s:
-        grad, wts = _gradients(s, points_mm, hexes)
-        return grad.to_numpy(), wts.to_numpy()
+    n_e = len(hexes)
+    grad, wts = np.empty((n_e, 8, 8, 3)), np.empty((n_e, 8))
+    compute_shape_gradients(
+        np.ascontiguousarray(points_mm, dtype=np.float64),
+        np.ascontiguousarray(hexes, dtype=np.int32),
+        _GAUSS,
+        grad,
+        wts,
+    )
+    if not np.all(wts > 0.0):
+        bad = int(np.argmin(wts.min(axis=1)))
+        raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {wts[bad].min():.3g}")
+    return grad, wts
 
 
 def centre_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> np.ndarray:
@@ -217,33 +198,14 @@ def centre_gradients(points_mm: np.ndarray, hexes: np.ndarray) -> np.ndarray:
     )[..., 0]
 
 
-def _gradients(s: _Scratch, points_mm: np.ndarray, hexes: np.ndarray):
-    """Shape gradients and Gauss weights in ndarrays of the scratch ``s`` (finalised here),
-    with every element's Jacobian checked positive."""
-    n_e = len(hexes)
-    pts = s.vector(3, REAL, (len(points_mm),))
-    hx = s.vector(8, ti.i32, (n_e,))
-    grad = s.vector(3, REAL, (n_e, 8, 8))
-    wts = s.scalar(REAL, (n_e, 8))
-    s.finalize()
-    pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
-    hx.from_numpy(np.ascontiguousarray(hexes, dtype=np.int32))
-    compute_shape_gradients(pts, hx, _GAUSS, grad, wts)
-    det = wts.to_numpy()
-    if not np.all(det > 0.0):
-        bad = int(np.argmin(det.min(axis=1)))
-        raise ValueError(f"hexahedron {bad} has a non-positive Jacobian {det[bad].min():.3g}")
-    return grad, wts
-
-
 def pressure_load(points_mm: np.ndarray, quads: np.ndarray, pressure_mpa: float) -> np.ndarray:
     """(n_nodes, 3) consistent nodal forces of uniform pressure on oriented quads [N]."""
-    with _Scratch() as s:
-        pts = s.vector(3, REAL, (len(points_mm),))
-        qd = s.vector(4, ti.i32, (len(quads),))
-        force = s.vector(3, REAL, (len(points_mm),))
-        s.finalize()
-        pts.from_numpy(np.ascontiguousarray(points_mm, dtype=np.float64))
-        qd.from_numpy(np.ascontiguousarray(quads, dtype=np.int32))
-        compute_pressure_load(pts, qd, float(pressure_mpa), _GAUSS, force)
-        return force.to_numpy()
+    force = np.empty((len(points_mm), 3))
+    compute_pressure_load(
+        np.ascontiguousarray(points_mm, dtype=np.float64),
+        np.ascontiguousarray(quads, dtype=np.int32),
+        float(pressure_mpa),
+        _GAUSS,
+        force,
+    )
+    return force
