@@ -42,6 +42,9 @@ import scipy.linalg as sla
 from .elasticity import element_stiffness_values
 from .hexmesh import HexShellMesh
 
+#: threads of the inverse FFT of the volume solves (SciPy's pocketfft; -1: every core)
+_FFT_WORKERS = -1
+
 
 class NotRevolvedError(ValueError):
     """The mesh or its constraints are not invariant under the rotations about the pole axis."""
@@ -202,6 +205,7 @@ class CirculantShell:
         for c in range(3):
             comp[self._mer[..., c][self._mer[..., c] >= 0]] = c
         self._phase = np.where(comp == 1, 1j, 1.0)  # D
+        self._phi_rows = comp == 1
         upper = rows <= cols
         r, c = rows[upper], cols[upper]
         turn = np.conj(self._phase[r]) * self._phase[c]
@@ -242,38 +246,51 @@ class CirculantShell:
         self._d_inv = np.linalg.inv(d_blocks)
         self._c_blocks = c_blocks
 
-    def _block_solve(self, f: np.ndarray) -> np.ndarray:
-        """U_m^-1 U_m^-T f_m = K'_m^-1 f_m for f (harmonics, n_mer, nrhs) real."""
-        n_h, n, k = f.shape
+    def _block_solve(self, g: np.ndarray) -> np.ndarray:
+        """U_m^-1 U_m^-T g_m = K'_m^-1 g_m, in place, for g (blocks x b, harmonics, nrhs) real:
+        the meridional dofs first (padded to whole blocks, padding rows zero), harmonics next."""
         b, d_inv, c_blk = self._block, self._d_inv, self._c_blocks
         nb = len(d_inv)
-        g = np.zeros((nb * b, n_h, k))
-        g[:n] = f.transpose(1, 0, 2)
-        g = g.reshape(nb, b, n_h, k).transpose(0, 2, 1, 3)  # (block, harmonic, b, nrhs)
-        z = np.empty((nb, n_h, b, k))
+        z = g.reshape(nb, b, g.shape[1], g.shape[2]).swapaxes(1, 2)  # (block, harmonic, b, nrhs)
         d_inv_t, c_t = d_inv.swapaxes(-1, -2), c_blk.swapaxes(-1, -2)
-        z[0] = d_inv_t[0] @ g[0]  # U^T z = f: D_I^T z_I = f_I - C_{I-1}^T z_{I-1}
+        z[0] = d_inv_t[0] @ z[0]  # U^T z = f: D_I^T z_I = f_I - C_{I-1}^T z_{I-1}
         for blk in range(1, nb):
-            z[blk] = d_inv_t[blk] @ (g[blk] - c_t[blk - 1] @ z[blk - 1])
+            z[blk] = d_inv_t[blk] @ (z[blk] - c_t[blk - 1] @ z[blk - 1])
         z[nb - 1] = d_inv[nb - 1] @ z[nb - 1]  # U x = z: D_I x_I = z_I - C_I x_{I+1}
         for blk in range(nb - 2, -1, -1):
             z[blk] = d_inv[blk] @ (z[blk] - c_blk[blk] @ z[blk + 1])
-        return z.transpose(0, 2, 1, 3).reshape(nb * b, n_h, k)[:n].transpose(1, 0, 2)
+        return g
 
     # ------------------------------------------------------------------ solves
+    def _stacked(self, k: int) -> np.ndarray:
+        """Zeros (blocks x b, harmonics, 2k): the real and imaginary right-hand sides of k
+        complex ones, side by side, as ``_block_solve`` takes them."""
+        return np.zeros((len(self._d_inv) * self._block, self.harmonics, 2 * k))
+
+    def _unstack(self, g: np.ndarray) -> np.ndarray:
+        """K_m^-1 f_m (n_mer, harmonics, k) complex from the solved ``_stacked`` g: the real
+        and imaginary halves put together and D applied (e_phi rows times i)."""
+        n, k = self.n_mer, g.shape[2] // 2
+        out = np.empty((n, self.harmonics, k), dtype=np.complex128)
+        out.real, out.imag = g[:n, :, :k], g[:n, :, k:]
+        phi = self._phi_rows
+        out[phi] = 1j * out[phi]
+        return out
+
     def _harmonic_solve(self, f_hat: np.ndarray) -> np.ndarray:
-        """K_m^-1 f_m = D K'_m^-1 D^H f_m for every harmonic: f_hat (harmonics, n_mer, nrhs)
+        """K_m^-1 f_m = D K'_m^-1 D^H f_m for every harmonic: f_hat (n_mer, harmonics, nrhs)
         complex; real and imaginary parts go through the real factor together."""
-        g = np.conj(self._phase)[None, :, None] * f_hat
-        nrhs = g.shape[2]
-        stacked = np.concatenate([g.real, g.imag], axis=2)
-        out = self._block_solve(stacked)
-        return self._phase[None, :, None] * (out[:, :, :nrhs] + 1j * out[:, :, nrhs:])
+        n, k = self.n_mer, f_hat.shape[2]
+        g = self._stacked(k)
+        g[:n, :, :k], g[:n, :, k:] = f_hat.real, f_hat.imag
+        phi = np.flatnonzero(self._phi_rows)  # D^H: e_phi rows times -i
+        g[phi, :, :k], g[phi, :, k:] = f_hat.imag[phi], -f_hat.real[phi]
+        return self._unstack(self._block_solve(g))
 
     def _ring_solve(self, f: np.ndarray) -> np.ndarray:
         """A^-1 f for ring loads f (M, n_mer, nrhs) in the cylindrical frames (axis held)."""
-        f_hat = np.fft.rfft(f, axis=0)
-        return np.fft.irfft(self._harmonic_solve(f_hat), n=self._m, axis=0)
+        f_hat = np.fft.rfft(f, axis=0).transpose(1, 0, 2)
+        return np.fft.irfft(self._harmonic_solve(f_hat), n=self._m, axis=1).transpose(1, 0, 2)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """K^-1 rhs for free-dof vectors rhs (n_free,) or (n_free, nrhs), in the Cartesian dofs
@@ -286,21 +303,20 @@ class CirculantShell:
         out = out[:, self._free].T
         return out[:, 0] if rhs.ndim == 1 else out
 
-    def _solve_parts(self, f_ring: np.ndarray, f_axis: np.ndarray):
-        """(ring part, axis part) of K^-1 f: the ring solve with the axis held, then the axis
-        through its Schur complement and its correction of the rings."""
+    def _axis_parts(self, y_hat: np.ndarray, f_axis: np.ndarray) -> np.ndarray:
+        """The axis through its Schur complement, given the ring solve y_hat = A^-1 f_ring
+        (n_mer, harmonics, k) with the axis held: x_axis (n_axis, k), and y_hat corrected by
+        -Z x_axis, in place. The axis couples to harmonics 0 and 1 only (Parseval: B^T y =
+        (Re B^_0^T y^_0 + 2 Re(B^_1^H y^_1)) / M; Z x enters y^_0 and y^_1)."""
         if self._bz_hat is None:
-            return self._ring_solve(f_ring), f_axis
-        # the axis on harmonics 0 and 1 (Parseval: B^T y = (Re B^_0^T y^_0 + 2 Re(B^_1^H
-        # y^_1)) / M; Z x is added to y^_0, y^_1 before the irfft)
-        y_hat = self._harmonic_solve(np.fft.rfft(f_ring, axis=0))
+            return f_axis
         (b0, b1), (z0, z1) = self._bz_hat
-        y0, y1 = y_hat[0], y_hat[1]
+        y0, y1 = y_hat[:, 0], y_hat[:, 1]
         proj = (b0.real.T @ y0.real + 2.0 * (b1.real.T @ y1.real + b1.imag.T @ y1.imag)) / self._m
         x_axis = sla.cho_solve(self._s, f_axis - proj)
-        y_hat[0] -= z0 @ x_axis
-        y_hat[1] -= z1 @ x_axis
-        return np.fft.irfft(y_hat, n=self._m, axis=0), x_axis
+        y_hat[:, 0] -= z0 @ x_axis
+        y_hat[:, 1] -= z1 @ x_axis
+        return x_axis
 
     def solve_nodal(self, force_n: np.ndarray) -> np.ndarray:
         """K^-1 f for m nodal load cases (m, n_nodes, 3) [N] -> (m, n_nodes, 3) [mm], as
@@ -319,32 +335,56 @@ class CirculantShell:
         loc[..., 0, :] = (cs * ring[..., 0] + sn * ring[..., 1]).transpose(3, 2, 1, 0)
         loc[..., 1, :] = (cs * ring[..., 1] - sn * ring[..., 0]).transpose(3, 2, 1, 0)
         loc[..., 2, :] = ring[..., 2].transpose(3, 2, 1, 0)
-        mer_free = self._mer_free
-        f_ring = loc.reshape(m_az, -1, m)[:, mer_free]
+        f_ring = loc.reshape(m_az, -1, m)[:, self._mer_free]
         f_axis = f[:, :, 0].transpose(1, 2, 0)[self._axis >= 0]
-        y, x_axis = self._solve_parts(f_ring, f_axis)
-        loc = np.zeros((m_az, rings * n_layer * 3, m))
-        loc[:, mer_free] = y
-        loc = loc.reshape(m_az, rings, n_layer, 3, m)
-        ux, uy = loc[..., 0, :].transpose(3, 2, 1, 0), loc[..., 1, :].transpose(3, 2, 1, 0)
+        y_hat = self._harmonic_solve(sfft.rfft(f_ring, axis=0).transpose(1, 0, 2))
+        return self._nodal(y_hat, self._axis_parts(y_hat, f_axis))
+
+    def solve_surface_normal(self, force_n: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """K^-1 f for m sets of normal forces on the bearing surface, f_i = P_i n_i at the
+        layer-0 nodes: P (m, n_surf) [N], normals (n_surf, 3) as ``surface_compliance`` takes
+        them -> (m, n_nodes, 3) [mm]. Equal to ``solve_nodal`` of those forces; the load goes
+        into the harmonics straight from the rings' rfft (no volume arrays on the way in), and
+        with no e_phi part it needs no D^H."""
+        p = np.asarray(force_n, dtype=np.float64)
+        m = len(p)
+        if m == 0:
+            return np.zeros((0, self.shell.n_nodes, 3))
+        nloc = self._ring_normals(normals)
+        rows = self._mer[:, 0]  # (rings, 3), all free (``_ring_normals`` checks)
+        p_hat = sfft.rfft(p[:, 1:].reshape(m, self._rings, self._m), axis=2)  # (m, ring, H)
+        g = self._stacked(m)
+        for c in (0, 2):  # rho and z: the normal has no e_phi part
+            part = p_hat.transpose(1, 2, 0) * nloc[:, c, None, None]  # (ring, H, m)
+            g[rows[:, c], :, :m], g[rows[:, c], :, m:] = part.real, part.imag
+        y_hat = self._unstack(self._block_solve(g))
+        f_axis = np.zeros((self._n_layer, 3, m))
+        f_axis[0] = normals[0][:, None] * p[:, 0][None, :]
+        return self._nodal(y_hat, self._axis_parts(y_hat, f_axis[self._axis >= 0]))
+
+    def _nodal(self, y_hat: np.ndarray, x_axis: np.ndarray) -> np.ndarray:
+        """(m, n_nodes, 3) Cartesian nodal displacements [mm] from the ring harmonics y_hat
+        (n_mer, harmonics, m) and the axis dofs x_axis (n_axis, m)."""
+        m_az, rings, n_layer, n_surf = self._m, self._rings, self._n_layer, self.shell.n_surf
+        m = y_hat.shape[2]
+        loc = np.zeros((rings * n_layer * 3, m_az, m))
+        loc[self._mer_free] = sfft.irfft(y_hat, n=m_az, axis=1, workers=_FFT_WORKERS)
+        loc = loc.reshape(rings, n_layer, 3, m_az, m)
+        ux, uy = loc[:, :, 0].transpose(3, 1, 0, 2), loc[:, :, 1].transpose(3, 1, 0, 2)
         out = np.empty((m, n_layer, n_surf, 3))
         ring = out[:, :, 1:].reshape(m, n_layer, rings, m_az, 3)
+        cs, sn = self._cos, self._sin
         ring[..., 0] = cs * ux - sn * uy
         ring[..., 1] = sn * ux + cs * uy
-        ring[..., 2] = loc[..., 2, :].transpose(3, 2, 1, 0)
+        ring[..., 2] = loc[:, :, 2].transpose(3, 1, 0, 2)
         axis = np.zeros((n_layer, 3, m))
         axis[self._axis >= 0] = x_axis
         out[:, :, 0] = axis.transpose(2, 0, 1)
         return out.reshape(m, -1, 3)
 
-    # ------------------------------------------------------------------ surface
-    def surface_compliance(self, normals: np.ndarray) -> SurfaceCompliance:
-        """The normal compliance of the bearing surface (layer 0) as a ``SurfaceCompliance``.
-
-        Args:
-            normals: (n_surf, 3) unit normals of the layer-0 nodes; the normal of ring r must be
-                the same in its cylindrical frame at every azimuth (radial ones are).
-        """
+    def _ring_normals(self, normals: np.ndarray) -> np.ndarray:
+        """(rings, 3) the layer-0 normals in each ring's cylindrical frame, checked to be the
+        same at every azimuth and to sit on free dofs."""
         rings, m_az = self._rings, self._m
         n_ring = normals[1:].reshape(rings, m_az, 3)
         loc = np.stack(
@@ -357,9 +397,20 @@ class CirculantShell:
         )  # (ring, a, 3)
         if not np.allclose(loc, loc[:, :1], rtol=0.0, atol=1e-12):
             raise NotRevolvedError("the surface normals are not the same around every ring")
-        nloc = loc[:, 0]  # (ring, 3)
         if np.any(self._mer[:, 0] < 0) or np.any(self._axis[0] < 0):
             raise NotRevolvedError("the bearing surface has constrained dofs")
+        return loc[:, 0]
+
+    # ------------------------------------------------------------------ surface
+    def surface_compliance(self, normals: np.ndarray) -> SurfaceCompliance:
+        """The normal compliance of the bearing surface (layer 0) as a ``SurfaceCompliance``.
+
+        Args:
+            normals: (n_surf, 3) unit normals of the layer-0 nodes; the normal of ring r must be
+                the same in its cylindrical frame at every azimuth (radial ones are).
+        """
+        rings, m_az = self._rings, self._m
+        nloc = self._ring_normals(normals)  # (ring, 3)
         n_hat = np.zeros((self.n_mer, rings))
         for c in range(3):
             n_hat[self._mer[:, 0, c], np.arange(rings)] = nloc[:, c]
@@ -437,10 +488,12 @@ class SurfaceCompliance:
         adds Y^_m x to the harmonics m = 0, 1 of w before the irfft."""
         n_t = x.shape[1]
         rings, m_az = self.rings, self.azimuthal
-        x_hat = sfft.rfft(x[1:].reshape(rings, m_az, n_t), axis=1)  # (ring, H, n_t)
-        stacked = np.ascontiguousarray(x_hat.transpose(1, 0, 2)).view(np.float64)
-        prod = np.matmul(blocks, stacked.astype(blocks.dtype, copy=False))
-        w_hat = prod.astype(np.float64, copy=False).view(np.complex128).transpose(1, 0, 2)
+        real = blocks.dtype  # float32 blocks: the transforms in single precision too
+        complex_ = np.result_type(real, np.complex64)
+        ring_x = x[1:].reshape(rings, m_az, n_t).astype(real, copy=False)
+        x_hat = sfft.rfft(ring_x, axis=1)  # (ring, H, n_t)
+        stacked = np.ascontiguousarray(x_hat.transpose(1, 0, 2)).view(real)
+        w_hat = np.matmul(blocks, stacked).view(complex_).transpose(1, 0, 2)
         out = np.empty((self.n_nodes, n_t))
         out[0] = 0.0
         if self._y_hat is not None:

@@ -39,6 +39,7 @@ Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552 (E 500 MPa, nu 0.4, i
 thick sphere that tests this module).
 """
 
+import functools
 import logging
 import math
 from collections.abc import Callable
@@ -135,18 +136,6 @@ def compute_gauss_strain(u_mm: _NODES3, hexes: _HEXES, grad_per_mm: _GRADS, stra
 
 
 @ti.func
-def hex_displacements(u_mm: ti.template(), k, nodes) -> ti.types.matrix(8, 3, REAL):
-    """(8, 3) nodal displacements of one hex (node indices ``nodes``) under field k of u_mm
-    (n_fields, n_nodes), gathered once for all its Gauss points [mm]."""
-    u_e = ti.Matrix.zero(REAL, 8, 3)
-    for a in ti.static(range(8)):
-        u_a = u_mm[k, nodes[a]]
-        for d in ti.static(range(3)):
-            u_e[a, d] = u_a[d]
-    return u_e
-
-
-@ti.func
 def hex_trial_yield(
     u_mm: ti.template(),
     k,
@@ -162,16 +151,14 @@ def hex_trial_yield(
 ):
     """The yield test of ``return_map_j2`` on hex e under field k of u_mm (n_fields, n_nodes):
     (the largest f = q_trial - (sigma_y + H alpha), the largest q_trial) over its 8 Gauss
-    points [MPa]."""
-    u_e = hex_displacements(u_mm, k, hexes[e])
+    points [MPa]. Loops, not unrolled: a third of the compile time, the same speed."""
+    nodes = hexes[e]
     f_max = -ti.math.inf
     q_max = 0.0
-    for g in ti.static(range(8)):
+    for g in range(8):
         du = ti.Matrix.zero(REAL, 3, 3)
-        for a in ti.static(range(8)):
-            grad = grad_per_mm[e, g, a]
-            for i, j in ti.static(ti.ndrange(3, 3)):
-                du[i, j] += u_e[a, i] * grad[j]
+        for a in range(8):
+            du += u_mm[k, nodes[a]].outer_product(grad_per_mm[e, g, a])
         sigma = elastic_stress(
             symmetric_part(du) - plastic_strain[e, g], lame_lambda_mpa, lame_mu_mpa
         )
@@ -252,25 +239,17 @@ def trial_von_mises_bounds(
     for e in range(hexes.shape[0]):
         nodes = hexes[e]
         for k in range(u_mm.shape[0]):
-            u_e = hex_displacements(u_mm, k, nodes)
             mean = ti.Vector.zero(REAL, 3)
-            for a in ti.static(range(8)):
-                mean += 0.125 * ti.Vector([u_e[a, 0], u_e[a, 1], u_e[a, 2]])
+            for a in range(8):
+                mean += 0.125 * u_mm[k, nodes[a]]
             du = ti.Matrix.zero(REAL, 3, 3)
-            for a in ti.static(range(8)):
-                c = centre_grad_per_mm[e, a]
-                for i, j in ti.static(ti.ndrange(3, 3)):
-                    du[i, j] += (u_e[a, i] - mean[i]) * c[j]
+            for a in range(8):
+                du += (u_mm[k, nodes[a]] - mean).outer_product(centre_grad_per_mm[e, a])
             q = 2.0 * lame_mu_mpa * _SQRT_3_2 * deviator_norm(deviator(symmetric_part(du)))
             spread = 0.0
-            for a in ti.static(range(8)):
-                x = centre_offset_mm[e, a]
-                r2 = 0.0
-                for i in ti.static(range(3)):
-                    affine = du[i, 0] * x[0] + du[i, 1] * x[1] + du[i, 2] * x[2]
-                    r_i = u_e[a, i] - mean[i] - affine
-                    r2 += r_i * r_i
-                spread += ti.sqrt(r2) * gradient_spread_per_mm[e, a]
+            for a in range(8):
+                r = u_mm[k, nodes[a]] - mean - du @ centre_offset_mm[e, a]
+                spread += r.norm() * gradient_spread_per_mm[e, a]
             bound = _SQRT_6 * lame_mu_mpa * spread
             lower_mpa[e, k] = q - bound
             upper_mpa[e, k] = q + bound
@@ -369,7 +348,10 @@ def extrapolate_gauss_to_nodes(
 
 
 class PlasticState:
-    """Plastic strain eps_p (n_e, 8, 6) [-] and equivalent plastic strain alpha (n_e, 8) [-]."""
+    """Plastic strain eps_p (n_e, 8, 6) [-] and equivalent plastic strain alpha (n_e, 8) [-].
+
+    A state is a value: the return map makes new ones and nothing writes into its arrays, so
+    what is derived from them (``is_virgin``, ``plastic_hexes``) is computed once."""
 
     def __init__(self, plastic_strain: np.ndarray, equivalent: np.ndarray):
         self.plastic_strain = plastic_strain
@@ -405,10 +387,19 @@ class PlasticState:
     def copy(self) -> "PlasticState":
         return PlasticState(self.plastic_strain.copy(), self.equivalent.copy())
 
-    @property
+    @functools.cached_property
     def is_virgin(self) -> bool:
         """No plastic strain anywhere."""
         return not np.any(self.equivalent)
+
+    @functools.cached_property
+    def plastic_hexes(self) -> np.ndarray:
+        """(n_e,) bool: the hexes with plastic strain at some Gauss point."""
+        if self.is_virgin and not np.any(self.plastic_strain):
+            return np.zeros(len(self.equivalent), dtype=bool)
+        return np.any(self.plastic_strain != 0.0, axis=(1, 2)) | np.any(
+            self.equivalent != 0.0, axis=1
+        )
 
 
 class ElasticPlasticShell:
@@ -551,12 +542,13 @@ class ElasticPlasticShell:
             lower,
             upper,
         )
-        plastic = np.any(start.plastic_strain != 0.0, axis=(1, 2)) | np.any(
-            start.equivalent != 0.0, axis=1
-        )
-        lower[plastic], upper[plastic] = -math.inf, math.inf
+        plastic = start.plastic_hexes
+        bounded = upper
+        if plastic.any():
+            bounded = upper[~plastic]
+            lower[plastic], upper[plastic] = -math.inf, math.inf
         # the bounds hold in exact arithmetic; the slack covers their round-off
-        slack = 1e-9 * self.yield_stress_mpa + 1e-12 * np.abs(upper[~plastic]).max(initial=0.0)
+        slack = 1e-9 * self.yield_stress_mpa + 1e-12 * np.abs(bounded).max(initial=0.0)
         threshold = np.minimum(self.yield_stress_mpa, lower.max(axis=0)) - slack
         pairs = np.argwhere(upper >= threshold[None, :]).astype(np.int32)
         excess_p, vm_p = np.empty(len(pairs)), np.empty(len(pairs))
@@ -779,14 +771,13 @@ def solve_contact_elastic_plastic(
     u_p = plastic.state_displacements(states)
     w_p = None if plastic.state.is_virgin else plastic.surface_normal_mm(u_p, normals)
     residual, change = math.inf, math.inf
-    n_surf = len(normals)
     for it in range(1, limit + 1):
         force, e, gap = solve_elastic(w_p)
-        f_c = np.zeros((n_t, plastic.shell.n_nodes, 3))
-        f_c[:, :n_surf] = force[:, :, None] * normals[None, :, :]
-        u_el = plastic.stiffness.solve_many(f_c)
+        u = plastic.stiffness.solve_surface_normal(force, normals)
         plastic.stats["solves"] += n_t
-        new, worst = plastic.cycle_step(u_el + u_p, states)
+        if w_p is not None:  # some time point carries plastic strain: add its K^-1 f_p
+            u += u_p
+        new, worst = plastic.cycle_step(u, states)
         scale = max(float(np.max(np.linalg.norm(force, axis=1))), 1e-300)
         residual = worst / scale
         u_p = plastic.state_displacements(new)
