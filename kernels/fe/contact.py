@@ -38,12 +38,14 @@ that proves too small is enlarged and the solve repeated, so the restriction is 
 Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/1350650112441908.
 """
 
+import contextlib
 import logging
 import time
 from collections.abc import Callable
 
 import numpy as np
 import taichi as ti
+from threadpoolctl import threadpool_limits
 
 from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
@@ -388,7 +390,7 @@ class FiniteElementContact:
             return None, None
         d = np.diag(self._g_cc)
         d = (d.mean() / d)[:, None]
-        return (lambda g: d * g), d[:, 0]
+        return (lambda g, contact: d * g), d[:, 0]
 
     def _unknown_neighbours(self) -> list[np.ndarray]:
         """The contact unknowns (nodes, or patches) that share a quad with each unknown."""
@@ -558,10 +560,20 @@ class FiniteElementContact:
             kappa = np.asarray(creep_mm_per_n, dtype=np.float64)
             if not (np.all(np.isfinite(kappa)) and np.all(kappa >= 0.0)):
                 raise ValueError("the creep compliance must be finite and >= 0")
-        force, e, gap = self.solve_arrays(h, load, creep_mm_per_n=kappa)
+        with self._blas_threads():
+            force, e, gap = self.solve_arrays(h, load, creep_mm_per_n=kappa)
         self._on_setup = None  # the set-up ends with the first solve; later columns are the run's
         self._write_state(state, force, e, gap)
         self.timings_s["contact"] += time.perf_counter() - t0 - self._last_compliance_s
+
+    def _blas_threads(self):
+        """One BLAS thread for the revolved solves: their products are small batched ones (no
+        gain from threads), and an OpenBLAS thread left spinning after each took a core from
+        the Taichi kernels of the plasticity check (54 -> 39 ms a sweep at 0.5 mm). The dense
+        compliance of the cube-sphere keeps every thread for its large products."""
+        if self._operator is None:
+            return contextlib.nullcontext()
+        return threadpool_limits(limits=1, user_api="blas")
 
     def solve_arrays(
         self,

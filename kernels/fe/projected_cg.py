@@ -53,25 +53,45 @@ def balance_multiplicative(p, nrm, load, loaded, nn=None):
     return out
 
 
+class RigidFit:
+    """The least-squares rigid approach over a contact set: e minimising sum over the contact
+    of (u_i - n_i . e)^2 per time point. The normal matrices sum_c n_c n_c^T of the set are
+    factorised once, for every field fitted on the same set (a CG step fits two).
+
+    Args: nrm (n_c, 3); contact (n_c, n_t) bool; loaded (n_t,) bool; nn: ``outer_normals``.
+    """
+
+    def __init__(self, nrm, contact, loaded, nn=None):
+        nn = outer_normals(nrm) if nn is None else nn
+        self.nrm = nrm
+        self.weight = contact.astype(np.float64)
+        s_mat = (self.weight.T @ nn).reshape(-1, 3, 3)
+        s_mat[~loaded | (self.weight.sum(axis=0) < 3)] = np.eye(3)
+        self._s_inv = np.linalg.inv(s_mat)
+
+    def __call__(self, u):
+        """e (n_t, 3) [mm] of the field u (n_c, n_t) [mm]."""
+        rhs = (self.weight * u).T @ self.nrm
+        return np.einsum("tij,tj->ti", self._s_inv, rhs)
+
+
 def rigid_approach(u, nrm, contact, loaded, nn=None):
     """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
-    w = contact.astype(np.float64)
-    nn = outer_normals(nrm) if nn is None else nn
-    s_mat = (w.T @ nn).reshape(-1, 3, 3)
-    s_mat[~loaded | (w.sum(axis=0) < 3)] = np.eye(3)
-    rhs = (w * u).T @ nrm
-    return np.linalg.solve(s_mat, rhs[:, :, None])[:, :, 0]
+    return RigidFit(nrm, contact, loaded, nn)(u)
 
 
-def kkt_check(u, nrm, p, loaded, tolerance_mm, nn=None):
+def kkt_check(u, nrm, p, loaded, tolerance_mm, nn=None, fit=None):
     """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
     a time point is done when its gap is within the tolerance on the loaded nodes and no
-    free node penetrates beyond it (e by least squares over the loaded nodes)."""
-    contact = (p > 0.0) & loaded[None, :]
-    e = rigid_approach(u, nrm, contact, loaded, nn)
+    free node penetrates beyond it (e by least squares over the loaded nodes; ``fit``: the
+    ``RigidFit`` of that contact set, if already made)."""
+    if fit is None:
+        fit = RigidFit(nrm, (p > 0.0) & loaded[None, :], loaded, nn)
+    e = fit(u)
     gap = u - nrm @ e.T
-    pen = np.max(np.abs(np.where(contact, gap, 0.0)), axis=0)
-    free_pen = np.where(contact, 0.0, np.minimum(gap, 0.0)).min(axis=0)
+    g_in = fit.weight * gap  # the gap on the contact set, 0 off it
+    pen = np.abs(g_in).max(axis=0)
+    free_pen = np.minimum(gap - g_in, 0.0).min(axis=0)
     return ~loaded | ((pen <= tolerance_mm) & (free_pen >= -tolerance_mm)), e, gap
 
 
@@ -130,7 +150,7 @@ def polonsky_keer(
 
     d = np.ones((p.shape[0], 1)) if reentry is None else np.asarray(reentry, np.float64)[:, None]
     if precondition is None:
-        precondition = lambda g: g  # noqa: E731
+        precondition = lambda g, contact: g  # noqa: E731
     nn = outer_normals(nrm)
     t = np.zeros_like(p)
     g_old = np.ones(n_t)
@@ -140,19 +160,20 @@ def polonsky_keer(
     for step in range(1, max_steps + 1):
         u = hessian(p) + phi
         contact = (p > 0.0) & loaded[None, :]
-        done, e, gap = kkt_check(u, nrm, p, loaded, tolerance_mm, nn)
-        g_in = np.where(contact, gap, 0.0)
+        fit = RigidFit(nrm, contact, loaded, nn)  # one factorisation for both fits below
+        done, e, gap = kkt_check(u, nrm, p, loaded, tolerance_mm, fit=fit)
+        g_in = fit.weight * gap
         if done.all():
             return p, np.where(loaded[:, None], e, 0.0), step
         if coupled:
             done = ~loaded  # one CG: every loaded time point moves until all are done
-        z = precondition(g_in)
+        z = precondition(g_in, contact)
         g_norm = dot(g_in, z)
         t = np.where(contact, z + (delta * g_norm / g_old) * t, 0.0)
         g_old = np.where(g_norm > 0.0, g_norm, 1.0)
         r = hessian(t, apply_dir)
-        r = r - nrm @ rigid_approach(r, nrm, contact, loaded, nn).T
-        rt = dot(np.where(contact, r, 0.0), t)
+        r -= nrm @ fit(r).T
+        rt = dot(r, t)  # t vanishes off the contact set
         tau = np.where(done | (rt <= 0.0), 0.0, dot(g_in, t) / np.where(rt > 0.0, rt, 1.0))
         p = np.maximum(p - tau * t, 0.0)
         overlap = (p == 0.0) & (gap < 0.0) & ~done[None, :] & loaded[None, :]
