@@ -9,7 +9,9 @@ solves, the total, time per hexahedron and peak memory per hexahedron relative t
 size (1.00 = linear growth), CG steps and the 5 Mc wear. Baseline, in this process: the
 elastic-foundation job (the ratio FE / foundation). ``--plastic`` uses the default material
 (J2 plasticity, yield 10.8 MPa) instead of the linear-elastic one. ``--write`` replaces the
-matching section of docs/benchmarks.md.
+matching section of docs/benchmarks.md. ``--tolerance-study SIZE`` runs the first size at
+penetration tolerances 1e-7 .. 1e-3 of the clearance and tables what changes (the study behind
+the default tolerance, docs/fe.md).
 """
 
 import argparse
@@ -22,25 +24,27 @@ import time
 from benchmarks.report import machine_line, write_section
 
 
-def fe_run(element_size_mm: float, layout: str, plastic: bool) -> dict:
-    from hipwear.kernels.fe.contact import FiniteElementContact
+def fe_run(
+    element_size_mm: float, layout: str, plastic: bool, tolerance_factor: float | None = None
+) -> dict:
+    from hipwear.kernels.contact import make_contact_model
     from hipwear.kernels.loop import run_simulation
     from hipwear.kernels.runtime import init_runtime
     from hipwear.schemas import JobSpec
 
     init_runtime("cpu", "f64")
+    fe: dict = {"element_size_mm": element_size_mm, "layout": layout}
+    if tolerance_factor is not None:  # times the default radial clearance
+        fe["penetration_tolerance_mm"] = tolerance_factor * JobSpec().bearing.radial_clearance_mm
     spec = JobSpec.model_validate(
         {
-            "contact": {
-                "model": "finite_element",
-                "fe": {"element_size_mm": element_size_mm, "layout": layout},
-            },
+            "contact": {"model": "finite_element", "fe": fe},
             "material": {} if plastic else {"yield_stress_mpa": None},
         }
     )
     inputs = spec.to_kernel_inputs()
     t0 = time.perf_counter()
-    model = FiniteElementContact(inputs)
+    model = make_contact_model(inputs)  # as the service makes it
     result = run_simulation(inputs, contact_model=model)
     total = time.perf_counter() - t0
     t = model.timings_s
@@ -58,6 +62,9 @@ def fe_run(element_size_mm: float, layout: str, plastic: bool) -> dict:
         "contact_calls": result.contact_solves,
         "wear_volume_mm3": s["wear_volume_mm3"],
         "creep_volume_mm3": s["creep_volume_mm3"],
+        "max_linear_penetration_mm": s["max_linear_penetration_mm"],
+        "initial_peak_pressure_mpa": s["initial_peak_pressure_mpa"],
+        "tolerance_mm": model.penetration_tolerance_mm,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     }
 
@@ -95,16 +102,62 @@ def table(rows: list[dict], ef: dict) -> str:
     return "\n".join(lines)
 
 
+def _child_run(size: float, layout: str, plastic: bool, tolerance: float | None) -> dict:
+    """One FE run in a fresh process (its own peak memory and Taichi start-up)."""
+    cmd = [sys.executable, "-m", "benchmarks.bench_fe", "--child", str(size), "--layout", layout]
+    cmd += (["--plastic"] if plastic else []) + (
+        ["--tolerance", str(tolerance)] if tolerance is not None else []
+    )
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    row = json.loads(out.strip().splitlines()[-1])
+    print(json.dumps(row), flush=True)
+    return row
+
+
+def tolerance_table(rows: list[dict]) -> str:
+    """The study of ``--tolerance-study``: each result against the tightest tolerance's."""
+    ref = rows[0]
+    keys = (
+        "wear_volume_mm3",
+        "creep_volume_mm3",
+        "max_linear_penetration_mm",
+        "initial_peak_pressure_mpa",
+    )
+    head = (
+        "| tolerance | CG steps | contact solves | 5 Mc wear | creep | max penetration "
+        "| initial peak pressure | largest change against the tightest |\n|" + "---|" * 8
+    )
+    lines = [head]
+    for r in rows:
+        change = max(abs(r[k] / ref[k] - 1.0) for k in keys)
+        lines.append(
+            f"| {r['tolerance_mm']:.0e} mm ({r['tolerance_mm'] / rows[0]['clearance_mm']:.0e} c) "
+            f"| {r['cg_iterations']} | {r['contact_s']:.2f} s | {r['wear_volume_mm3']:.5f} mm³ "
+            f"| {r['creep_volume_mm3']:.5f} mm³ | {r['max_linear_penetration_mm'] * 1e3:.4f} µm "
+            f"| {r['initial_peak_pressure_mpa']:.5f} MPa | {change:.1e} |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sizes", nargs="*", type=float, default=[2.0, 1.0, 0.5, 0.25])
     parser.add_argument("--layout", default="revolved", choices=["revolved", "cube_sphere"])
     parser.add_argument("--plastic", action="store_true")
     parser.add_argument("--write", action="store_true")
+    parser.add_argument(
+        "--tolerance-study",
+        action="store_true",
+        help="the first size at penetration tolerances 1e-7 .. 1e-3 of the clearance",
+    )
+    parser.add_argument("--tolerance", type=float, help=argparse.SUPPRESS)
     parser.add_argument("--child", type=float, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
-        print(json.dumps(fe_run(args.child, args.layout, args.plastic)))
+        print(json.dumps(fe_run(args.child, args.layout, args.plastic, args.tolerance)))
+        return
+    if args.tolerance_study:
+        tolerance_study(args)
         return
     from hipwear.kernels.runtime import init_runtime
 
@@ -114,11 +167,7 @@ def main() -> None:
     print(f"elastic foundation: {ef['total_s']:.2f} s, wear {ef['wear_volume_mm3']:.2f} mm^3")
     rows = []
     for size in args.sizes:
-        cmd = [sys.executable, "-m", "benchmarks.bench_fe", "--child", str(size)]
-        cmd += ["--layout", args.layout] + (["--plastic"] if args.plastic else [])
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
-        rows.append(json.loads(out.strip().splitlines()[-1]))
-        print(json.dumps(rows[-1]), flush=True)
+        rows.append(_child_run(size, args.layout, args.plastic, None))
     material = "elastic-plastic (yield 10.8 MPa)" if args.plastic else "linear elastic"
     body = table(rows, ef)
     notes = (
@@ -140,6 +189,32 @@ def main() -> None:
             + '`: the 28 mm / 0.04 mm job for 5 Mc with `contact.model = "finite_element"`, '
             f"6 layers, implicit creep, {material}; each size in a fresh process.\n"
             f"{machine_line()}\n\n" + body + notes,
+        )
+
+
+def tolerance_study(args) -> None:
+    from hipwear.schemas import JobSpec
+
+    size = args.sizes[0]
+    clearance = JobSpec().bearing.radial_clearance_mm
+    rows = []
+    for factor in (1e-7, 1e-6, 1e-5, 1e-4, 1e-3):
+        row = _child_run(size, args.layout, args.plastic, factor)
+        rows.append({**row, "clearance_mm": clearance})
+    body = tolerance_table(rows)
+    print(body)
+    if args.write:
+        material = "elastic-plastic (yield 10.8 MPa)" if args.plastic else "linear elastic"
+        write_section(
+            f"Finite-element contact: penetration tolerance, {size:g} mm",
+            "`python -m benchmarks.bench_fe --write --tolerance-study"
+            + (" --plastic" if args.plastic else "")
+            + f" {size:g}`: the 28 mm / 0.04 mm job for 5 Mc on the {args.layout} "
+            f"{size:g} mm mesh, {material}, with the projected CG stopped at penetration "
+            "tolerances from 1e-7 to 1e-3 of the radial clearance c (the largest accepted "
+            "penetration on the contact set, and gap on its loaded nodes); each run in a fresh "
+            "process. The last column is the largest relative change of the four results "
+            f"against the tightest tolerance's.\n{machine_line()}\n\n" + body,
         )
 
 

@@ -43,8 +43,9 @@ class FiniteElementSpec(SpecModel):
         gt=0.0,
         le=0.01,
         description=(
-            "Largest accepted penetration on the contact set [mm]; default 1e-6 times the "
-            "radial clearance."
+            "Largest accepted penetration on the contact set [mm]; default 1e-5 times the "
+            "radial clearance (0.4 nm at 0.04 mm: the 5 Mc wear, creep, penetration and peak "
+            "pressure within 6e-5 of a 100x tighter tolerance's, docs/fe.md)."
         ),
     )
     grading: float = Field(

@@ -75,6 +75,12 @@ SetupCallback = Callable[[str, int, int, float, float | None], None]
 #: at most this fraction of the radial clearance at every node and time point [-]
 PLASTIC_GAP_TOLERANCE = 1e-4
 
+#: default penetration tolerance of the projected CG, as a fraction of the radial clearance
+#: [-]: the loosest of ``bench_fe --tolerance-study`` (1e-7 .. 1e-3) whose 5 Mc wear, creep,
+#: largest penetration and initial peak pressure stay within 1e-4 of the 1e-7 run's at 1 mm
+#: and 0.5 mm (1.5e-5, 5.6e-5; 1e-4 c: 1.3e-4), 150x below the 1 -> 0.5 mm mesh change
+PENETRATION_TOLERANCE = 1e-5
+
 
 _VEC3 = ti.types.vector(3, REAL)
 _ARR1 = ti.types.ndarray(dtype=REAL, ndim=1)
@@ -220,7 +226,7 @@ class FiniteElementContact:
         inputs: ``schemas.KernelInputs`` (geometry, E, nu, fe_element_size_mm, fe_layers,
             fe_grading, force_tolerance, max_iterations).
         penetration_tolerance_mm: largest accepted penetration on the contact set [mm]; default
-            1e-6 of the radial clearance.
+            ``PENETRATION_TOLERANCE`` (1e-5) of the radial clearance.
         candidate_margin_deg: angular margin added around the elastic-foundation contact
             zone when choosing the initial candidate nodes [deg].
         backend: linear solver, "pardiso" or "superlu" (default: pardiso when installed).
@@ -269,7 +275,7 @@ class FiniteElementContact:
             inputs.elastic_modulus_mpa, inputs.poisson_ratio, inputs.thickness_mm
         )
         self.penetration_tolerance_mm = (
-            1e-6 * self.clearance_mm
+            PENETRATION_TOLERANCE * self.clearance_mm
             if penetration_tolerance_mm is None
             else float(penetration_tolerance_mm)
         )

@@ -89,10 +89,12 @@ def test_coupled_creep_solve_equals_the_fixed_point_over_the_initial_phase():
     tolerance 1e-5. A 5% error in kappa moves the creep volume by 0.12%, the largest creep by
     0.35% and the wear volume by 1%. On the cube-sphere: on the revolved layout the plain
     iteration stalls at |T(h) - h| = 6.6e-8 mm, 3x this tolerance (the contact solves'
-    penetration tolerance, 4e-8 mm, is its noise floor), so it cannot reach 1e-6."""
+    penetration tolerance, 4e-8 mm, is its noise floor), so it cannot reach 1e-6. For the
+    same reason both routes solve the contact to 1e-6 c (4e-8 mm), 10x tighter than the
+    default: the plain iteration's T(h) - h cannot fall below the contact solves' own error."""
     base = fe_inputs(element_size_mm=2.0, layers=4, layout="cube_sphere")
     inputs = dataclasses.replace(base, cycles=64_000, initial_phase_steps=4, creep_tolerance=1e-6)
-    model = FiniteElementContact(inputs)
+    model = FiniteElementContact(inputs, penetration_tolerance_mm=1e-6 * inputs.radial_clearance_mm)
     coupled = run_simulation(inputs, contact_model=model).summary
     fixed = run_simulation(inputs, contact_model=FixedPointOnly(model)).summary
     assert coupled["creep_volume_mm3"] > 30.0  # creep dominates the first 2000 min
