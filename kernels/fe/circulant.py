@@ -41,9 +41,21 @@ import scipy.linalg as sla
 
 from .elasticity import element_stiffness_values
 from .hexmesh import HexShellMesh
+from .threads import MAX_THREADS, cores, one_blas_thread, pool
 
 #: threads of the inverse FFT of the volume solves (SciPy's pocketfft; -1: every core)
 _FFT_WORKERS = -1
+
+#: the band solves of the harmonics run in threads (groups of harmonics, ``threads.pool``)
+#: with at least this many right-hand sides (below, the threads cost more than they save)
+_THREAD_MIN_RHS = 8
+
+
+def _harmonic_groups(harmonics: int, nrhs: int) -> list[slice]:
+    """The harmonics split into one contiguous group per thread (one group: no threads)."""
+    n = min(cores(), MAX_THREADS, harmonics) if nrhs >= _THREAD_MIN_RHS else 1
+    edges = np.linspace(0, harmonics, n + 1).round().astype(int)
+    return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
 
 class NotRevolvedError(ValueError):
@@ -248,9 +260,30 @@ class CirculantShell:
 
     def _block_solve(self, g: np.ndarray) -> np.ndarray:
         """U_m^-1 U_m^-T g_m = K'_m^-1 g_m, in place, for g (blocks x b, harmonics, nrhs) real:
-        the meridional dofs first (padded to whole blocks, padding rows zero), harmonics next."""
-        b, d_inv, c_blk = self._block, self._d_inv, self._c_blocks
-        nb = len(d_inv)
+        the meridional dofs first (padded to whole blocks, padding rows zero), harmonics next.
+        The harmonics are independent: groups of them go to threads (NumPy's matrix products
+        release the GIL), 46 -> 33 ms for 16 load cases at 0.5 mm on 2 cores."""
+        groups = _harmonic_groups(self.harmonics, g.shape[2])
+        if len(groups) == 1:
+            return self._block_solve_part(g, self._d_inv, self._c_blocks)
+        parts = [np.ascontiguousarray(g[:, h]) for h in groups]
+        with one_blas_thread():  # the threads are the parallelism
+            done = list(
+                pool().map(
+                    lambda part, h: self._block_solve_part(
+                        part, self._d_inv[:, h], self._c_blocks[:, h]
+                    ),
+                    parts,
+                    groups,
+                )
+            )
+        for h, part in zip(groups, done, strict=True):
+            g[:, h] = part
+        return g
+
+    def _block_solve_part(self, g: np.ndarray, d_inv: np.ndarray, c_blk: np.ndarray):
+        """``_block_solve`` on the harmonics of g (contiguous) with their block factors."""
+        b, nb = self._block, len(d_inv)
         z = g.reshape(nb, b, g.shape[1], g.shape[2]).swapaxes(1, 2)  # (block, harmonic, b, nrhs)
         d_inv_t, c_t = d_inv.swapaxes(-1, -2), c_blk.swapaxes(-1, -2)
         z[0] = d_inv_t[0] @ z[0]  # U^T z = f: D_I^T z_I = f_I - C_{I-1}^T z_{I-1}
@@ -343,13 +376,13 @@ class CirculantShell:
     def solve_surface_normal(self, force_n: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """K^-1 f for m sets of normal forces on the bearing surface, f_i = P_i n_i at the
         layer-0 nodes: P (m, n_surf) [N], normals (n_surf, 3) as ``surface_compliance`` takes
-        them -> (m, n_nodes, 3) [mm]. Equal to ``solve_nodal`` of those forces; the load goes
-        into the harmonics straight from the rings' rfft (no volume arrays on the way in), and
-        with no e_phi part it needs no D^H."""
+        them -> (n_nodes, m, 3) [mm], node-major (the fields of the plasticity check). Equal to
+        ``solve_nodal`` of those forces; the load goes into the harmonics straight from the
+        rings' rfft (no volume arrays on the way in), and with no e_phi part it needs no D^H."""
         p = np.asarray(force_n, dtype=np.float64)
         m = len(p)
         if m == 0:
-            return np.zeros((0, self.shell.n_nodes, 3))
+            return np.zeros((self.shell.n_nodes, 0, 3))
         nloc = self._ring_normals(normals)
         rows = self._mer[:, 0]  # (rings, 3), all free (``_ring_normals`` checks)
         p_hat = sfft.rfft(p[:, 1:].reshape(m, self._rings, self._m), axis=2)  # (m, ring, H)
@@ -360,27 +393,36 @@ class CirculantShell:
         y_hat = self._unstack(self._block_solve(g))
         f_axis = np.zeros((self._n_layer, 3, m))
         f_axis[0] = normals[0][:, None] * p[:, 0][None, :]
-        return self._nodal(y_hat, self._axis_parts(y_hat, f_axis[self._axis >= 0]))
+        x_axis = self._axis_parts(y_hat, f_axis[self._axis >= 0])
+        return self._nodal(y_hat, x_axis, node_major=True)
 
-    def _nodal(self, y_hat: np.ndarray, x_axis: np.ndarray) -> np.ndarray:
-        """(m, n_nodes, 3) Cartesian nodal displacements [mm] from the ring harmonics y_hat
-        (n_mer, harmonics, m) and the axis dofs x_axis (n_axis, m)."""
+    def _nodal(self, y_hat: np.ndarray, x_axis: np.ndarray, node_major: bool = False):
+        """Cartesian nodal displacements [mm] from the ring harmonics y_hat (n_mer, harmonics,
+        m) and the axis dofs x_axis (n_axis, m): (m, n_nodes, 3), or with ``node_major``
+        (n_nodes, m, 3), the cheaper one to make (the load cases stay the inner axis)."""
         m_az, rings, n_layer, n_surf = self._m, self._rings, self._n_layer, self.shell.n_surf
         m = y_hat.shape[2]
         loc = np.zeros((rings * n_layer * 3, m_az, m))
         loc[self._mer_free] = sfft.irfft(y_hat, n=m_az, axis=1, workers=_FFT_WORKERS)
         loc = loc.reshape(rings, n_layer, 3, m_az, m)
-        ux, uy = loc[:, :, 0].transpose(3, 1, 0, 2), loc[:, :, 1].transpose(3, 1, 0, 2)
-        out = np.empty((m, n_layer, n_surf, 3))
-        ring = out[:, :, 1:].reshape(m, n_layer, rings, m_az, 3)
-        cs, sn = self._cos, self._sin
-        ring[..., 0] = cs * ux - sn * uy
-        ring[..., 1] = sn * ux + cs * uy
-        ring[..., 2] = loc[:, :, 2].transpose(3, 1, 0, 2)
         axis = np.zeros((n_layer, 3, m))
         axis[self._axis >= 0] = x_axis
-        out[:, :, 0] = axis.transpose(2, 0, 1)
-        return out.reshape(m, -1, 3)
+        if node_major:  # (layer, node, case, xyz); rotations broadcast over the cases
+            out = np.empty((n_layer, n_surf, m, 3))
+            ring = out[:, 1:].reshape(n_layer, rings, m_az, m, 3)
+            ux, uy, uz = (loc[:, :, c].transpose(1, 0, 2, 3) for c in range(3))
+            cs, sn = self._cos[:, None], self._sin[:, None]
+            out[:, 0] = axis.transpose(0, 2, 1)
+        else:  # (case, layer, node, xyz)
+            out = np.empty((m, n_layer, n_surf, 3))
+            ring = out[:, :, 1:].reshape(m, n_layer, rings, m_az, 3)
+            ux, uy, uz = (loc[:, :, c].transpose(3, 1, 0, 2) for c in range(3))
+            cs, sn = self._cos, self._sin
+            out[:, :, 0] = axis.transpose(2, 0, 1)
+        ring[..., 0] = cs * ux - sn * uy
+        ring[..., 1] = sn * ux + cs * uy
+        ring[..., 2] = uz
+        return out.reshape(-1, m, 3) if node_major else out.reshape(m, -1, 3)
 
     def _ring_normals(self, normals: np.ndarray) -> np.ndarray:
         """(rings, 3) the layer-0 normals in each ring's cylindrical frame, checked to be the

@@ -45,7 +45,6 @@ from collections.abc import Callable
 
 import numpy as np
 import taichi as ti
-from threadpoolctl import threadpool_limits
 
 from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
@@ -65,6 +64,7 @@ from .plasticity import (
 )
 from .projected_cg import balance_multiplicative, polonsky_keer
 from .solver import ShellStiffness
+from .threads import one_blas_thread
 
 logger = logging.getLogger(__name__)
 
@@ -579,7 +579,7 @@ class FiniteElementContact:
         compliance of the cube-sphere keeps every thread for its large products."""
         if self._operator is None:
             return contextlib.nullcontext()
-        return threadpool_limits(limits=1, user_api="blas")
+        return one_blas_thread()
 
     def solve_arrays(
         self,

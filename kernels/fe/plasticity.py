@@ -149,7 +149,7 @@ def hex_trial_yield(
     yield_stress_mpa: REAL,
     hardening_mpa: REAL,
 ):
-    """The yield test of ``return_map_j2`` on hex e under field k of u_mm (n_fields, n_nodes):
+    """The yield test of ``return_map_j2`` on hex e under field k of u_mm (n_nodes, n_fields):
     (the largest f = q_trial - (sigma_y + H alpha), the largest q_trial) over its 8 Gauss
     points [MPa]. Loops, not unrolled: a third of the compile time, the same speed."""
     nodes = hexes[e]
@@ -158,7 +158,7 @@ def hex_trial_yield(
     for g in range(8):
         du = ti.Matrix.zero(REAL, 3, 3)
         for a in range(8):
-            du += u_mm[k, nodes[a]].outer_product(grad_per_mm[e, g, a])
+            du += u_mm[nodes[a], k].outer_product(grad_per_mm[e, g, a])
         sigma = elastic_stress(
             symmetric_part(du) - plastic_strain[e, g], lame_lambda_mpa, lame_mu_mpa
         )
@@ -186,7 +186,7 @@ def trial_yield_excess(
     """The yield test of ``return_map_j2`` alone (``hex_trial_yield``), for (hex, field) pairs
     of many displacement fields from one plastic state; nothing is written per Gauss point.
 
-    Reads: u_mm (n_fields, n_nodes) [mm], hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm],
+    Reads: u_mm (n_nodes, n_fields) [mm], hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm],
         plastic_strain (n_e, 8) [-], equivalent (n_e, 8) alpha [-], pairs (n_p) (hex, field).
     Writes: excess_mpa (n_p) [MPa] (the largest f, > 0: the field yields in that hex),
         trial_von_mises_mpa (n_p) [MPa] (the largest q_trial).
@@ -231,24 +231,24 @@ def trial_von_mises_bounds(
 
         |q_g - q(sym A)| <= sqrt(6) mu sum_a |r_a| s_a,   s_a = max_g |grad N_a,g - c_a|.
 
-    Reads: u_mm (n_fields, n_nodes) [mm], hexes (n_e), centre_grad_per_mm (n_e, 8) c_a
+    Reads: u_mm (n_nodes, n_fields) [mm], hexes (n_e), centre_grad_per_mm (n_e, 8) c_a
         [1/mm], centre_offset_mm (n_e, 8) x_a - xbar [mm], gradient_spread_per_mm (n_e, 8)
         s_a [1/mm], lame_mu_mpa [MPa].
     Writes: lower_mpa, upper_mpa (n_e, n_fields): q(sym A) -/+ the bound [MPa].
     """
     for e in range(hexes.shape[0]):
         nodes = hexes[e]
-        for k in range(u_mm.shape[0]):
+        for k in range(u_mm.shape[1]):
             mean = ti.Vector.zero(REAL, 3)
             for a in range(8):
-                mean += 0.125 * u_mm[k, nodes[a]]
+                mean += 0.125 * u_mm[nodes[a], k]
             du = ti.Matrix.zero(REAL, 3, 3)
             for a in range(8):
-                du += (u_mm[k, nodes[a]] - mean).outer_product(centre_grad_per_mm[e, a])
+                du += (u_mm[nodes[a], k] - mean).outer_product(centre_grad_per_mm[e, a])
             q = 2.0 * lame_mu_mpa * _SQRT_3_2 * deviator_norm(deviator(symmetric_part(du)))
             spread = 0.0
             for a in range(8):
-                r = u_mm[k, nodes[a]] - mean - du @ centre_offset_mm[e, a]
+                r = u_mm[nodes[a], k] - mean - du @ centre_offset_mm[e, a]
                 spread += r.norm() * gradient_spread_per_mm[e, a]
             bound = _SQRT_6 * lame_mu_mpa * spread
             lower_mpa[e, k] = q - bound
@@ -513,7 +513,7 @@ class ElasticPlasticShell:
         return PlasticState(eps_p, alpha), vm
 
     def trial_yield(self, u_mm: np.ndarray, start: PlasticState) -> tuple[np.ndarray, np.ndarray]:
-        """The yield test of ``return_map`` for m displacement fields (m, n_nodes, 3) [mm] from
+        """The yield test of ``return_map`` for m displacement fields (n_nodes, m, 3) [mm] from
         ``start``, without a return map per field.
 
         Hexes without plastic strain in ``start`` are first bounded from their centres
@@ -527,7 +527,7 @@ class ElasticPlasticShell:
             q_trial - (sigma_y + H alpha)); otherwise <= 0, the largest f of the hexes
             evaluated; the largest trial von Mises stress of each field (m,) [MPa]).
         """
-        m, n_e = len(u_mm), self.shell.n_elements
+        m, n_e = u_mm.shape[1], self.shell.n_elements
         if m == 0 or n_e == 0:
             return np.full(m, -math.inf), np.zeros(m)
         u = np.ascontiguousarray(u_mm, dtype=np.float64)
@@ -641,19 +641,20 @@ class ElasticPlasticShell:
 
     def surface_normal_mm(self, u_mm: np.ndarray, normals: np.ndarray) -> np.ndarray:
         """(m, n_surf) normal displacement n . u [mm] of the bearing nodes (the first n_surf)
-        of m displacement fields (m, n_nodes, 3)."""
-        return np.einsum("kij,ij->ki", u_mm[:, : len(normals)], normals)
+        of m displacement fields (n_nodes, m, 3)."""
+        return np.einsum("ikj,ij->ki", u_mm[: len(normals)], normals)
 
     def state_displacements(self, states: list[PlasticState]) -> np.ndarray:
-        """K^-1 f_p(eps_p) (m, n_nodes, 3) [mm] of m states, one multi-RHS solve; the virgin
-        state's is zero and the committed one's is cached."""
-        out = np.zeros((len(states), self.shell.n_nodes, 3))
+        """K^-1 f_p(eps_p) (n_nodes, m, 3) [mm] of m states (node-major, as the fields of the
+        check), one multi-RHS solve; the virgin state's is zero and the committed one's is
+        cached."""
+        out = np.zeros((self.shell.n_nodes, len(states), 3))
         todo = [k for k, st in enumerate(states) if not st.is_virgin]
         cached = self._state_load
         fresh = [k for k in todo if cached is None or states[k] is not cached[0]]
         for k in todo:
             if k not in fresh:
-                out[k] = cached[1]  # type: ignore[index]
+                out[:, k] = cached[1]  # type: ignore[index]
         if fresh:
             # one state may stand for several time points: solve each distinct one once
             distinct: dict[int, int] = {}
@@ -665,9 +666,9 @@ class ElasticPlasticShell:
             self.stats["solves"] += len(keys)
             by_id = {id(states[k]): u[n] for n, k in enumerate(keys)}
             for k in fresh:
-                out[k] = by_id[id(states[k])]
+                out[:, k] = by_id[id(states[k])]
                 if states[k] is self.state:
-                    self._state_load = (self.state, out[k])
+                    self._state_load = (self.state, out[:, k].copy())
         return out
 
     def cycle_step(
@@ -678,7 +679,7 @@ class ElasticPlasticShell:
         """One initial-strain update of every time point of the cycle, in order.
 
         Args:
-            u_mm: (n_t, n_nodes, 3) displacements of the current iterate [mm] (contact forces
+            u_mm: (n_nodes, n_t, 3) displacements of the current iterate [mm] (contact forces
                 and the plastic load of ``states``).
             states: the current iterate's plastic state of each time point.
 
@@ -699,7 +700,7 @@ class ElasticPlasticShell:
         for k in range(len(states)):
             cand = prev
             if k >= first:
-                cand, vm = self.return_map(u_mm[k], prev)
+                cand, vm = self.return_map(u_mm[:, k], prev)
                 vm_max = max(vm_max, vm)
                 if np.array_equal(cand.equivalent, prev.equivalent):
                     cand = prev  # no plastic flow at this time point: the same state object

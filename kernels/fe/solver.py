@@ -214,16 +214,16 @@ class ShellStiffness:
         return u.reshape(len(f), -1, 3)
 
     def solve_surface_normal(self, force_n: np.ndarray, normals: np.ndarray) -> np.ndarray:
-        """Nodal displacements (m, n_nodes, 3) [mm] under m sets of normal forces P_i n_i on
-        the bearing surface (layer 0): force_n (m, n_surf) [N], normals (n_surf, 3). The
-        circulant back end takes them into its harmonics directly
+        """Nodal displacements (n_nodes, m, 3) [mm], node-major, under m sets of normal forces
+        P_i n_i on the bearing surface (layer 0): force_n (m, n_surf) [N], normals (n_surf, 3).
+        The circulant back end takes them into its harmonics directly
         (``CirculantShell.solve_surface_normal``); the sparse ones solve the nodal loads."""
         p = np.asarray(force_n, dtype=np.float64)
         if self.circulant is not None:
             return self.circulant.solve_surface_normal(p, normals)
         f = np.zeros((len(p), self.shell.n_nodes, 3))
         f[:, : p.shape[1]] = p[:, :, None] * normals[None, :, :]
-        return self.solve_many(f)
+        return np.ascontiguousarray(self.solve_many(f).transpose(1, 0, 2))
 
     def normal_compliance(
         self,

@@ -82,7 +82,8 @@ def test_harmonic_solve_equals_superlu_on_the_assembled_stiffness(shell, rim_sym
 
 def test_the_surface_normal_solve_equals_superlu_on_the_nodal_forces(shell):
     """``solve_surface_normal`` (normal forces P_i n_i on the bearing surface, taken into the
-    harmonics from the rings' rfft, no e_phi part, the pole through the axis) against SuperLU
+    harmonics from the rings' rfft, no e_phi part, the pole through the axis, the displacements
+    node-major) against SuperLU
     on the assembled K with the nodal forces f_i = P_i n_i: equal to 1e-10, the pole's force
     included; the sparse back end's version (nodal forces through ``solve_many``) too."""
     fixed = _outer_fixed(shell)
@@ -96,10 +97,11 @@ def test_the_surface_normal_solve_equals_superlu_on_the_nodal_forces(shell):
     free = ref.dof_index >= 0
     u_ref = ref._lu.solve(f.reshape(3, -1)[:, free].T).T
     for stiff in (circ, ref):
-        u = stiff.solve_surface_normal(p, normals)
-        assert u.shape == (3, shell.n_nodes, 3)
-        assert np.abs(u.reshape(3, -1)[:, free] - u_ref).max() <= 1e-10 * np.abs(u_ref).max()
-    assert circ.solve_surface_normal(p[:0], normals).shape == (0, shell.n_nodes, 3)
+        u = stiff.solve_surface_normal(p, normals)  # node-major (n_nodes, m, 3)
+        assert u.shape == (shell.n_nodes, 3, 3)
+        u = u.transpose(1, 0, 2).reshape(3, -1)
+        assert np.abs(u[:, free] - u_ref).max() <= 1e-10 * np.abs(u_ref).max()
+    assert circ.solve_surface_normal(p[:0], normals).shape == (shell.n_nodes, 0, 3)
 
 
 def test_a_constraint_that_breaks_the_symmetry_is_refused(shell):

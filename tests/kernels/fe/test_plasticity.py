@@ -185,7 +185,7 @@ def test_the_one_sweep_yield_test_agrees_with_the_return_map_and_the_closed_form
     strains = np.array([0.5, 0.999, 1.001, 3.0]) * onset
     fields = np.zeros((len(strains), 8, 3))
     fields[:, :, 0] = strains[:, None] * x[None, :]
-    excess, vm = plastic.trial_yield(fields, PlasticState.zero(1))
+    excess, vm = plastic.trial_yield(fields.transpose(1, 0, 2), PlasticState.zero(1))
     np.testing.assert_allclose(vm, 2.0 * MU_MPA * strains, rtol=1e-12)
     np.testing.assert_allclose(excess, 2.0 * MU_MPA * strains - SY_MPA, rtol=1e-12, atol=1e-12)
     assert list(excess > 0.0) == [False, False, True, True]
@@ -197,7 +197,7 @@ def test_the_one_sweep_yield_test_agrees_with_the_return_map_and_the_closed_form
     step = plastic.stiffness.solve(_uniaxial_force(cube.points_mm, 2.0))
     noise = 1e-4 * np.random.default_rng(7).normal(size=(8, 3))
     fields = np.stack([u15 - step, u15 + step, u15 - step + noise, u15 + step + noise])
-    excess, vm = plastic.trial_yield(fields, hardened)
+    excess, vm = plastic.trial_yield(fields.transpose(1, 0, 2), hardened)
     flows = []
     for k, u in enumerate(fields):
         state, q = plastic.return_map(u, hardened)
@@ -227,6 +227,7 @@ def test_centre_bounds_enclose_every_gauss_point_and_leave_the_answer_exact():
         ]
     )
     n_e, m = shell.n_elements, len(fields)
+    fields = np.ascontiguousarray(fields.transpose(1, 0, 2))  # node-major, as the check takes
     lower, upper = np.empty((n_e, m)), np.empty((n_e, m))
     pl.trial_von_mises_bounds(
         fields,
