@@ -325,8 +325,11 @@ class FiniteElementContact:
         )
         for key in ("assembly", "factorization"):
             self.timings_s[key] += self.stiffness.timings_s[key]
-        # J2 plasticity on this K (None: linear elastic); its state is reset with the mesh
+        # J2 plasticity on this K (None: linear elastic); its state is reset with the mesh. Its
+        # Gauss-point geometry is set-up work: counted with the assembly
+        t0 = time.perf_counter()
         self.plastic = plastic_shell_for(self.stiffness, *self._elastic, *self._plastic_inputs)
+        self.timings_s["assembly"] += time.perf_counter() - t0
 
     def _surface_operator(self):
         """The ``circulant.SurfaceCompliance`` of a revolved mesh (set-up phase "compliance",
