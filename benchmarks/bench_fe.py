@@ -124,7 +124,7 @@ def tolerance_table(rows: list[dict]) -> str:
         "initial_peak_pressure_mpa",
     )
     head = (
-        "| tolerance | CG steps | contact solves | 5 Mc wear | creep | max penetration "
+        "| tolerance | CG steps | contact solves | 5 Mc wear | creep | max wear + creep depth "
         "| initial peak pressure | largest change against the tightest |\n|" + "---|" * 8
     )
     lines = [head]
@@ -214,7 +214,8 @@ def tolerance_study(args) -> None:
             "tolerances from 1e-7 to 1e-3 of the radial clearance c (the largest accepted "
             "penetration on the contact set, and gap on its loaded nodes); each run in a fresh "
             "process. The last column is the largest relative change of the four results "
-            f"against the tightest tolerance's.\n{machine_line()}\n\n" + body,
+            "(wear, creep, the largest wear + creep depth, the initial peak pressure) against "
+            f"the tightest tolerance's.\n{machine_line()}\n\n" + body,
         )
 
 

@@ -130,8 +130,8 @@ FE_CPU_S_PER_SOLVE = 0.05
 #: solve of the time points and the bounded Gauss-point check)
 FE_REVOLVED_BYTES_PER_ELEMENT = 5_000
 FE_PLASTIC_BYTES_PER_ELEMENT = 6_800
-FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 7.5e-8
-FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 1.2e-6
+FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 4.0e-8
+FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 7.0e-7
 
 #: Peak load of each gait preset [N] (``kernels.gait``: both knot tables peak at 3.0 kN and
 #: the shape-preserving cubic does not overshoot its knots).
