@@ -125,11 +125,11 @@ def polonsky_keer(
         nrm: (n_c, 3) normals; phi: (n_c, 1) c + h [mm]; load: (n_t, 3) [N]; loaded: (n_t,).
         p: (n_c, n_t) a feasible start (P >= 0, balanced).
         tolerance_mm: accepted penetration on the contact set [mm]; max_steps: CG steps.
-        precondition: z = M^-1 g for gaps g (n_c, n_t) that vanish off the contact set, M^-1
-            symmetric positive definite (None: z = g, the plain Polonsky-Keer CG); the search
-            direction is z on the contact set. ``reentry`` (n_c,) [-] scales the step a
-            penetrating free node re-enters with, -tau * reentry * gap (None: 1); it should be
-            the diagonal of M^-1. The stopping test and the answer are those of the problem
+        precondition: (g, contact) -> z = M^-1 g for gaps g (n_c, n_t) that vanish off the
+            contact set ``contact`` (n_c, n_t) bool, M^-1 symmetric positive definite on it
+            (None: z = g, the plain Polonsky-Keer CG); the search direction is z on the
+            contact set. ``reentry`` (n_c,) [-] scales the step a penetrating free node
+            re-enters with, -tau * reentry * gap (None: 1); it should be the diagonal of M^-1. The stopping test and the answer are those of the problem
             in P whatever the preconditioner.
 
     Raises:
