@@ -129,8 +129,9 @@ def polonsky_keer(
             contact set ``contact`` (n_c, n_t) bool, M^-1 symmetric positive definite on it
             (None: z = g, the plain Polonsky-Keer CG); the search direction is z on the
             contact set. ``reentry`` (n_c,) [-] scales the step a penetrating free node
-            re-enters with, -tau * reentry * gap (None: 1); it should be the diagonal of M^-1. The stopping test and the answer are those of the problem
-            in P whatever the preconditioner.
+            re-enters with, -tau * reentry * gap (None: 1); it should be the diagonal of M^-1.
+            The stopping test and the answer are those of the problem in P whatever the
+            preconditioner.
 
     Raises:
         ContactNotConvergedError: not converged in ``max_steps`` (names the first time point).
