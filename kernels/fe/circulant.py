@@ -58,6 +58,14 @@ def _harmonic_groups(harmonics: int, nrhs: int) -> list[slice]:
     return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
 
 
+def _low_harmonic_inner(a_hat: np.ndarray, x_hat: np.ndarray, azimuthal: int) -> np.ndarray:
+    """A^T X summed over the M azimuths, from harmonics 0 and 1 of the rfft (Parseval), for an
+    A of those harmonics alone (the axis terms, ``_check_low_harmonics``): a_hat (n, 2, p),
+    x_hat (n, >= 2, k) complex -> (p, k) = (Re A^_0^T X^_0 + 2 Re(A^_1^H X^_1)) / M."""
+    a0, a1, x0, x1 = a_hat[:, 0], a_hat[:, 1], x_hat[:, 0], x_hat[:, 1]
+    return (a0.real.T @ x0.real + 2.0 * (a1.real.T @ x1.real + a1.imag.T @ x1.imag)) / azimuthal
+
+
 class NotRevolvedError(ValueError):
     """The mesh or its constraints are not invariant under the rotations about the pole axis."""
 
@@ -144,7 +152,8 @@ class CirculantShell:
         if self.n_axis:
             b_hat, z_hat = np.fft.rfft(b_axis, axis=0), np.fft.rfft(z_axis, axis=0)
             _check_low_harmonics(m_az, b_hat, z_hat, what="the axis coupling")
-            self._bz_hat = (b_hat[:2].copy(), z_hat[:2].copy())
+            # (n_mer, 2, n_axis): the meridional dofs first, as the solves' harmonic arrays
+            self._bz_hat = (b_hat[:2].swapaxes(0, 1).copy(), z_hat[:2].swapaxes(0, 1).copy())
         self.nnz = int(self._bands.size + self._d_inv.size + self._c_blocks.size + b_axis.size)
 
     # ------------------------------------------------------------------ set-up
@@ -216,11 +225,11 @@ class CirculantShell:
         comp = np.zeros(n, dtype=np.int64)
         for c in range(3):
             comp[self._mer[..., c][self._mer[..., c] >= 0]] = c
-        self._phase = np.where(comp == 1, 1j, 1.0)  # D
-        self._phi_rows = comp == 1
+        self._phi_rows = comp == 1  # the e_phi rows, where D = diag(1, i, 1) is i
+        phase = np.where(self._phi_rows, 1j, 1.0)
         upper = rows <= cols
         r, c = rows[upper], cols[upper]
-        turn = np.conj(self._phase[r]) * self._phase[c]
+        turn = np.conj(phase[r]) * phase[c]
         bands = np.zeros((self.harmonics, u + 1, n))
         imag = 0.0
         for m in range(self.harmonics):
@@ -339,16 +348,14 @@ class CirculantShell:
     def _axis_parts(self, y_hat: np.ndarray, f_axis: np.ndarray) -> np.ndarray:
         """The axis through its Schur complement, given the ring solve y_hat = A^-1 f_ring
         (n_mer, harmonics, k) with the axis held: x_axis (n_axis, k), and y_hat corrected by
-        -Z x_axis, in place. The axis couples to harmonics 0 and 1 only (Parseval: B^T y =
-        (Re B^_0^T y^_0 + 2 Re(B^_1^H y^_1)) / M; Z x enters y^_0 and y^_1)."""
+        -Z x_axis, in place. The axis couples to harmonics 0 and 1 only (B^T y by
+        ``_low_harmonic_inner``; Z x enters y^_0 and y^_1)."""
         if self._bz_hat is None:
             return f_axis
-        (b0, b1), (z0, z1) = self._bz_hat
-        y0, y1 = y_hat[:, 0], y_hat[:, 1]
-        proj = (b0.real.T @ y0.real + 2.0 * (b1.real.T @ y1.real + b1.imag.T @ y1.imag)) / self._m
-        x_axis = sla.cho_solve(self._s, f_axis - proj)
-        y_hat[:, 0] -= z0 @ x_axis
-        y_hat[:, 1] -= z1 @ x_axis
+        b_hat, z_hat = self._bz_hat
+        x_axis = sla.cho_solve(self._s, f_axis - _low_harmonic_inner(b_hat, y_hat, self._m))
+        y_hat[:, 0] -= z_hat[:, 0] @ x_axis
+        y_hat[:, 1] -= z_hat[:, 1] @ x_axis
         return x_axis
 
     def solve_nodal(self, force_n: np.ndarray) -> np.ndarray:
@@ -526,8 +533,8 @@ class SurfaceCompliance:
         matrix product (views, no copies).
 
         The axis term (where the pole has free dofs) on harmonics 0 and 1 (``_y_hat``): with
-        f^ = rfft(P_ring), Y^T P_ring = (Re Y^_0^T f^_0 + 2 Re(Y^_1^H f^_1)) / M, and Y x
-        adds Y^_m x to the harmonics m = 0, 1 of w before the irfft."""
+        f^ = rfft(P_ring), Y^T P_ring by ``_low_harmonic_inner``, and Y x adds Y^_m x to the
+        harmonics m = 0, 1 of w before the irfft."""
         n_t = x.shape[1]
         rings, m_az = self.rings, self.azimuthal
         real = blocks.dtype  # float32 blocks: the transforms in single precision too
@@ -538,13 +545,11 @@ class SurfaceCompliance:
         w_hat = np.matmul(blocks, stacked).view(complex_).transpose(1, 0, 2)
         out = np.empty((self.n_nodes, n_t))
         out[0] = 0.0
-        if self._y_hat is not None:
-            y0, y1 = self._y_hat[:, 0], self._y_hat[:, 1]  # (ring, n_axis)
-            f0, f1 = x_hat[:, 0], x_hat[:, 1]  # (ring, n_t)
-            proj = (y0.real.T @ f0.real + 2.0 * (y1.real.T @ f1.real + y1.imag.T @ f1.imag)) / m_az
+        if self._y_hat is not None:  # (ring, 2, n_axis)
+            proj = _low_harmonic_inner(self._y_hat, x_hat, m_az)
             a = self.s_inv @ (self.pole[:, None] * x[0][None, :] - proj)
-            w_hat[:, 0] -= y0 @ a
-            w_hat[:, 1] -= y1 @ a
+            w_hat[:, 0] -= self._y_hat[:, 0] @ a
+            w_hat[:, 1] -= self._y_hat[:, 1] @ a
             out[0] = self.pole @ a
         out[1:] = sfft.irfft(w_hat, n=m_az, axis=1).reshape(-1, n_t)
         return out
