@@ -395,8 +395,6 @@ class PlasticState:
     @functools.cached_property
     def plastic_hexes(self) -> np.ndarray:
         """(n_e,) bool: the hexes with plastic strain at some Gauss point."""
-        if self.is_virgin and not np.any(self.plastic_strain):
-            return np.zeros(len(self.equivalent), dtype=bool)
         return np.any(self.plastic_strain != 0.0, axis=(1, 2)) | np.any(
             self.equivalent != 0.0, axis=1
         )

@@ -75,11 +75,6 @@ class RigidFit:
         return np.einsum("tij,tj->ti", self._s_inv, rhs)
 
 
-def rigid_approach(u, nrm, contact, loaded, nn=None):
-    """e minimising sum over the contact of (u_i - n_i . e)^2, per time point (n_t, 3)."""
-    return RigidFit(nrm, contact, loaded, nn)(u)
-
-
 def kkt_check(u, nrm, p, loaded, tolerance_mm, nn=None, fit=None):
     """(done (n_t,), e, gap) of forces p >= 0 with displacement-plus-gap u = G P + phi:
     a time point is done when its gap is within the tolerance on the loaded nodes and no
