@@ -114,7 +114,11 @@ def _child_run(size: float, layout: str, plastic: bool, tolerance: float | None)
     return row
 
 
-def tolerance_table(rows: list[dict]) -> str:
+def _material(plastic: bool) -> str:
+    return "elastic-plastic (yield 10.8 MPa)" if plastic else "linear elastic"
+
+
+def tolerance_table(rows: list[dict], clearance_mm: float) -> str:
     """The study of ``--tolerance-study``: each result against the tightest tolerance's."""
     ref = rows[0]
     keys = (
@@ -131,7 +135,7 @@ def tolerance_table(rows: list[dict]) -> str:
     for r in rows:
         change = max(abs(r[k] / ref[k] - 1.0) for k in keys)
         lines.append(
-            f"| {r['tolerance_mm']:.0e} mm ({r['tolerance_mm'] / rows[0]['clearance_mm']:.0e} c) "
+            f"| {r['tolerance_mm']:.0e} mm ({r['tolerance_mm'] / clearance_mm:.0e} c) "
             f"| {r['cg_iterations']} | {r['contact_s']:.2f} s | {r['wear_volume_mm3']:.5f} mm³ "
             f"| {r['creep_volume_mm3']:.5f} mm³ | {r['max_linear_penetration_mm'] * 1e3:.4f} µm "
             f"| {r['initial_peak_pressure_mpa']:.5f} MPa | {change:.1e} |"
@@ -168,7 +172,7 @@ def main() -> None:
     rows = []
     for size in args.sizes:
         rows.append(_child_run(size, args.layout, args.plastic, None))
-    material = "elastic-plastic (yield 10.8 MPa)" if args.plastic else "linear elastic"
+    material = _material(args.plastic)
     body = table(rows, ef)
     notes = (
         f"\n\nBaseline in the parent process: the elastic-foundation job (5018 nodes), "
@@ -197,14 +201,11 @@ def tolerance_study(args) -> None:
 
     size = args.sizes[0]
     clearance = JobSpec().bearing.radial_clearance_mm
-    rows = []
-    for factor in (1e-7, 1e-6, 1e-5, 1e-4, 1e-3):
-        row = _child_run(size, args.layout, args.plastic, factor)
-        rows.append({**row, "clearance_mm": clearance})
-    body = tolerance_table(rows)
+    rows = [_child_run(size, args.layout, args.plastic, f) for f in (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)]
+    body = tolerance_table(rows, clearance)
     print(body)
     if args.write:
-        material = "elastic-plastic (yield 10.8 MPa)" if args.plastic else "linear elastic"
+        material = _material(args.plastic)
         write_section(
             f"Finite-element contact: penetration tolerance, {size:g} mm",
             "`python -m benchmarks.bench_fe --write --tolerance-study"

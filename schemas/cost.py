@@ -120,14 +120,15 @@ FE_CPU_S_PER_CG_STEP = 0.01
 FE_CPU_S_PER_SOLVE = 0.05
 
 #: the revolved layout (``kernels.fe.circulant``, fitted on 2 cores to benchmarks/
-#: calibrate_cost.py's FE cases, docs/benchmarks.md; CPU = user + system time, up to twice
-#: the wall time on 2 cores): bytes per hexahedron of the mesh, its Taichi arrays, the harmonic
-#: band factors and their block inverses (more per hex with more layers: 12 layers at 1 mm is
-#: the worst case fitted); bytes per hexahedron of the J2 check (Gauss-point states, the centre
-#: bounds' gradients and offsets, the n_t displacement fields and the kernels' scratch); CPU
-#: seconds per (node, time point) of one CG step (two harmonic products and the projections);
-#: and per (hexahedron, time point) of the elastic pass after each contact solve (the volume
-#: solve of the time points and the bounded Gauss-point check)
+#: calibrate_cost.py's FE cases, the CPU ones with >= 1.5x margin for the machine's slow
+#: phases, docs/benchmarks.md; CPU = user + system time, up to twice the wall time on 2
+#: cores): bytes per hexahedron of the mesh, its Taichi arrays, the harmonic band factors and
+#: their block inverses (more per hex with more layers: 12 layers at 1 mm is the worst case
+#: fitted); bytes per hexahedron of the J2 check (Gauss-point states, the centre bounds'
+#: gradients and offsets, the n_t displacement fields and the kernels' scratch); CPU seconds
+#: per (node, time point) of one CG step (two harmonic products and the projections); and per
+#: (hexahedron, time point) of the elastic pass after each contact solve (the volume solve of
+#: the time points and the bounded Gauss-point check)
 FE_REVOLVED_BYTES_PER_ELEMENT = 5_000
 FE_PLASTIC_BYTES_PER_ELEMENT = 6_800
 FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 4.0e-8
