@@ -398,8 +398,8 @@ class FiniteElementContact:
         if self._operator is not None:
             return None, None
         d = np.diag(self._g_cc)
-        d = (d.mean() / d)[:, None]
-        return (lambda g, contact: d * g), d[:, 0]
+        d = d.mean() / d
+        return (lambda g, contact: d[None, :] * g), d  # g time-major, (n_t, n_c)
 
     def _unknown_neighbours(self) -> list[np.ndarray]:
         """The contact unknowns (nodes, or patches) that share a quad with each unknown."""
