@@ -53,6 +53,7 @@ from hipwear.kernels.runtime import REAL
 
 from .elasticity import centre_gradients, shape_gradients, trilinear_sign
 from .solver import ShellStiffness
+from .yield_screen import YieldScreen
 
 logger = logging.getLogger(__name__)
 
@@ -411,13 +412,19 @@ class ElasticPlasticShell:
         tolerance: out-of-balance force over |f| (2-norms over the free dofs) at which the
             initial-strain iteration stops [-].
         max_iterations: initial-strain iterations before ``PlasticityNotConvergedError``.
+        screen: let a contact solve whose forces stay close to those of the last exact check
+            skip the check when ``YieldScreen`` proves that no Gauss point can yield (the
+            revolved layout only; the answer is the same either way).
 
     Attributes:
         state: the committed plastic state (where the next equilibration starts).
         stats: "iterations" (initial-strain iterations), "solves" (right-hand sides through
             the factorisation), "plastic_passes" (contact solves that needed more than one
-            iteration), "elastic_passes" (contact solves elastic from the committed state).
-        max_von_mises_mpa: largest trial von Mises stress of the last iteration [MPa].
+            iteration), "elastic_passes" (contact solves elastic from the committed state),
+            "screened_passes" (elastic passes that the yield screen proved elastic, without
+            the check).
+        max_von_mises_mpa: largest trial von Mises stress of the last iteration that ran the
+            check [MPa] (a screened solve leaves it).
         bounded_fraction: of the (hex, time point) pairs of the last elastic pass, those its
             centre bounds cleared without their Gauss points (``trial_yield``) [-].
     """
@@ -431,6 +438,7 @@ class ElasticPlasticShell:
         hardening_modulus_mpa: float = 0.0,
         tolerance: float = 1e-6,
         max_iterations: int = 2000,
+        screen: bool = True,
     ):
         if not (yield_stress_mpa > 0.0 and math.isfinite(yield_stress_mpa)):
             raise ValueError(f"yield_stress_mpa = {yield_stress_mpa} must be finite and > 0")
@@ -467,7 +475,17 @@ class ElasticPlasticShell:
         self.state = PlasticState.zero(n_e)
         # (the committed state, its K^-1 f_p): reused while no new plastic flow happens
         self._state_load: tuple[PlasticState, np.ndarray] | None = None
-        self.stats = {"iterations": 0, "solves": 0, "plastic_passes": 0, "elastic_passes": 0}
+        self.stats = {
+            "iterations": 0,
+            "solves": 0,
+            "plastic_passes": 0,
+            "elastic_passes": 0,
+            "screened_passes": 0,
+        }
+        self._screen_wanted = bool(screen) and stiffness.backend == "circulant" and shell.revolved
+        self._screen: YieldScreen | None = None
+        # the last ``trial_yield``'s (upper bounds, evaluated pairs, their excess)
+        self._last_trial: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self.max_von_mises_mpa = 0.0
         self.bounded_fraction = 0.0
         self.last_stress_mpa = np.zeros((n_e, 8, 6))
@@ -564,10 +582,60 @@ class ElasticPlasticShell:
             vm_p,
         )
         self.bounded_fraction = 1.0 - len(pairs) / (n_e * m)
+        self._last_trial = (upper, pairs, excess_p)
         excess, vm = np.full(m, -math.inf), np.zeros(m)
         np.maximum.at(excess, pairs[:, 1], excess_p)
         np.maximum.at(vm, pairs[:, 1], vm_p)
         return excess, vm
+
+    def last_excess_bound_mpa(self) -> np.ndarray:
+        """(n_e, m) [MPa] of the last ``trial_yield``: per hex and field, an upper bound on the
+        largest f = q_trial - (sigma_y + H alpha) over its Gauss points, exact on the hexes it
+        evaluated (all those with plastic strain) and the centre bound less sigma_y elsewhere
+        (alpha = 0 there)."""
+        if self._last_trial is None:
+            raise RuntimeError("no trial_yield has run")
+        upper, pairs, excess_p = self._last_trial
+        bound = upper - self.yield_stress_mpa
+        bound[pairs[:, 0], pairs[:, 1]] = excess_p
+        return bound
+
+    def elastic_von_mises(self, u_mm: np.ndarray) -> np.ndarray:
+        """(n_e, m) [MPa] the largest von Mises stress over each hex's Gauss points of m
+        displacement fields (n_nodes, m, 3) [mm] from the virgin state (every hex evaluated)."""
+        m, n_e = u_mm.shape[1], self.shell.n_elements
+        pairs = np.stack(np.meshgrid(np.arange(n_e), np.arange(m), indexing="ij"), axis=-1)
+        pairs = np.ascontiguousarray(pairs.reshape(-1, 2), dtype=np.int32)
+        virgin = PlasticState.zero(n_e)
+        excess_p, vm_p = np.empty(len(pairs)), np.empty(len(pairs))
+        trial_yield_excess(
+            np.ascontiguousarray(u_mm, dtype=np.float64),
+            self._hexes,
+            self._grad,
+            virgin.plastic_strain,
+            virgin.equivalent,
+            *self.lame,
+            self.yield_stress_mpa,
+            self.hardening_modulus_mpa,
+            pairs,
+            excess_p,
+            vm_p,
+        )
+        return vm_p.reshape(n_e, m)
+
+    def yield_screen(self, normals: np.ndarray) -> YieldScreen | None:
+        """The ``YieldScreen`` of the contact forces along ``normals`` (n_surf, 3), made on
+        first use (its influence is built at its first bound); None where it does not apply
+        (not revolved, or ``screen=False``)."""
+        if not self._screen_wanted:
+            return None
+        if self._screen is None:
+            self._screen = YieldScreen(
+                self.shell,
+                lambda p: self.elastic_von_mises(self.stiffness.solve_surface_normal(p, normals)),
+                self.yield_stress_mpa,
+            )
+        return self._screen
 
     def nodal_values(self, gauss_values: np.ndarray) -> np.ndarray:
         """(n_nodes,) Gauss-point values (n_e, 8) extrapolated to the nodes and averaged over
@@ -766,17 +834,27 @@ def solve_contact_elastic_plastic(
             plasticity's ``max_iterations``).
     """
     limit = plastic.max_iterations if max_iterations is None else int(max_iterations)
+    screen = plastic.yield_screen(normals)
     states = [plastic.state] * n_t
     u_p = plastic.state_displacements(states)
     w_p = None if plastic.state.is_virgin else plastic.surface_normal_mm(u_p, normals)
     residual, change = math.inf, math.inf
     for it in range(1, limit + 1):
         force, e, gap = solve_elastic(w_p)
+        if it == 1 and screen is not None and screen.clears(plastic.state, force):
+            # proved elastic from the committed state at every time point: the check's answer
+            plastic.stats["iterations"] += 1
+            plastic.stats["elastic_passes"] += 1
+            plastic.stats["screened_passes"] += 1
+            return force, e, gap
         u = plastic.stiffness.solve_surface_normal(force, normals)
         plastic.stats["solves"] += n_t
         if w_p is not None:  # some time point carries plastic strain: add its K^-1 f_p
             u += u_p
         new, worst = plastic.cycle_step(u, states)
+        if it == 1 and screen is not None and all(st is plastic.state for st in new):
+            # an exact check that found the committed state elastic: the screen's reference
+            screen.set_reference(plastic.state, force, plastic.last_excess_bound_mpa())
         scale = max(float(np.max(np.linalg.norm(force, axis=1))), 1e-300)
         residual = worst / scale
         u_p = plastic.state_displacements(new)
