@@ -51,6 +51,7 @@ from hipwear.kernels.errors import SimulationError
 from hipwear.kernels.material import lame_constants
 from hipwear.kernels.runtime import REAL
 
+from .anderson import AndersonMixing
 from .elasticity import centre_gradients, shape_gradients, trilinear_sign
 from .solver import ShellStiffness
 from .yield_screen import YieldScreen
@@ -304,17 +305,20 @@ def assemble_plastic_load(
     plastic_strain: _GAUSS6,
     lame_lambda_mpa: REAL,
     lame_mu_mpa: REAL,
+    elements: ti.types.ndarray(dtype=ti.i32, ndim=1),
     force_n: _NODES3,
 ):
-    """Initial-strain load f_p,a = sum_g w_g (D eps_p)_g grad N_a of every node.
+    """Initial-strain load f_p,a = sum_g w_g (D eps_p)_g grad N_a of every node, summed over
+    ``elements`` (those with plastic strain: the others add exactly nothing).
 
     Reads: hexes (n_e), grad_per_mm (n_e, 8, 8) [1/mm], weight_mm3 (n_e, 8) [mm^3],
-        plastic_strain (n_e, 8) [-].
+        plastic_strain (n_e, 8) [-], elements (n_a) hex indices.
     Writes: force_n (n_nodes) [N], cleared then scattered with atomic += (elements share nodes).
     """
     for i in force_n:
         force_n[i] = ti.Vector.zero(REAL, 3)
-    for e, g in ti.ndrange(hexes.shape[0], 8):
+    for i, g in ti.ndrange(elements.shape[0], 8):
+        e = elements[i]
         sig = tensor_of(elastic_stress(plastic_strain[e, g], lame_lambda_mpa, lame_mu_mpa))
         w = weight_mm3[e, g]
         for a in ti.static(range(8)):
@@ -415,6 +419,9 @@ class ElasticPlasticShell:
         screen: let a contact solve whose forces stay close to those of the last exact check
             skip the check when ``YieldScreen`` proves that no Gauss point can yield (the
             revolved layout only; the answer is the same either way).
+        anderson_depth: differences kept by the Anderson acceleration of the contact's plastic
+            iteration (``solve_contact_elastic_plastic``; 0: the plain initial-strain
+            iteration).
 
     Attributes:
         state: the committed plastic state (where the next equilibration starts).
@@ -439,6 +446,7 @@ class ElasticPlasticShell:
         tolerance: float = 1e-6,
         max_iterations: int = 2000,
         screen: bool = True,
+        anderson_depth: int = 5,
     ):
         if not (yield_stress_mpa > 0.0 and math.isfinite(yield_stress_mpa)):
             raise ValueError(f"yield_stress_mpa = {yield_stress_mpa} must be finite and > 0")
@@ -452,6 +460,9 @@ class ElasticPlasticShell:
         self.hardening_modulus_mpa = float(hardening_modulus_mpa)
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
+        if anderson_depth < 0:
+            raise ValueError(f"anderson_depth = {anderson_depth} must be >= 0")
+        self.anderson_depth = int(anderson_depth)
         n_e, n_nodes = shell.n_elements, shell.n_nodes
         grad, weight = shape_gradients(shell.points_mm, shell.hexes)
         # NumPy arrays passed to the kernels as external arrays (no copies on the CPU)
@@ -494,14 +505,11 @@ class ElasticPlasticShell:
     def plastic_load_n(self, plastic_strain: np.ndarray) -> np.ndarray:
         """f_p = sum_e int B^T D eps_p dV (n_nodes, 3) [N]."""
         force = np.zeros((self.shell.n_nodes, 3))
-        assemble_plastic_load(
-            self._hexes,
-            self._grad,
-            self._weight,
-            np.ascontiguousarray(plastic_strain, dtype=np.float64),
-            *self.lame,
-            force,
-        )
+        eps = np.ascontiguousarray(plastic_strain, dtype=np.float64)
+        active = np.flatnonzero(np.any(eps != 0.0, axis=(1, 2))).astype(np.int32)
+        if len(active) == 0:
+            return force
+        assemble_plastic_load(self._hexes, self._grad, self._weight, eps, *self.lame, active, force)
         return force
 
     def return_map(self, u_mm: np.ndarray, start: PlasticState) -> tuple[PlasticState, float]:
@@ -527,6 +535,44 @@ class ElasticPlasticShell:
         self.last_stress_mpa = stress
         vm = float(vm_trial.max()) if n_e else 0.0
         return PlasticState(eps_p, alpha), vm
+
+    def _return_map_hexes(
+        self, u_mm: np.ndarray, start: PlasticState, hexes: np.ndarray
+    ) -> tuple[PlasticState | None, float]:
+        """``return_map`` on the listed hexes only, the others kept from ``start``: (the new
+        state, or None when nothing flows; the largest trial von Mises stress on them)."""
+        if len(hexes) == 0:
+            return None, 0.0
+        u = np.ascontiguousarray(u_mm, dtype=np.float64)
+        n = len(hexes)
+        strain = np.empty((n, 8, 6))
+        compute_gauss_strain(
+            u,
+            np.ascontiguousarray(self._hexes[hexes]),
+            np.ascontiguousarray(self._grad[hexes]),
+            strain,
+        )
+        eps_p, alpha = np.empty((n, 8, 6)), np.empty((n, 8))
+        stress, vm_trial = np.empty((n, 8, 6)), np.empty((n, 8))
+        alpha_old = np.ascontiguousarray(start.equivalent[hexes])
+        return_map_j2(
+            strain,
+            np.ascontiguousarray(start.plastic_strain[hexes]),
+            alpha_old,
+            *self.lame,
+            self.yield_stress_mpa,
+            self.hardening_modulus_mpa,
+            eps_p,
+            alpha,
+            stress,
+            vm_trial,
+        )
+        vm = float(vm_trial.max())
+        if np.array_equal(alpha, alpha_old):
+            return None, vm
+        plastic_strain, equivalent = start.plastic_strain.copy(), start.equivalent.copy()
+        plastic_strain[hexes], equivalent[hexes] = eps_p, alpha
+        return PlasticState(plastic_strain, equivalent), vm
 
     def trial_yield(self, u_mm: np.ndarray, start: PlasticState) -> tuple[np.ndarray, np.ndarray]:
         """The yield test of ``return_map`` for m displacement fields (n_nodes, m, 3) [mm] from
@@ -701,6 +747,42 @@ class ElasticPlasticShell:
             f"beyond the limit load of the plastic cup?)"
         )
 
+    def mixed_iterate(
+        self,
+        mixing: AndersonMixing,
+        mask: np.ndarray | None,
+        states: list[PlasticState],
+        new: list[PlasticState],
+        u_new: np.ndarray,
+    ) -> tuple[list[PlasticState], np.ndarray, np.ndarray]:
+        """The Anderson-mixed next iterate of the contact's plastic iteration: (states, their
+        K^-1 f_p (n_nodes, m, 3) [mm], the hex mask the mixing runs on).
+
+        The fixed-point variable is the plastic strain of every time point on the hexes that
+        carry any (outside them every iterate is zero there); the state's alpha does not enter
+        the map (each return map starts from the committed state and the previous time point's
+        new state), so the mixed states keep the new ones'. K^-1 f_p is linear in the plastic
+        strain: it is mixed along, with no solve. A mask that grows restarts the history.
+        """
+        grown = self.state.plastic_hexes.copy()
+        for st in new:
+            grown |= st.plastic_hexes
+        if mask is None or np.any(grown & ~mask):
+            mask = grown
+            mixing.reset()
+
+        def stacked(sts):
+            return np.concatenate([st.plastic_strain[mask].ravel() for st in sts])
+
+        x_next, (u_next,) = mixing.mix(stacked(states), stacked(new), (u_new,))
+        parts = x_next.reshape(len(new), -1)
+        mixed = []
+        for k, st in enumerate(new):
+            eps = st.plastic_strain.copy()
+            eps[mask] = parts[k].reshape(-1, 8, 6)
+            mixed.append(PlasticState(eps, st.equivalent))
+        return mixed, u_next, mask
+
     def commit(self, state: PlasticState) -> None:
         """Make ``state`` the converged state the next load step starts from."""
         self.state = state
@@ -763,17 +845,25 @@ class ElasticPlasticShell:
         new: list[PlasticState] = []
         worst = 0.0
         vm_max = float(vm_committed[:first].max()) if first else 0.0
+        if first < len(states):
+            upper = self._last_trial[0]  # type: ignore[index]  # trial_yield's centre bounds
+            slack = 1e-9 * self.yield_stress_mpa + 1e-12 * np.abs(upper[np.isfinite(upper)]).max(
+                initial=0.0
+            )
         for k in range(len(states)):
             cand = prev
             if k >= first:
-                cand, vm = self.return_map(u_mm[:, k], prev)
-                vm_max = max(vm_max, vm)
-                if np.array_equal(cand.equivalent, prev.equivalent):
-                    cand = prev  # no plastic flow at this time point: the same state object
-            if cand is not states[k]:
-                diff = self.plastic_load_n(cand.plastic_strain) - self.plastic_load_n(
-                    states[k].plastic_strain
+                # only hexes with plastic strain in prev, or whose centre bound reaches the
+                # yield stress, can flow: a hex outside both has eps_p = 0 and q < sigma_y
+                hexes = np.flatnonzero(
+                    prev.plastic_hexes | (upper[:, k] >= self.yield_stress_mpa - slack)
                 )
+                cand, vm = self._return_map_hexes(u_mm[:, k], prev, hexes)
+                vm_max = max(vm_max, vm, float(vm_committed[k]))
+                if cand is None:
+                    cand = prev  # no plastic flow at this time point: the same state object
+            if cand is not states[k]:  # f_p is linear: one load of the strain's change
+                diff = self.plastic_load_n(cand.plastic_strain - states[k].plastic_strain)
                 worst = max(worst, self._residual_norm(diff))
             new.append(cand)
             prev = cand
@@ -824,7 +914,10 @@ def solve_contact_elastic_plastic(
     f_p(eps_p,m)| is at most ``plastic.tolerance`` of the contact load at every time point
     and w_p changes by at most ``gap_tolerance_mm`` [mm]; then the state at the end of the
     cycle is committed. A cycle that stays elastic from the committed state ends after the
-    first iteration (one contact solve, one multi-RHS solve).
+    first iteration (one contact solve, one multi-RHS solve). With ``plastic.anderson_depth``
+    > 0 the next iterate's plastic strain is the Anderson mix of the last iterations'
+    (``ElasticPlasticShell.mixed_iterate``); the fixed point and the stopping test are the
+    same.
 
     Returns:
         (P (n_t, n) [N], e (n_t, 3) [mm], gap (n_t, n) [mm]) of the last contact solve.
@@ -839,6 +932,8 @@ def solve_contact_elastic_plastic(
     u_p = plastic.state_displacements(states)
     w_p = None if plastic.state.is_virgin else plastic.surface_normal_mm(u_p, normals)
     residual, change = math.inf, math.inf
+    mixing = AndersonMixing(plastic.anderson_depth) if plastic.anderson_depth else None
+    mask = None
     for it in range(1, limit + 1):
         force, e, gap = solve_elastic(w_p)
         if it == 1 and screen is not None and screen.clears(plastic.state, force):
@@ -867,12 +962,16 @@ def solve_contact_elastic_plastic(
             change,
             float(new[-1].equivalent.max()),
         )
-        states, w_p = new, w_new
         if residual <= plastic.tolerance and change <= gap_tolerance_mm:
             plastic.stats["iterations"] += it
             plastic.stats["plastic_passes" if it > 1 else "elastic_passes"] += 1
-            plastic.commit(states[-1])
+            plastic.commit(new[-1])
             return force, e, gap
+        if mixing is not None and w_new is not None:
+            states, u_p, mask = plastic.mixed_iterate(mixing, mask, states, new, u_p)
+            w_p = plastic.surface_normal_mm(u_p, normals)
+        else:
+            states, w_p = new, w_new
     raise PlasticityNotConvergedError(
         f"the FE contact with plasticity left an out-of-balance force of {residual:.3g} of the "
         f"load and a surface change of {change:.3g} mm after {limit} iterations (the cup may "
