@@ -66,6 +66,16 @@ def fe_run(
         "initial_peak_pressure_mpa": s["initial_peak_pressure_mpa"],
         "tolerance_mm": model.penetration_tolerance_mm,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        # the J2 check: iterations that ran it, and contact solves the yield screen cleared
+        **(
+            {}
+            if model.plastic is None
+            else {
+                "yield_checks": model.plastic.stats["iterations"]
+                - model.plastic.stats["screened_passes"],
+                "screened_solves": model.plastic.stats["screened_passes"],
+            }
+        ),
     }
 
 
@@ -181,6 +191,12 @@ def main() -> None:
         "linear in the elements); peak memory is the whole process's (Python, Taichi, NumPy "
         "and SciPy included)."
     )
+    if "yield_checks" in rows[0]:
+        checks = ", ".join(
+            f"{r['element_size_mm']:g} mm {r['yield_checks']} / {r['screened_solves']}"
+            for r in rows
+        )
+        notes += f" J2 checks run / contact solves the yield screen cleared: {checks}."
     print(body + notes)
     if args.write:
         title = f"Finite-element contact: {args.layout}, {material}"
