@@ -485,7 +485,7 @@ class ElasticPlasticShell:
         self._free = stiffness.dof_index.reshape(-1, 3) >= 0
         self.state = PlasticState.zero(n_e)
         # (the committed state, its K^-1 f_p): reused while no new plastic flow happens
-        self._state_load: tuple[PlasticState, np.ndarray] | None = None
+        self._state_load: tuple[PlasticState, np.ndarray, np.ndarray] | None = None
         self.stats = {
             "iterations": 0,
             "solves": 0,
@@ -706,6 +706,12 @@ class ElasticPlasticShell:
     def _residual_norm(self, force_n: np.ndarray) -> float:
         return float(np.linalg.norm(np.asarray(force_n).reshape(-1, 3)[self._free]))
 
+    def out_of_balance_n(self, f_new: np.ndarray, f_old: np.ndarray) -> float:
+        """The largest |f_p(new) - f_p(old)| over m time points (2-norm on the free dofs) [N]
+        of loads (m, n_nodes, 3)."""
+        diff = (f_new - f_old)[:, self._free]
+        return float(np.sqrt((diff * diff).sum(axis=1).max(initial=0.0)))
+
     def equilibrate(
         self,
         force_n: np.ndarray,
@@ -754,15 +760,18 @@ class ElasticPlasticShell:
         states: list[PlasticState],
         new: list[PlasticState],
         u_new: np.ndarray,
-    ) -> tuple[list[PlasticState], np.ndarray, np.ndarray]:
+        f_new: np.ndarray,
+    ) -> tuple[list[PlasticState], np.ndarray, np.ndarray, np.ndarray]:
         """The Anderson-mixed next iterate of the contact's plastic iteration: (states, their
-        K^-1 f_p (n_nodes, m, 3) [mm], the hex mask the mixing runs on).
+        K^-1 f_p (n_nodes, m, 3) [mm] and f_p (m, n_nodes, 3) [N], the hex mask the mixing
+        runs on).
 
         The fixed-point variable is the plastic strain of every time point on the hexes that
         carry any (outside them every iterate is zero there); the state's alpha does not enter
         the map (each return map starts from the committed state and the previous time point's
         new state), so the mixed states keep the new ones'. K^-1 f_p is linear in the plastic
-        strain: it is mixed along, with no solve. A mask that grows restarts the history.
+        strain: it is mixed along with f_p, with no solve. A mask that grows restarts the
+        history.
         """
         grown = self.state.plastic_hexes.copy()
         for st in new:
@@ -774,14 +783,14 @@ class ElasticPlasticShell:
         def stacked(sts):
             return np.concatenate([st.plastic_strain[mask].ravel() for st in sts])
 
-        x_next, (u_next,) = mixing.mix(stacked(states), stacked(new), (u_new,))
+        x_next, (u_next, f_next) = mixing.mix(stacked(states), stacked(new), (u_new, f_new))
         parts = x_next.reshape(len(new), -1)
         mixed = []
         for k, st in enumerate(new):
             eps = st.plastic_strain.copy()
             eps[mask] = parts[k].reshape(-1, 8, 6)
             mixed.append(PlasticState(eps, st.equivalent))
-        return mixed, u_next, mask
+        return mixed, u_next, f_next, mask
 
     def commit(self, state: PlasticState) -> None:
         """Make ``state`` the converged state the next load step starts from."""
@@ -792,17 +801,18 @@ class ElasticPlasticShell:
         of m displacement fields (n_nodes, m, 3)."""
         return np.einsum("ikj,ij->ki", u_mm[: len(normals)], normals)
 
-    def state_displacements(self, states: list[PlasticState]) -> np.ndarray:
-        """K^-1 f_p(eps_p) (n_nodes, m, 3) [mm] of m states (node-major, as the fields of the
-        check), one multi-RHS solve; the virgin state's is zero and the committed one's is
-        cached."""
+    def state_displacements(self, states: list[PlasticState]) -> tuple[np.ndarray, np.ndarray]:
+        """(K^-1 f_p(eps_p) (n_nodes, m, 3) [mm], node-major as the fields of the check, and
+        f_p(eps_p) (m, n_nodes, 3) [N]) of m states, one multi-RHS solve; the virgin state's
+        are zero and the committed one's are cached."""
         out = np.zeros((self.shell.n_nodes, len(states), 3))
+        f_p = np.zeros((len(states), self.shell.n_nodes, 3))
         todo = [k for k, st in enumerate(states) if not st.is_virgin]
         cached = self._state_load
         fresh = [k for k in todo if cached is None or states[k] is not cached[0]]
         for k in todo:
             if k not in fresh:
-                out[:, k] = cached[1]  # type: ignore[index]
+                out[:, k], f_p[k] = cached[1], cached[2]  # type: ignore[index]
         if fresh:
             # one state may stand for several time points: solve each distinct one once
             distinct: dict[int, int] = {}
@@ -812,18 +822,19 @@ class ElasticPlasticShell:
             loads = np.stack([self.plastic_load_n(states[k].plastic_strain) for k in keys])
             u = self.stiffness.solve_many(loads)
             self.stats["solves"] += len(keys)
-            by_id = {id(states[k]): u[n] for n, k in enumerate(keys)}
+            by_id = {id(states[k]): n for n, k in enumerate(keys)}
             for k in fresh:
-                out[:, k] = by_id[id(states[k])]
+                n = by_id[id(states[k])]
+                out[:, k], f_p[k] = u[n], loads[n]
                 if states[k] is self.state:
-                    self._state_load = (self.state, out[:, k].copy())
-        return out
+                    self._state_load = (self.state, u[n].copy(), loads[n].copy())
+        return out, f_p
 
     def cycle_step(
         self,
         u_mm: np.ndarray,
         states: list[PlasticState],
-    ) -> tuple[list[PlasticState], float]:
+    ) -> list[PlasticState]:
         """One initial-strain update of every time point of the cycle, in order.
 
         Args:
@@ -832,9 +843,9 @@ class ElasticPlasticShell:
             states: the current iterate's plastic state of each time point.
 
         Returns:
-            (the returned states, time point k from the new state of k - 1 and the first from
-            the committed state; the largest out-of-balance force |f_p(new) - f_p(old)| over
-            the time points (2-norm on the free dofs) [N]).
+            the returned states, time point k from the new state of k - 1 and the first from
+            the committed state (the out-of-balance force |f_p(new) - f_p(old)| follows from
+            the loads ``state_displacements`` makes of them).
         """
         prev = self.state
         # the time points before the first one that yields from the committed state keep it
@@ -843,7 +854,6 @@ class ElasticPlasticShell:
         yields = np.flatnonzero(excess > 0.0)
         first = int(yields[0]) if len(yields) else len(states)
         new: list[PlasticState] = []
-        worst = 0.0
         vm_max = float(vm_committed[:first].max()) if first else 0.0
         if first < len(states):
             upper = self._last_trial[0]  # type: ignore[index]  # trial_yield's centre bounds
@@ -862,13 +872,10 @@ class ElasticPlasticShell:
                 vm_max = max(vm_max, vm, float(vm_committed[k]))
                 if cand is None:
                     cand = prev  # no plastic flow at this time point: the same state object
-            if cand is not states[k]:  # f_p is linear: one load of the strain's change
-                diff = self.plastic_load_n(cand.plastic_strain - states[k].plastic_strain)
-                worst = max(worst, self._residual_norm(diff))
             new.append(cand)
             prev = cand
         self.max_von_mises_mpa = vm_max
-        return new, worst
+        return new
 
 
 def _or_zero(w: np.ndarray | None) -> np.ndarray | float:
@@ -929,7 +936,7 @@ def solve_contact_elastic_plastic(
     limit = plastic.max_iterations if max_iterations is None else int(max_iterations)
     screen = plastic.yield_screen(normals)
     states = [plastic.state] * n_t
-    u_p = plastic.state_displacements(states)
+    u_p, f_p = plastic.state_displacements(states)
     w_p = None if plastic.state.is_virgin else plastic.surface_normal_mm(u_p, normals)
     residual, change = math.inf, math.inf
     mixing = AndersonMixing(plastic.anderson_depth) if plastic.anderson_depth else None
@@ -946,13 +953,13 @@ def solve_contact_elastic_plastic(
         plastic.stats["solves"] += n_t
         if w_p is not None:  # some time point carries plastic strain: add its K^-1 f_p
             u += u_p
-        new, worst = plastic.cycle_step(u, states)
+        new = plastic.cycle_step(u, states)
         if it == 1 and screen is not None and all(st is plastic.state for st in new):
             # an exact check that found the committed state elastic: the screen's reference
             screen.set_reference(plastic.state, force, plastic.last_excess_bound_mpa())
         scale = max(float(np.max(np.linalg.norm(force, axis=1))), 1e-300)
-        residual = worst / scale
-        u_p = plastic.state_displacements(new)
+        u_p, f_new = plastic.state_displacements(new)
+        residual = plastic.out_of_balance_n(f_new, f_p) / scale
         w_new = None if all(st.is_virgin for st in new) else plastic.surface_normal_mm(u_p, normals)
         change = float(np.max(np.abs(_or_zero(w_new) - _or_zero(w_p))))
         logger.debug(
@@ -968,10 +975,10 @@ def solve_contact_elastic_plastic(
             plastic.commit(new[-1])
             return force, e, gap
         if mixing is not None and w_new is not None:
-            states, u_p, mask = plastic.mixed_iterate(mixing, mask, states, new, u_p)
+            states, u_p, f_p, mask = plastic.mixed_iterate(mixing, mask, states, new, u_p, f_new)
             w_p = plastic.surface_normal_mm(u_p, normals)
         else:
-            states, w_p = new, w_new
+            states, w_p, f_p = new, w_new, f_new
     raise PlasticityNotConvergedError(
         f"the FE contact with plasticity left an out-of-balance force of {residual:.3g} of the "
         f"load and a surface change of {change:.3g} mm after {limit} iterations (the cup may "

@@ -95,7 +95,7 @@ def test_the_return_map_on_the_hexes_that_can_flow_equals_the_full_one():
     force, _, _ = model.solve_arrays(h, 1.2 * load)  # and more load: more flow from it
     pl = model.plastic
     u = pl.stiffness.solve_surface_normal(force, model.mesh.normals)
-    u += pl.state_displacements([pl.state] * len(load))
+    u += pl.state_displacements([pl.state] * len(load))[0]
     excess, _ = pl.trial_yield(u, pl.state)
     upper = pl._last_trial[0]
     k = int(np.argmax(excess))
