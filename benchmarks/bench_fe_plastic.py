@@ -123,6 +123,7 @@ def main() -> None:
         )
         print(lines[-1], flush=True)  # noqa: T201
     if not args.skip_runs:
+        full_run(2.0, {}, 500_000)  # compiles the loop's kernels before the timed runs
         lines += [
             "",
             f"Full runs to {args.cycles:,} cycles at {args.size:g} mm, 6 layers (set-up included):",
