@@ -512,18 +512,17 @@ class ElasticPlasticShell:
         assemble_plastic_load(self._hexes, self._grad, self._weight, eps, *self.lame, active, force)
         return force
 
-    def return_map(self, u_mm: np.ndarray, start: PlasticState) -> tuple[PlasticState, float]:
-        """Plastic state after the strain of u_mm, returned from ``start``, and the largest
-        trial von Mises stress [MPa]. The stresses stay in ``last_stress_mpa``."""
-        n_e = self.shell.n_elements
-        u = np.ascontiguousarray(u_mm, dtype=np.float64)
-        compute_gauss_strain(u, self._hexes, self._grad, self._strain)
-        eps_p, alpha = np.empty((n_e, 8, 6)), np.empty((n_e, 8))
-        stress, vm_trial = np.empty((n_e, 8, 6)), np.empty((n_e, 8))
+    def _radial_return(self, u_mm, hexes, grad, plastic_strain, equivalent, strain):
+        """The strain and return-map kernels on one set of hexes' arrays (all of them, or a
+        gathered subset): (eps_p, alpha, stress, trial von Mises stress) per Gauss point."""
+        n = len(hexes)
+        compute_gauss_strain(np.ascontiguousarray(u_mm, dtype=np.float64), hexes, grad, strain)
+        eps_p, alpha = np.empty((n, 8, 6)), np.empty((n, 8))
+        stress, vm_trial = np.empty((n, 8, 6)), np.empty((n, 8))
         return_map_j2(
-            self._strain,
-            start.plastic_strain,
-            start.equivalent,
+            strain,
+            plastic_strain,
+            equivalent,
             *self.lame,
             self.yield_stress_mpa,
             self.hardening_modulus_mpa,
@@ -532,8 +531,16 @@ class ElasticPlasticShell:
             stress,
             vm_trial,
         )
+        return eps_p, alpha, stress, vm_trial
+
+    def return_map(self, u_mm: np.ndarray, start: PlasticState) -> tuple[PlasticState, float]:
+        """Plastic state after the strain of u_mm, returned from ``start``, and the largest
+        trial von Mises stress [MPa]. The stresses stay in ``last_stress_mpa``."""
+        eps_p, alpha, stress, vm_trial = self._radial_return(
+            u_mm, self._hexes, self._grad, start.plastic_strain, start.equivalent, self._strain
+        )
         self.last_stress_mpa = stress
-        vm = float(vm_trial.max()) if n_e else 0.0
+        vm = float(vm_trial.max()) if len(vm_trial) else 0.0
         return PlasticState(eps_p, alpha), vm
 
     def _return_map_hexes(
@@ -543,29 +550,14 @@ class ElasticPlasticShell:
         state, or None when nothing flows; the largest trial von Mises stress on them)."""
         if len(hexes) == 0:
             return None, 0.0
-        u = np.ascontiguousarray(u_mm, dtype=np.float64)
-        n = len(hexes)
-        strain = np.empty((n, 8, 6))
-        compute_gauss_strain(
-            u,
+        alpha_old = np.ascontiguousarray(start.equivalent[hexes])
+        eps_p, alpha, _, vm_trial = self._radial_return(
+            u_mm,
             np.ascontiguousarray(self._hexes[hexes]),
             np.ascontiguousarray(self._grad[hexes]),
-            strain,
-        )
-        eps_p, alpha = np.empty((n, 8, 6)), np.empty((n, 8))
-        stress, vm_trial = np.empty((n, 8, 6)), np.empty((n, 8))
-        alpha_old = np.ascontiguousarray(start.equivalent[hexes])
-        return_map_j2(
-            strain,
             np.ascontiguousarray(start.plastic_strain[hexes]),
             alpha_old,
-            *self.lame,
-            self.yield_stress_mpa,
-            self.hardening_modulus_mpa,
-            eps_p,
-            alpha,
-            stress,
-            vm_trial,
+            np.empty((len(hexes), 8, 6)),
         )
         vm = float(vm_trial.max())
         if np.array_equal(alpha, alpha_old):
