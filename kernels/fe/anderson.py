@@ -41,13 +41,16 @@ class AndersonMixing:
         r = g - x
         if self._r and float(r @ r) > float(self._r[-1] @ self._r[-1]):
             self.reset()
+        # copies: the history must not change when the caller updates its arrays in place
+        g = g.copy()
+        riders = tuple(rider.copy() for rider in riders)
         self._g.append(g)
         self._r.append(r)
         self._riders.append(riders)
         if len(self._g) > self.depth + 1:
             del self._g[0], self._r[0], self._riders[0]
         if len(self._g) == 1:
-            return g, riders
+            return g.copy(), tuple(rider.copy() for rider in riders)
         d_r = np.stack([b - a for a, b in zip(self._r[:-1], self._r[1:], strict=True)], axis=1)
         gamma, *_ = np.linalg.lstsq(d_r, r, rcond=None)
         x_next = g.copy()

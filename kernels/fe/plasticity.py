@@ -495,6 +495,7 @@ class ElasticPlasticShell:
         }
         self._screen_wanted = bool(screen) and stiffness.backend == "circulant" and shell.revolved
         self._screen: YieldScreen | None = None
+        self._screen_normals: np.ndarray | None = None
         # the last ``trial_yield``'s (upper bounds, evaluated pairs, their excess)
         self._last_trial: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self.max_von_mises_mpa = 0.0
@@ -667,7 +668,8 @@ class ElasticPlasticShell:
         (not revolved, or ``screen=False``)."""
         if not self._screen_wanted:
             return None
-        if self._screen is None:
+        if self._screen is None or self._screen_normals is not normals:
+            self._screen_normals = normals  # the influence is that of forces along these
             self._screen = YieldScreen(
                 self.shell,
                 lambda p: self.elastic_von_mises(self.stiffness.solve_surface_normal(p, normals)),

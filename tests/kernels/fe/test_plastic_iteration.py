@@ -8,7 +8,10 @@ references that do without the speed-ups.
    point the plain one reaches with a 1000x tighter tolerance, within the default tolerance's
    own error, in fewer iterations.
 3. The return map restricted to the hexes that can flow (plastic ones and those whose centre
-   bound reaches sigma_y) returns the same state as the return map over every hex.
+   bound reaches sigma_y) returns the same state as the return map over every hex: for one
+   time point from the committed state, and over solves that yield and go on yielding (the
+   chained time points, k from the new state of k - 1) against a run whose cycle step uses the
+   full return map.
 """
 
 import dataclasses
@@ -92,7 +95,7 @@ def test_the_return_map_on_the_hexes_that_can_flow_equals_the_full_one():
     model = _thin_cup(5)
     h = np.zeros(model.mesh.n_nodes)
     model.solve_arrays(h, load)  # a committed state with plastic strain
-    force, _, _ = model.solve_arrays(h, 1.2 * load)  # and more load: more flow from it
+    force, _, _ = model.solve_arrays(h, 1.2 * load)  # a solve that flows from it
     pl = model.plastic
     u = pl.stiffness.solve_surface_normal(force, model.mesh.normals)
     u += pl.state_displacements([pl.state] * len(load))[0]
@@ -107,3 +110,33 @@ def test_the_return_map_on_the_hexes_that_can_flow_equals_the_full_one():
     part, _ = pl._return_map_hexes(u[:, k], pl.state, hexes)
     np.testing.assert_array_equal(part.plastic_strain, full.plastic_strain)
     np.testing.assert_array_equal(part.equivalent, full.equivalent)
+
+
+@pytest.mark.usefixtures("taichi_arch")
+def test_cycle_steps_on_the_hexes_that_can_flow_equal_full_return_maps(monkeypatch):
+    from hipwear.kernels.fe.plasticity import ElasticPlasticShell
+
+    load = twin_peak_load_n(16, 60.0)
+
+    def run():
+        model = _thin_cup(5)
+        h = np.zeros(model.mesh.n_nodes)
+        out = []
+        for scale in (1.0, 1.2, 1.4):  # each solve flows further from the last one's state
+            force, _, _ = model.solve_arrays(h, scale * load)
+            out.append((force, model.plastic.state.equivalent.copy()))
+        return out
+
+    restricted = run()
+
+    def full(self, u_mm, start, hexes):  # the return map over every hex, as before
+        cand, vm = self.return_map(u_mm, start)
+        return (None if np.array_equal(cand.equivalent, start.equivalent) else cand), vm
+
+    monkeypatch.setattr(ElasticPlasticShell, "_return_map_hexes", full)
+    reference = run()
+    assert reference[-1][1].max() > reference[0][1].max() > 0.0  # it went on yielding
+    for (f_r, a_r), (f_f, a_f) in zip(restricted, reference, strict=True):
+        # equal to the round-off of the plastic load's parallel sums (their order varies)
+        np.testing.assert_allclose(f_r, f_f, rtol=0.0, atol=1e-9 * f_f.max())
+        np.testing.assert_allclose(a_r, a_f, rtol=0.0, atol=1e-9 * a_f.max())
