@@ -106,7 +106,7 @@ def test_screened_solves_equal_checked_solves(outer_mm, inclination_deg, yields)
             _assert_same(x, y)
     assert c_stats["screened_passes"] == 0
     if not yields:
-        assert s_stats["screened_passes"] >= 4  # every solve after the first two
+        assert s_stats["screened_passes"] >= 4  # measured 5: every solve after the first
     assert (s_stats["plastic_passes"] > 0) == yields
     assert (checked[-1][3].max() > 0.0) == yields
 
