@@ -496,8 +496,9 @@ class ElasticPlasticShell:
         self._screen_wanted = bool(screen) and stiffness.backend == "circulant" and shell.revolved
         self._screen: YieldScreen | None = None
         self._screen_normals: np.ndarray | None = None
-        # the last ``trial_yield``'s (upper bounds, evaluated pairs, their excess)
-        self._last_trial: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        # the last ``trial_yield``'s (upper bounds, evaluated pairs, their excess, the bounds'
+        # round-off slack)
+        self._last_trial: tuple[np.ndarray, np.ndarray, np.ndarray, float] | None = None
         self.max_von_mises_mpa = 0.0
         self.bounded_fraction = 0.0
         self.last_stress_mpa = np.zeros((n_e, 8, 6))
@@ -621,7 +622,7 @@ class ElasticPlasticShell:
             vm_p,
         )
         self.bounded_fraction = 1.0 - len(pairs) / (n_e * m)
-        self._last_trial = (upper, pairs, excess_p)
+        self._last_trial = (upper, pairs, excess_p, slack)
         excess, vm = np.full(m, -math.inf), np.zeros(m)
         np.maximum.at(excess, pairs[:, 1], excess_p)
         np.maximum.at(vm, pairs[:, 1], vm_p)
@@ -634,7 +635,7 @@ class ElasticPlasticShell:
         (alpha = 0 there)."""
         if self._last_trial is None:
             raise RuntimeError("no trial_yield has run")
-        upper, pairs, excess_p = self._last_trial
+        upper, pairs, excess_p, _ = self._last_trial
         bound = upper - self.yield_stress_mpa
         bound[pairs[:, 0], pairs[:, 1]] = excess_p
         return bound
@@ -849,11 +850,8 @@ class ElasticPlasticShell:
         first = int(yields[0]) if len(yields) else len(states)
         new: list[PlasticState] = []
         vm_max = float(vm_committed[:first].max()) if first else 0.0
-        if first < len(states):
-            upper = self._last_trial[0]  # type: ignore[index]  # trial_yield's centre bounds
-            slack = 1e-9 * self.yield_stress_mpa + 1e-12 * np.abs(upper[np.isfinite(upper)]).max(
-                initial=0.0
-            )
+        if first < len(states):  # trial_yield's centre bounds and their round-off slack
+            upper, _, _, slack = self._last_trial  # type: ignore[misc]
         for k in range(len(states)):
             cand = prev
             if k >= first:
