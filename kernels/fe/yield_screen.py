@@ -45,9 +45,6 @@ class YieldScreen:
             each hex's Gauss points of the elastic field of those normal surface forces from
             the virgin state (``ElasticPlasticShell.elastic_von_mises``).
         yield_stress_mpa: sigma_y [MPa] (sets the round-off slack).
-
-    Attributes:
-        nbytes: memory held by the influence [B].
     """
 
     def __init__(
@@ -67,12 +64,6 @@ class YieldScreen:
         self._a_hat: np.ndarray | None = None  # (harmonics, layer row, ring) complex
         self._a_pole: np.ndarray | None = None  # (azimuth, layer row) [MPa/N]
         self._reference: tuple[object, np.ndarray, np.ndarray] | None = None
-
-    @property
-    def nbytes(self) -> int:
-        if self._a_hat is None or self._a_pole is None:
-            return 0
-        return int(self._a_hat.nbytes + self._a_pole.nbytes)
 
     def _hex_order(self, per_hex: np.ndarray) -> np.ndarray:
         """(n_e, ...) in hex order -> (azimuth, layer row, ...), the convolution's order."""
@@ -98,9 +89,6 @@ class YieldScreen:
         (n_t, n_surf) [N] and its per-(hex, time point) excess bound E (n_e, n_t) [MPa]."""
         force = np.array(force_n, dtype=np.float64)
         self._reference = (state, force, self._hex_order(np.asarray(excess_mpa, np.float64)))
-
-    def forget(self) -> None:
-        self._reference = None
 
     def bound_mpa(self, force_change_n: np.ndarray) -> np.ndarray:
         """(a |dP|) in the convolution's order, (azimuth, layer row, n_t) [MPa], for force
