@@ -91,7 +91,7 @@ class JobsMixin(KeysMixin):
         except IntegrityError:
             if idempotency is None:
                 raise
-            return self._replay(owner, idempotency[0]), True
+            return self._replay(owner, idempotency[0], "job", idempotency[1]), True
         return job_id, False
 
     def get_job(self, job_id: str, owner: str | None = None) -> JobRecord:
@@ -191,30 +191,30 @@ class JobsMixin(KeysMixin):
             )
 
     def request_cancel(self, job_id: str, owner: str | None = None) -> JobRecord:
-        """Cancel a queued job at once; ask a running one to stop at its next update.
+        """Cancel a queued job at once; ask a running one to stop at its next update. A job
+        already cancelled is returned as it is: cancelling is idempotent.
 
         Raises:
             JobNotFoundError: no such job (for this owner).
-            JobConflictError: the job has already finished.
+            JobConflictError: the job has already succeeded or failed.
         """
         self.get_job(job_id, owner)
         now = time.time()
         with self._write() as conn:
-            done = conn.execute(
+            taken = conn.execute(
                 update(jobs)
                 .where(and_(jobs.c.id == job_id, jobs.c.status == JobStatus.queued))
                 .values(status=JobStatus.cancelled, cancel_requested=True, finished_at=now)
             ).rowcount
-            if not done:
-                conn.execute(
+            if not taken:
+                taken = conn.execute(
                     update(jobs)
                     .where(and_(jobs.c.id == job_id, jobs.c.status == JobStatus.running))
                     .values(cancel_requested=True)
-                )
+                ).rowcount
         job = self.get_job(job_id, owner)
-        if job.status in (JobStatus.succeeded, JobStatus.failed) or (
-            job.status is JobStatus.cancelled and not job.cancel_requested
-        ):
+        if not taken and job.status is not JobStatus.cancelled:
+            # a cancelled job answers as the cancel did (a retried DELETE does not fail)
             raise JobConflictError(
                 job_id, f"Job {job_id} has already finished as {job.status.value!r}."
             )

@@ -11,7 +11,7 @@ import time
 from sqlalchemy import and_, insert, select
 from sqlalchemy.engine import Connection
 
-from ..errors import JobConflictError
+from ..errors import IdempotencyKeyError, JobConflictError
 from .engine import StoreBase
 from .records import IdempotencyRecord
 from .tables import idempotency
@@ -47,9 +47,18 @@ class KeysMixin(StoreBase):
             )
         return IdempotencyRecord(**row) if row else None
 
-    def _replay(self, owner: str | None, key: str) -> str:
-        """The target of an earlier request with ``key`` (after an insert hit the key)."""
+    def _replay(self, owner: str | None, key: str, kind: str, digest: str) -> str:
+        """The target of an earlier request with ``key`` (after an insert hit the key).
+
+        The earlier request must be this one: a concurrent twin with another body (or of
+        another kind) that won the insert makes this one a reuse of the key, never a replay.
+
+        Raises:
+            IdempotencyKeyError: the key was recorded for a different request.
+        """
         first = self.find_idempotent(owner, key)
         if first is None:  # the integrity error was not the key's
             raise JobConflictError(key, f"Could not record Idempotency-Key {key!r}.")
+        if first.kind != kind or first.request_hash != digest:
+            raise IdempotencyKeyError(key, f"was already used for a different {first.kind} request")
         return first.target_id

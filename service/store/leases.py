@@ -13,7 +13,7 @@ import secrets
 import time
 from typing import Any
 
-from sqlalchemy import ColumnElement, and_, func, insert, or_, select, update
+from sqlalchemy import ColumnElement, and_, case, func, insert, literal, or_, select, update
 
 from hipwear.schemas import JobStatus
 
@@ -173,8 +173,17 @@ class LeasesMixin(StoreBase):
             LeaseLostError: the lease was taken over; nothing was written.
         """
         now = time.time()
+        final: Any = status
+        if status is JobStatus.succeeded:
+            # a cancel accepted while the last update ran wins: the client that got
+            # ``cancel_requested: true`` sees ``cancelled``, with the whole result kept
+            status_type = jobs.c.status.type
+            final = case(
+                (jobs.c.cancel_requested.is_(True), literal(JobStatus.cancelled, status_type)),
+                else_=literal(JobStatus.succeeded, status_type),
+            )
         values: dict[str, Any] = {
-            "status": status,
+            "status": final,
             "finished_at": now,
             "lease_token": None,
             "lease_expires_at": None,

@@ -61,7 +61,7 @@ class SweepsMixin(KeysMixin):
         except IntegrityError:
             if idempotency is None:
                 raise
-            return self._replay(owner, idempotency[0]), [], True
+            return self._replay(owner, idempotency[0], "sweep", idempotency[1]), [], True
         return sweep_id, job_ids, False
 
     def get_sweep(self, sweep_id: str, owner: str | None = None) -> SweepRecord:
