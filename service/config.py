@@ -14,6 +14,17 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+#: The names of this machine's loopback interface, which the API answers to by default.
+LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1")
+#: Bind addresses that mean every interface (no name of their own to allow).
+WILDCARD_ADDRESSES = ("0.0.0.0", "::", "")
+
+
+def _host_name(host: str) -> str:
+    """``host`` as a Host header's name part compares: lower case, no brackets, no final dot."""
+    name = host.strip().lower().rstrip(".")
+    return name[1:-1] if name.startswith("[") and name.endswith("]") else name
+
 
 class Settings(BaseSettings):
     """All service configuration. Every field is also an environment variable ``HIPWEAR_<NAME>``."""
@@ -169,6 +180,16 @@ class Settings(BaseSettings):
             "to bind e.g. 0.0.0.0 unless AUTH_TOKENS is set."
         ),
     )
+    allowed_hosts: Annotated[list[str], NoDecode] = Field(
+        default_factory=lambda: list(LOOPBACK_NAMES),
+        description=(
+            "Host names (comma separated) the API answers to; a request whose Host header names "
+            "another gets 400, so a web page that rebinds its own name to this machine's address "
+            "cannot reach the API (DNS rebinding). Default: the loopback names, plus HOST when "
+            "it is a specific address. `*` accepts any host: only behind auth or a proxy that "
+            "checks Host itself."
+        ),
+    )
     host: str = Field("127.0.0.1", description="Address uvicorn binds.")
     port: int = Field(8000, ge=0, le=65535, description="Port uvicorn binds.")
     test_update_delay_s: float = Field(
@@ -180,7 +201,7 @@ class Settings(BaseSettings):
         ),
     )
 
-    @field_validator("auth_tokens", "admin_tokens", mode="before")
+    @field_validator("auth_tokens", "admin_tokens", "allowed_hosts", mode="before")
     @classmethod
     def _split_tokens(cls, value: object) -> object:
         if isinstance(value, str):
@@ -197,6 +218,17 @@ class Settings(BaseSettings):
             if url.startswith(prefix):
                 return "postgresql+psycopg://" + url[len(prefix) :]
         return url
+
+    @property
+    def host_names(self) -> frozenset[str]:
+        """The Host names requests may carry (lower case, no port): ``allowed_hosts``, and the
+        bind address when it is a specific one; ``{"*"}`` for any."""
+        names = {_host_name(h) for h in self.allowed_hosts}
+        if "*" in names:
+            return frozenset({"*"})
+        if self.host not in WILDCARD_ADDRESSES:
+            names.add(_host_name(self.host))
+        return frozenset(names)
 
     @property
     def queue_file(self) -> Path:

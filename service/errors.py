@@ -14,7 +14,7 @@ from typing import Any
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
-from sqlalchemy.exc import SQLAlchemyError
+from sqlalchemy.exc import DataError, SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from hipwear.schemas.api import Problem
@@ -165,10 +165,14 @@ def problem(
     return JSONResponse(body, status_code=status, media_type=PROBLEM_MEDIA_TYPE, headers=headers)
 
 
-def render_value(value: Any, limit: int = 200) -> Any:
+#: Containers nested deeper than this are shown as "..." in an error's echo of the input.
+RENDER_DEPTH = 8
+
+
+def render_value(value: Any, limit: int = 200, depth: int = 0) -> Any:
     """``value`` as something JSON can always carry: non-finite floats as their names, lone
-    surrogates escaped, long strings and containers cut. Errors echo user input through this,
-    so no value, however odd, can make an error response fail to render."""
+    surrogates escaped, long strings, containers and deep nesting cut. Errors echo user input
+    through this, so no value, however odd, can make an error response fail to render."""
     if value is None or isinstance(value, bool | int):
         if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**300:
             return str(value)[:40] + "..."
@@ -184,8 +188,10 @@ def render_value(value: Any, limit: int = 200) -> Any:
     if isinstance(value, str):
         text = value.encode("utf-8", "backslashreplace").decode("utf-8")
         return text if len(text) <= limit else text[:limit] + "..."
+    if isinstance(value, list | tuple | dict) and depth >= RENDER_DEPTH:
+        return "..."
     if isinstance(value, list | tuple):
-        items = [render_value(v, limit) for v in value[:20]]
+        items = [render_value(v, limit, depth + 1) for v in value[:20]]
         return items + ["..."] if len(value) > 20 else items
     if isinstance(value, dict):
         out = {}
@@ -193,7 +199,7 @@ def render_value(value: Any, limit: int = 200) -> Any:
             if j == 20:
                 out["..."] = "..."
                 break
-            out[str(render_value(str(k), limit))] = render_value(v, limit)
+            out[str(render_value(str(k), limit))] = render_value(v, limit, depth + 1)
         return out
     return render_value(str(value), limit)
 
@@ -232,7 +238,19 @@ async def _on_service_error(request: Request, exc: WearServiceError) -> JSONResp
 
 
 async def _on_storage_error(request: Request, exc: SQLAlchemyError) -> JSONResponse:
-    """A store fault the route did not expect: 503, without SQL, parameters or tokens."""
+    """A store fault the route did not expect: 503, without SQL, parameters or tokens.
+
+    A value the database refuses (``DataError``: a string it cannot hold, a number out of its
+    column's range) is the request's fault, not an outage: 422, so a client never retries it
+    forever. The edge guard refuses the known cases first (NUL in a string); this is the net."""
+    if isinstance(exc, DataError):
+        logger.warning("store refused a value on %s %s", request.method, request.url.path)
+        return problem(
+            422,
+            "Invalid request",
+            "The store refused a value of this request (a string or number it cannot hold).",
+            request.url.path,
+        )
     logger.error("store error on %s %s: %s", request.method, request.url.path, type(exc).__name__)
     store = getattr(request.app.state, "store", None)
     if store is not None:

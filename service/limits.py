@@ -11,6 +11,15 @@
   the value as the text it was sent as. Such values cannot be rendered back in a JSON error,
   stored or simulated, so they never reach validation.
 
+It refuses, before anything else, a request whose ``Host`` header names a host the service is
+not meant to be reached by (400): with auth off, a web page that rebinds its own DNS name to
+127.0.0.1 would otherwise reach the API from the user's browser (DNS rebinding). It refuses
+JSON nested deeper than ``MAX_DEPTH`` (400: no spec is nested more than a few levels, and deep
+trees make every later step, the error rendering included, recurse) and strings holding NUL
+(422: PostgreSQL cannot store them, and the same body must get the same answer on every store).
+
+Every response carries ``X-Content-Type-Options: nosniff``.
+
 It also turns an exception that escapes the app into a 500 problem document *without*
 re-raising, so uvicorn keeps the keep-alive connection: one bad request never resets the next.
 """
@@ -29,6 +38,9 @@ logger = logging.getLogger(__name__)
 
 _BODY_METHODS = {"POST", "PUT", "PATCH"}
 _SURROGATE = re.compile("[\ud800-\udfff]")
+#: Deepest nesting of arrays and objects a body may have (a job spec has about 5 levels).
+MAX_DEPTH = 32
+_NOSNIFF = (b"x-content-type-options", b"nosniff")
 
 
 class _NotJsonNumber:
@@ -71,7 +83,9 @@ def strict_json_errors(body: bytes) -> tuple[int, str, list[dict[str, Any]]] | N
             [],
         )
     except RecursionError:
-        return 400, "The request body is nested too deeply.", []
+        return 400, f"The request body is nested deeper than {MAX_DEPTH} levels.", []
+    if _depth(tree) > MAX_DEPTH:
+        return 400, f"The request body is nested deeper than {MAX_DEPTH} levels.", []
     errors: list[dict[str, Any]] = []
     _walk(tree, "body", errors)
     if not errors:
@@ -79,6 +93,30 @@ def strict_json_errors(body: bytes) -> tuple[int, str, list[dict[str, Any]]] | N
     first = errors[0]
     detail = f"{first['loc']}: {first['msg']} (got {first['value']})."
     return 422, detail, errors
+
+
+def _depth(tree: Any) -> int:
+    """How deeply ``tree`` nests arrays and objects, counted without recursion."""
+    deepest = 0
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            deepest = max(deepest, depth)
+            if depth > MAX_DEPTH:
+                break
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((child, depth + 1) for child in children)
+    return deepest
+
+
+def _string_error(text: str) -> str | None:
+    """Why a JSON string cannot be taken, or None."""
+    if _SURROGATE.search(text):
+        return "holds a lone UTF-16 surrogate, which is not a character"
+    if "\x00" in text:
+        return "holds a NUL character (\\u0000), which text fields cannot keep"
+    return None
 
 
 def _walk(node: Any, loc: str, errors: list[dict[str, Any]], depth: int = 0) -> None:
@@ -94,21 +132,17 @@ def _walk(node: Any, loc: str, errors: list[dict[str, Any]], depth: int = 0) -> 
             }
         )
     elif isinstance(node, str):
-        if _SURROGATE.search(node):
-            errors.append(
-                {
-                    "loc": loc,
-                    "msg": "holds a lone UTF-16 surrogate, which is not a character",
-                    "value": render_value(node),
-                }
-            )
+        why = _string_error(node)
+        if why:
+            errors.append({"loc": loc, "msg": why, "value": render_value(node)})
     elif isinstance(node, dict):
         for key, value in node.items():
-            if _SURROGATE.search(key):
+            why = _string_error(key)
+            if why:
                 errors.append(
                     {
                         "loc": f"{loc}.{render_value(key)}",
-                        "msg": "key holds a lone UTF-16 surrogate, which is not a character",
+                        "msg": f"key {why}",
                         "value": render_value(key),
                     }
                 )
@@ -126,18 +160,52 @@ def _is_json(content_type: str) -> bool:
     )
 
 
-class RequestGuard:
-    """Body size, media type and strict JSON at the edge; 500s that keep the connection."""
+def host_name(header: str) -> str:
+    """The name part of a ``Host`` header: lower case, without port, brackets or final dot."""
+    value = header.strip().lower()
+    if value.startswith("["):  # an IPv6 literal, "[::1]:8000"
+        end = value.find("]")
+        name = value[1:end] if end > 0 else value
+    else:
+        head, sep, port = value.rpartition(":")
+        name = head if sep and port.isdigit() and ":" not in head else value
+    return name.rstrip(".")
 
-    def __init__(self, app, max_bytes: int) -> None:
+
+class RequestGuard:
+    """Host, body size, media type and strict JSON at the edge; 500s that keep the connection."""
+
+    def __init__(self, app, max_bytes: int, hosts: frozenset[str] = frozenset({"*"})) -> None:
         self.app = app
         self.max_bytes = max_bytes
+        self.hosts = hosts
 
-    async def __call__(self, scope, receive, send) -> None:
+    async def __call__(self, scope, receive, server_send) -> None:
         if scope["type"] != "http":
-            await self.app(scope, receive, send)
+            await self.app(scope, receive, server_send)
             return
+
+        async def send(message):  # every answer, the guard's own included, gets nosniff
+            if message["type"] == "http.response.start":
+                headers = list(message.get("headers", ()))
+                if not any(name.lower() == _NOSNIFF[0] for name, _ in headers):
+                    message = {**message, "headers": [*headers, _NOSNIFF]}
+            await server_send(message)
+
         headers = dict(scope.get("headers", ()))
+        if "*" not in self.hosts:
+            raw = headers.get(b"host", b"").decode("latin-1")
+            if host_name(raw) not in self.hosts:
+                shown = render_value(raw, 80) if raw else "none"
+                await _problem(
+                    scope,
+                    send,
+                    400,
+                    "Bad request",
+                    f"The Host header names {shown!r}, which this service does not answer to "
+                    "(HIPWEAR_ALLOWED_HOSTS lists the names it does).",
+                )
+                return
         length = headers.get(b"content-length")
         if length is not None:
             try:

@@ -72,7 +72,9 @@ def create_app(settings: Settings | None = None, *, reaper: bool = True) -> Fast
     app.state.reaper = thread
     if not open_docs:
         _token_only_openapi(app)
-    app.add_middleware(RequestGuard, max_bytes=settings.max_request_bytes)
+    app.add_middleware(
+        RequestGuard, max_bytes=settings.max_request_bytes, hosts=settings.host_names
+    )
     install_handlers(app)
     app.include_router(jobs.router)
     app.include_router(sweeps.router)

@@ -225,7 +225,7 @@ def make_client():
     clients = []
 
     def make(settings, **kwargs):
-        client = TestClient(create_app(settings, **kwargs))
+        client = TestClient(create_app(settings, **kwargs), base_url="http://127.0.0.1")
         client.__enter__()
         clients.append(client)
         return client

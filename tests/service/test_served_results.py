@@ -59,7 +59,7 @@ def served(tmp_path_factory, request):
     tmp = tmp_path_factory.mktemp("served")
     backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
     procs = Processes(tmp)
-    client = TestClient(create_app(backend.settings()))
+    client = TestClient(create_app(backend.settings()), base_url="http://127.0.0.1")
     client.__enter__()
     try:
         procs.worker(backend)
