@@ -464,24 +464,33 @@ def clearance_figure(
     return fig
 
 
+def literal(text: str) -> str:
+    """User text (a sweep's name, its grid values) as matplotlib draws it, letter for letter:
+    every ``$`` escaped, so nothing a user typed is parsed as math text (``$\\frac{$`` would
+    make the figure fail to draw)."""
+    return text.replace("$", r"\$")
+
+
 def sweep_figure(
     lines: Mapping[str, Iterable[tuple[float, float]]],
     x_label: str,
     y_label: str,
     title: str = "",
 ) -> Figure:
-    """One line per label through its (x, y) points (sorted by x); y None points are left out."""
+    """One line per label through its (x, y) points (sorted by x); y None points are left out.
+
+    ``title`` and the labels of ``lines`` are user text, drawn literally (``literal``)."""
     with _style():
         fig, ax = _new()
         for label, xy in lines.items():
             pts = sorted((float(x), float(y)) for x, y in xy if y is not None)
             if pts:
                 arr = np.array(pts)
-                ax.plot(arr[:, 0], arr[:, 1], "-o", label=label or None)
+                ax.plot(arr[:, 0], arr[:, 1], "-o", label=literal(label) or None)
         ax.set_xlabel(x_label)
         ax.set_ylabel(y_label)
         if title:
-            ax.set_title(title)
+            ax.set_title(literal(title))
         if any(label for label in lines):
             ax.legend()
     return fig

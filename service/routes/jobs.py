@@ -26,7 +26,7 @@ from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE, SUBMIT_ERRORS, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
-from ..plot_kinds import FORMATS, KINDS
+from ..plot_kinds import FORMATS, KINDS, figure_headers
 from ..store import JobRecord, Store, StoredResult
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
@@ -376,5 +376,5 @@ def get_plot(
     return Response(
         data,
         media_type=FORMATS[format],
-        headers={"Content-Disposition": f'inline; filename="{job_id}-{kind}.{format}"'},
+        headers=figure_headers(f"{job_id}-{kind}.{format}"),
     )

@@ -19,6 +19,7 @@ from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE as PROBLEM
 from ..errors import SUBMIT_ERRORS, JobConflictError, SpecRejectedError
+from ..plot_kinds import figure_headers
 from ..store import Series, Store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
@@ -312,5 +313,5 @@ def get_sweep_plot(
     return Response(
         plots.figure_bytes(fig, format),
         media_type=PLOT_MEDIA[format],
-        headers={"Content-Disposition": f'inline; filename="{sweep_id}-{metric}.{format}"'},
+        headers=figure_headers(f"{sweep_id}-{metric}.{format}"),
     )
