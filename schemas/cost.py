@@ -285,16 +285,29 @@ def fe_counts(
 
 
 # -------------------------------------------------------------------------- candidates
-def _cap_integrals(x0: float, beta: float, rings: int = 256) -> tuple[float, float, float]:
-    """Over the unit hemisphere z >= 0 and the part where cos(gamma) > x0, gamma the angle to a
-    direction at polar angle beta: (area, int cos(gamma) dA, int cos(gamma)^2 dA)."""
-    cb, sb = math.cos(beta), math.sin(beta)
+@functools.lru_cache(maxsize=4)
+def _rings(rings: int) -> tuple[tuple[float, float, float], ...]:
+    """(cos, sin, weight 2 sin dtheta) of the midpoint polar angles of ``rings`` rings over the
+    unit hemisphere, computed once."""
     d_theta = 0.5 * math.pi / rings
-    area = i1 = i2 = 0.0
+    out = []
     for k in range(rings):
         theta = (k + 0.5) * d_theta
         st = math.sin(theta)
-        a, b = math.cos(theta) * cb, st * sb
+        out.append((math.cos(theta), st, 2.0 * st * d_theta))
+    return tuple(out)
+
+
+def _cap_integrals(x0: float, beta: float, rings: int = 256) -> tuple[float, float, float]:
+    """Over the unit hemisphere z >= 0 and the part where cos(gamma) > x0, gamma the angle to a
+    direction at polar angle beta: (area, int cos(gamma) dA, int cos(gamma)^2 dA).
+
+    Each ring theta holds the azimuths |phi| < phi_0 with cos(theta) cos(beta) + sin(theta)
+    sin(beta) cos(phi) > x0, integrated in closed form over phi; a midpoint rule over theta."""
+    cb, sb = math.cos(beta), math.sin(beta)
+    area = i1 = i2 = 0.0
+    for ct, st, w in _rings(rings):
+        a, b = ct * cb, st * sb
         if b <= 1e-15:
             phi = math.pi if a > x0 else 0.0
         else:
@@ -302,11 +315,37 @@ def _cap_integrals(x0: float, beta: float, rings: int = 256) -> tuple[float, flo
         if phi == 0.0:
             continue
         s1, s2 = math.sin(phi), math.sin(2.0 * phi)
-        w = 2.0 * st * d_theta
         area += w * phi
         i1 += w * (a * phi + b * s1)
         i2 += w * (a * a * phi + 2.0 * a * b * s1 + b * b * (0.5 * phi + 0.25 * s2))
     return area, i1, i2
+
+
+def _bracketed_root(f: Any, lo: float, hi: float, rtol: float = 1e-13) -> float:
+    """The root of an increasing ``f`` with f(lo) < 0 < f(hi), by the Illinois variant of
+    regula falsi: superlinear (about 10 evaluations to ``rtol`` where bisection takes 50),
+    and the root stays bracketed at every step. Admission runs this for every sweep point."""
+    f_lo, f_hi = f(lo), f(hi)
+    side = 0
+    x = hi
+    for _ in range(200):
+        x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        fx = f(x)
+        if fx == 0.0:
+            return x
+        if fx > 0.0:
+            hi, f_hi = x, fx
+            if side == 1:
+                f_lo *= 0.5  # the same end moved twice: halve the other's weight
+            side = 1
+        else:
+            lo, f_lo = x, fx
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        if hi - lo <= rtol * hi:
+            break
+    return x
 
 
 def candidate_fraction(p: _Params) -> float:
@@ -336,9 +375,8 @@ def _candidate_fraction(beta: float, c: float, scale: float, peak_load_n: float)
     lo, hi = c, 2.0 * c
     while force(hi) < peak_load_n and hi < 1e6 * c:
         lo, hi = hi, 2.0 * hi
-    for _ in range(50):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if force(mid) < peak_load_n else (lo, mid)
+    if force(lo) < peak_load_n < force(hi):
+        hi = _bracketed_root(lambda d: force(d) - peak_load_n, lo, hi)
     reach = math.acos(min(1.0, c / hi)) + FE_CANDIDATE_MARGIN_DEG * DEG_TO_RAD
     if reach >= math.pi:
         return 1.0
