@@ -181,6 +181,23 @@ class QueueDriftPublic(BaseModel):
     requeued_total: int = Field(
         description="Jobs enqueued again because their message was lost, since start [-]."
     )
+    reconciler_alive: bool = Field(
+        True,
+        description=(
+            "The reaper thread runs and its last reconciliation succeeded within three periods "
+            "(false makes /health degraded: queued jobs whose message is lost would wait)."
+        ),
+    )
+    last_error: str | None = Field(
+        None, description="Why the last failed reaper pass failed (exception type), if any."
+    )
+    queue_files_rebuilt: int = Field(
+        0,
+        description=(
+            "SQLite queue: damaged queue files this API process moved aside and rebuilt, or "
+            "found rebuilt by another process, since start [-]."
+        ),
+    )
 
 
 class Health(BaseModel):
@@ -189,7 +206,9 @@ class Health(BaseModel):
     )
     store: bool = Field(description="The job store answers a read.")
     store_writable: bool = Field(description="The job store takes a write (within ~1 s).")
-    queue: bool = Field(description="The queue answers.")
+    queue: bool = Field(
+        description="The queue answers and the reaper reconciles it with the store (queue_drift)."
+    )
     queue_backend: str
     queue_drift: QueueDriftPublic | None = Field(
         None, description="Reconciliation of queued jobs against queue messages."

@@ -21,7 +21,9 @@ process (which only enqueues) never loads the solver or Taichi.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import logging
+import os
 import sqlite3
 import threading
 import time
@@ -56,35 +58,189 @@ def _worker_shutdown() -> None:
     worker.shutdown()
 
 
+#: The first 16 bytes of every SQLite database file.
+SQLITE_HEADER = b"SQLite format 3\x00"
+#: SQLite's result codes for a file that is not, or no longer, a database it can read.
+_DAMAGED_CODES = {sqlite3.SQLITE_CORRUPT, sqlite3.SQLITE_NOTADB}
+
+
+def _file_identity(path: str) -> tuple[int, int] | None:
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    return st.st_dev, st.st_ino
+
+
+def unusable_reason(path: str) -> str | None:
+    """Why the file at ``path`` cannot be a queue database, or None (also when it is missing).
+
+    Every file this storage makes holds SQLite's header by the time its creator lets go of the
+    set-up lock (switching to WAL writes the first page), so a shorter file or another header is
+    damage: truncated, overwritten, or not SQLite's at all."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(SQLITE_HEADER))
+    except FileNotFoundError:
+        return None
+    if not head:
+        return "it is empty (truncated)"
+    if head != SQLITE_HEADER:
+        return "it is not an SQLite database (no SQLite header)"
+    return None
+
+
 class HealingSqliteStorage(SqliteStorage):
-    """huey's SQLite storage that survives its file being damaged, replaced or made read-only
-    for a while: after an error the connection is dropped (SQLite keeps a file it opened
-    read-only read-only for good), and tables that have vanished are created again."""
+    """huey's SQLite storage that survives its file being damaged, replaced, truncated or made
+    read-only for a while. The queue only carries wake-up calls (the job store is the truth and
+    the reconciler re-fills the queue from it), so a file that cannot be used is moved aside
+    (``queue.db.damaged-<time>-<pid>``, kept for a post-mortem and named in the log) and a new
+    one is made, instead of wedging every process on it:
+
+    - before each use, a connection whose file was replaced (another process healed it) or has
+      become unusable (``unusable_reason``: truncated, overwritten) is dropped;
+    - a fresh connection is opened under an exclusive lock on ``<file>.lock``, after checking
+      the file and moving it aside if it is damaged; switching it to WAL and creating the tables
+      happen under the same lock, so no process ever sees another's half-made file;
+    - an operation that fails with SQLITE_CORRUPT or SQLITE_NOTADB marks its file damaged: the
+      next connection moves it aside; one that finds its tables gone recreates them;
+    - a connection whose set-up fails is closed (huey's own leaks it: descriptors grew on every
+      retry against a locked file).
+
+    ``heals`` counts the files this process moved aside, ``replacements`` the times it found
+    its file replaced; the reaper reconciles at once when either moves."""
 
     def __init__(self, *args, **kwargs) -> None:
         self._schema_lost = False
+        self._identity: tuple[int, int] | None = None  # the file our connection opened
+        self._damaged: tuple[int, int] | None = None  # a file an operation found damaged
+        self.heals = 0
+        self.replacements = 0
         super().__init__(*args, **kwargs)
 
-    @contextlib.contextmanager
-    def db(self, commit=False, close=False):
-        if self._schema_lost:
-            self._schema_lost = False
-            super().initialize_schema()
+    # -- connections ------------------------------------------------------------------------
+    def _create_connection(self):
+        with self._setup_lock():
+            reason = unusable_reason(self.filename)
+            identity = _file_identity(self.filename)
+            if reason is None and identity is not None and identity == self._damaged:
+                reason = "SQLite found it corrupt"
+            if reason is not None:
+                self._move_aside(reason)
+            self._damaged = None
+            try:
+                conn = self._open()
+            except sqlite3.DatabaseError as exc:
+                if getattr(exc, "sqlite_errorcode", None) not in _DAMAGED_CODES:
+                    raise
+                # a good header over garbled pages: SQLite says so at the first read
+                self._move_aside(f"SQLite: {exc}")
+                conn = self._open()
+            self._identity = _file_identity(self.filename)
+        return conn
+
+    def _open(self) -> sqlite3.Connection:
+        """A connection set up as huey's, with the tables made; closed again if set-up fails."""
+        conn = sqlite3.connect(
+            self.filename, timeout=self._timeout, check_same_thread=False, **self._conn_kwargs
+        )
         try:
-            with super().db(commit=commit, close=close) as curs:
-                yield curs
-        except sqlite3.DatabaseError as exc:
-            if "no such table" in str(exc):
-                self._schema_lost = True
-            self._drop_connection()
+            conn.isolation_level = None  # autocommit, as huey's own
+            self._set_journal_mode(conn)
+            if self._cache_mb:
+                conn.execute(f"pragma cache_size={-1000 * self._cache_mb}")
+            if self._fsync is not None:
+                conn.execute(f"pragma synchronous={2 if self._fsync else 0}")
+            for sql in self.ddl:  # a new file gets its tables before anyone else opens it
+                conn.execute(sql)
+        except BaseException:
+            conn.close()
             raise
+        return conn
+
+    @contextlib.contextmanager
+    def _setup_lock(self):
+        with open(f"{self.filename}.lock", "a+b") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+    def _move_aside(self, reason: str) -> None:
+        now = time.time()
+        stamp = time.strftime("%Y%m%dT%H%M%S", time.gmtime(now)) + f".{int(now * 1e6) % 10**6:06d}"
+        aside = f"{self.filename}.damaged-{stamp}-{os.getpid()}"
+        while os.path.exists(aside):  # never overwrite an earlier damaged file
+            aside += "x"
+        for suffix in ("", "-wal", "-shm"):
+            with contextlib.suppress(FileNotFoundError):
+                os.replace(self.filename + suffix, aside + suffix)
+        self.heals += 1
+        logger.error(
+            "queue: %s cannot be used (%s); moved aside to %s and rebuilt empty; the "
+            "reconciler enqueues the queued jobs again from the job store",
+            self.filename,
+            reason,
+            aside,
+        )
 
     def _drop_connection(self) -> None:
         conn = getattr(self, "_conn", None)  # huey's attribute (untyped)
         self._conn = None
+        self._identity = None
         if conn is not None:
             with contextlib.suppress(sqlite3.Error):
                 conn.close()
+
+    def _connection_is_stale(self) -> bool:
+        """Whether the open connection's file was replaced or has become unusable."""
+        if _file_identity(self.filename) != self._identity:
+            self.replacements += 1
+            logger.warning("queue: %s was replaced; reconnecting to the new file", self.filename)
+            return True
+        reason = unusable_reason(self.filename)
+        if reason is not None:
+            self._damaged = self._identity
+            logger.warning("queue: %s became unusable (%s)", self.filename, reason)
+            return True
+        return False
+
+    # -- huey's one entry point to the database ---------------------------------------------
+    @contextlib.contextmanager
+    def db(self, commit=False, close=False):
+        with self.lock:
+            if self._conn is not None and self._connection_is_stale():
+                self._drop_connection()
+            conn = self.conn
+            if self._schema_lost:
+                self._schema_lost = False
+                for sql in self.ddl:
+                    conn.execute(sql)
+            cursor = conn.cursor()
+            try:
+                if commit:
+                    cursor.execute(self.begin_sql)
+                yield cursor
+            except BaseException as exc:
+                if commit:
+                    with contextlib.suppress(sqlite3.Error):
+                        conn.rollback()
+                if isinstance(exc, sqlite3.DatabaseError):
+                    if "no such table" in str(exc):
+                        self._schema_lost = True
+                    elif getattr(exc, "sqlite_errorcode", None) in _DAMAGED_CODES:
+                        self._damaged = self._identity
+                    self._drop_connection()
+                raise
+            else:
+                if commit:
+                    conn.commit()
+            finally:
+                with contextlib.suppress(sqlite3.Error):
+                    cursor.close()
+                if close:
+                    self._drop_connection()
 
 
 class JobQueue:
@@ -121,6 +277,13 @@ class JobQueue:
         if sent:
             store.mark_enqueued(sent)
         return sent
+
+    def rebuilds(self) -> int:
+        """Queue files this process moved aside or found replaced (0 on Redis)."""
+        storage = self.huey.storage
+        if isinstance(storage, HealingSqliteStorage):
+            return storage.heals + storage.replacements
+        return 0
 
     def depth(self) -> int:
         return int(self.huey.pending_count())
@@ -179,6 +342,7 @@ class QueueDrift:
     checked_at: float | None = None
     missing_last: int = 0  # queued jobs with no message at the last check
     requeued_total: int = 0  # jobs enqueued again because their message was lost
+    last_error: str | None = None  # the exception type of the last failed pass
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
 
@@ -222,7 +386,11 @@ class Reaper:
     a daemon thread (the API process runs one).
 
     Several reapers (several API replicas) are safe: each requeue is a conditional UPDATE, and a
-    job enqueued twice is claimed once.
+    job enqueued twice is claimed once. When the queue's file was rebuilt (``JobQueue.rebuilds``
+    moved), reconciliation runs at once and takes every queued job, however recently enqueued:
+    their messages went with the old file. A pass that fails is logged and retried; nothing a
+    pass raises ends the thread, and ``alive()`` tells /health whether reconciliation is being
+    done at all.
     """
 
     def __init__(
@@ -237,28 +405,54 @@ class Reaper:
         self.interval_s, self.max_attempts = interval_s, max_attempts
         self.reconcile_s = reconcile_s
         self.drift = QueueDrift()
+        self._started_at: float | None = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, name="hipwear-reaper", daemon=True)
 
     def start(self) -> None:
+        self._started_at = time.time()
         self._thread.start()
 
     def stop(self) -> None:
         self._stop.set()
         self._thread.join(timeout=5.0)
 
+    def alive(self) -> bool:
+        """False when the thread is gone, or no reconciliation succeeded in three periods."""
+        if self._started_at is None:  # not started (tests, or an app without a reaper)
+            return True
+        if not self._thread.is_alive():
+            return False
+        with self.drift.lock:
+            last = self.drift.checked_at or self._started_at
+        return time.time() - last < 3 * self.reconcile_s + 2 * self.interval_s
+
     def _loop(self) -> None:
         next_reconcile = time.monotonic() + self.reconcile_s
+        rebuilds = self.queue.rebuilds()
         while not self._stop.wait(self.interval_s):
             try:
                 reap_once(self.store, self.queue, self.max_attempts)
-                if time.monotonic() >= next_reconcile:
+                now_rebuilt = self.queue.rebuilds()
+                if now_rebuilt != rebuilds:
+                    reconcile_once(self.store, self.queue, 0.0, self.drift)
+                    rebuilds = now_rebuilt
+                    next_reconcile = time.monotonic() + self.reconcile_s
+                elif time.monotonic() >= next_reconcile:
                     next_reconcile = time.monotonic() + self.reconcile_s
                     reconcile_once(self.store, self.queue, self.reconcile_s, self.drift)
-            except Exception as exc:  # the reaper must outlive a store or queue outage
+            except BaseException as exc:  # the reaper must outlive any store or queue fault
+                with self.drift.lock:
+                    self.drift.last_error = type(exc).__name__
                 logger.warning(
-                    "reaper pass failed (%s); retrying in %.1f s",
+                    "reaper pass failed (%s: %s); retrying in %.1f s",
                     type(exc).__name__,
+                    str(exc)[:200],
                     self.interval_s,
                 )
-                self.store.reconnect()
+                try:
+                    self.store.reconnect()
+                except Exception:  # a broken pool must not end the thread either
+                    logger.debug("store reconnect failed", exc_info=True)
+                if not isinstance(exc, Exception):  # SystemExit, KeyboardInterrupt: let go
+                    raise

@@ -87,13 +87,21 @@ def health(request: Request, store: StoreDep, queue: QueueDep, response: Respons
             ]
         except Exception as exc:
             logger.warning("health: worker roll unreadable (%s)", type(exc).__name__)
-    drift = request.app.state.reaper.drift
+    reaper = request.app.state.reaper
+    reconciling = reaper.alive()
+    if not reconciling:
+        logger.warning("health: the reaper has not reconciled the queue in three periods")
+    drift = reaper.drift
     with drift.lock:
         drift_public = QueueDriftPublic(
             checked_at=datetime.fromtimestamp(drift.checked_at, UTC) if drift.checked_at else None,
             missing_last=drift.missing_last,
             requeued_total=drift.requeued_total,
+            reconciler_alive=reconciling,
+            last_error=drift.last_error,
+            queue_files_rebuilt=queue.rebuilds(),
         )
+    queue_ok = queue_ok and reconciling
     ok = store_ok and writable and queue_ok
     if not ok:
         response.status_code = 503

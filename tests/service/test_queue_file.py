@@ -1,0 +1,241 @@
+"""A damaged SQLite queue file heals instead of wedging the service (issue #23).
+
+What the adversarial pass saw: with a job running and three queued, ``queue.db`` truncated to
+0 bytes; the queued jobs never ran, /health said ok, the log repeated ``database is locked``,
+descriptors on ``queue.db`` grew, and a restarted ``serve`` exited on ``file is not a database``
+(a file of random bytes too). The store is the truth: the damaged file is moved aside (kept and
+named in the log), rebuilt empty, and the reconciler re-fills it from the store.
+
+References: the jobs' final states and attempt counts (each ran once, to the end), the files on
+disk, and the open descriptors the kernel lists in /proc.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from conftest import SMALL_JOB, free_port, wait_final, wait_until
+
+from hipwear.service.queue import SQLITE_HEADER, JobQueue, Reaper, unusable_reason
+
+
+def _aside(queue_file: Path) -> list[Path]:
+    """The damaged files kept beside the queue (their -wal and -shm companions left out)."""
+    found = queue_file.parent.glob(queue_file.name + ".damaged-*")
+    return sorted(p for p in found if not p.name.endswith(("-wal", "-shm")))
+
+
+def _fds_on(path: Path, pid: int | str = "self") -> int:
+    n = 0
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        try:
+            if os.readlink(fd).startswith(str(path)):
+                n += 1
+        except OSError:
+            pass
+    return n
+
+
+def test_a_queue_file_truncated_under_open_connections_is_moved_aside_and_rebuilt(
+    sqlite_backend,
+):
+    settings = sqlite_backend.settings()
+    api, worker = JobQueue(settings), JobQueue(settings)  # two connections, as two processes
+    path = settings.queue_file
+    api.run_job("job-1")
+    api.run_job("job-2")
+    assert worker.pending_job_ids() == {"job-1", "job-2"}
+    os.truncate(path, 0)
+    assert unusable_reason(str(path)) == "it is empty (truncated)"
+
+    assert api.pending_job_ids() == set()  # the lost messages: the reconciler's to re-send
+    aside = _aside(path)
+    assert len(aside) == 1 and aside[0].stat().st_size == 0  # kept, as it was found
+    assert api.huey.storage.heals == 1
+    with open(path, "rb") as f:
+        assert f.read(16) == SQLITE_HEADER
+    api.run_job("job-3")
+    # the other connection finds its file replaced and follows it to the new one
+    assert worker.pending_job_ids() == {"job-3"}
+    assert worker.huey.storage.replacements == 1 and worker.huey.storage.heals == 0
+    assert api.rebuilds() == 1 and worker.rebuilds() == 1
+
+
+def test_a_file_of_random_bytes_is_moved_aside_at_start(sqlite_backend):
+    settings = sqlite_backend.settings()
+    settings.data_dir.mkdir(parents=True)
+    junk = os.urandom(57)
+    settings.queue_file.write_bytes(junk)
+    queue = JobQueue(settings)  # huey creates its tables here: this raised before
+    queue.run_job("job-1")
+    assert queue.pending_job_ids() == {"job-1"}
+    (aside,) = _aside(settings.queue_file)
+    assert aside.read_bytes() == junk
+
+
+def test_a_corrupt_database_behind_a_good_header_is_moved_aside(sqlite_backend):
+    settings = sqlite_backend.settings()
+    queue = JobQueue(settings)
+    queue.run_job("job-1")
+    queue.huey.storage.close()
+    data = bytearray(settings.queue_file.read_bytes())
+    data[16:] = b"\xa5" * (len(data) - 16)  # SQLite's header kept, every page garbled
+    settings.queue_file.write_bytes(bytes(data))
+    assert queue.pending_job_ids() == set()  # the connection's set-up found it, moved it aside
+    assert len(_aside(settings.queue_file)) == 1
+    # an operation on an open connection that SQLite answers with SQLITE_CORRUPT marks the
+    # file: the next use moves it aside (WAL pages in use cannot be garbled reliably from
+    # outside, so the error is raised as SQLite raises it)
+    queue.run_job("job-2")
+    corrupt = sqlite3.DatabaseError("database disk image is malformed")
+    corrupt.sqlite_errorcode = sqlite3.SQLITE_CORRUPT
+    with pytest.raises(sqlite3.DatabaseError), queue.huey.storage.db():
+        raise corrupt
+    assert queue.pending_job_ids() == set()
+    assert len(_aside(settings.queue_file)) == 2
+
+
+def test_failed_connection_set_ups_leak_no_descriptors(sqlite_backend):
+    """huey's own set-up left the connection open when switching to WAL failed (locked): 2 ->
+    12 descriptors in 60 s. A lock held by another process now costs no descriptor per retry."""
+    import subprocess
+    import sys
+
+    settings = sqlite_backend.settings()
+    queue = JobQueue(settings)
+    queue.huey.storage.close()
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sqlite3, sys; c = sqlite3.connect(sys.argv[1], isolation_level=None); "
+            "c.execute('PRAGMA journal_mode=DELETE'); c.execute('BEGIN EXCLUSIVE'); "
+            "print('held', flush=True); sys.stdin.read()",
+            str(settings.queue_file),
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        queue.huey.storage._timeout = 0.05
+        for _ in range(10):
+            with pytest.raises(sqlite3.OperationalError, match="locked"):
+                queue.pending_job_ids()
+        assert _fds_on(settings.queue_file) == 0
+    finally:
+        holder.communicate("", timeout=30)
+    assert queue.pending_job_ids() == set()
+
+
+class _FailingQueue:
+    """A queue whose reads fail while ``broken`` is set (a queue that cannot be used)."""
+
+    def __init__(self, queue: JobQueue) -> None:
+        self.queue = queue
+        self.broken = threading.Event()
+
+    def __getattr__(self, name):
+        return getattr(self.queue, name)
+
+    def pending_job_ids(self):
+        if self.broken.is_set():
+            raise sqlite3.DatabaseError("file is not a database")
+        return self.queue.pending_job_ids()
+
+
+def test_the_reconciler_outlives_every_fault_and_health_reports_it(sqlite_backend, make_client):
+    client = make_client(sqlite_backend.settings(queue_reconcile_s=0.3), reaper=False)
+    store, queue = client.app.state.store, _FailingQueue(client.app.state.queue)
+    client.post("/jobs", json=SMALL_JOB)
+    reaper = Reaper(store, queue, interval_s=0.05, max_attempts=5, reconcile_s=0.3)
+    client.app.state.reaper = reaper
+    reconnects = []
+
+    def failing_reconnect():  # even the recovery step fails: the thread must not end
+        reconnects.append(1)
+        raise RuntimeError("pool is broken")
+
+    store.reconnect = failing_reconnect
+    reaper.start()
+    try:
+        wait_until(lambda: reaper.drift.checked_at, 10, "a first reconciliation")
+        assert client.get("/health").status_code == 200
+        queue.broken.set()
+        health = wait_until(
+            lambda: (h := client.get("/health")).status_code == 503 and h.json(),
+            10,
+            "/health to report the reconciler stalled",
+        )
+        assert health["queue"] is False and health["status"] == "degraded"
+        assert health["queue_drift"]["reconciler_alive"] is False
+        assert health["queue_drift"]["last_error"] == "DatabaseError"
+        assert reaper._thread.is_alive() and reconnects
+        queue.broken.clear()
+        wait_until(lambda: client.get("/health").status_code == 200, 10, "recovery")
+    finally:
+        reaper.stop()
+
+
+def test_a_truncated_queue_under_a_running_service_loses_no_job(sqlite_backend, procs, tmp_path):
+    """The scenario of the issue, end to end: ``serve`` with a job running (slowed by the test
+    delay) and three queued; the queue file truncated to 0 bytes. Every job must run once to
+    the end, /health must say what happened, and descriptors on the file stay few."""
+    import httpx
+
+    port = free_port()
+    env = sqlite_backend.env(queue_reconcile_s=2.0, test_update_delay_s=0.3)
+    server = procs.start(["serve", "--port", str(port)], env, "serve")
+    url = f"http://127.0.0.1:{port}"
+    http = httpx.Client(base_url=url, timeout=30)
+    wait_until(lambda: _status(http) == 200, 120, "serve to answer")
+    ids = [http.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(4)]
+    wait_until(lambda: http.get(f"/jobs/{ids[0]}").json()["status"] == "running", 120, "a run")
+    queue_file = sqlite_backend.settings().queue_file
+    os.truncate(queue_file, 0)
+    t0 = time.monotonic()
+    for job_id in ids:
+        job = wait_final(http, job_id, timeout_s=240)
+        assert job["status"] == "succeeded", procs.logs()
+        assert job["attempts"] == 1
+    healed_in = time.monotonic() - t0
+    health = http.get("/health").json()
+    assert health["status"] == "ok" and health["queue"] is True
+    assert health["queue_drift"]["queue_files_rebuilt"] >= 1
+    assert health["queue_drift"]["requeued_total"] >= 1
+    assert len(_aside(queue_file)) >= 1
+    assert "moved aside to" in procs.logs()
+    assert _fds_on(queue_file, server.pid) <= 4, healed_in
+    http.close()
+
+
+def test_serve_starts_on_a_queue_file_of_random_bytes(sqlite_backend, procs):
+    """A restart on a damaged file exited 1 ('file is not a database'); now it heals and runs."""
+    import httpx
+
+    settings = sqlite_backend.settings()
+    settings.data_dir.mkdir(parents=True)
+    settings.queue_file.write_bytes(os.urandom(64))
+    port = free_port()
+    procs.start(["serve", "--port", str(port)], sqlite_backend.env(), "serve")
+    http = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30)
+    wait_until(lambda: _status(http) == 200, 120, "serve to answer")
+    job = wait_final(http, http.post("/jobs", json=SMALL_JOB).json()["id"], timeout_s=240)
+    assert job["status"] == "succeeded", procs.logs()
+    assert len(_aside(settings.queue_file)) == 1
+    http.close()
+
+
+def _status(http) -> int | None:
+    import httpx
+
+    try:
+        return http.get("/health").status_code
+    except httpx.HTTPError:
+        return None
