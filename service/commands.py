@@ -149,11 +149,15 @@ def _serve_http(sock) -> None:
             if stop_requested():
                 self.should_exit = True
 
+    from .config import get_settings
+    from .http_protocol import head_deadline_protocol
+
     config = uvicorn.Config(
         "hipwear.service.main:app_from_env",
         factory=True,
         log_level="warning",
         access_log=False,
+        http=head_deadline_protocol(get_settings().header_timeout_s),
     )
     if not stop_requested():
         Server(config).run(sockets=[sock])

@@ -151,6 +151,16 @@ class Settings(BaseSettings):
             "answers 429 with Retry-After [-]."
         ),
     )
+    header_timeout_s: float = Field(
+        10.0,
+        gt=0.0,
+        le=600.0,
+        description=(
+            "How long a connection may take to send a request's head, from its opening or its "
+            "last response; a slower one is closed, so idle half-open connections do not pile "
+            "up [s]."
+        ),
+    )
     max_request_bytes: int = Field(
         1_000_000, ge=1024, description="Largest request body accepted [bytes]."
     )
