@@ -350,3 +350,18 @@ def test_auth_prompts_for_a_token_and_asks_again_after_a_401(auth_service, watch
     w.page.wait_for_selector(".job-head h1")
     assert "owned job" in w.page.inner_text(".job-head")
     assert not dialog.is_visible()
+
+
+def test_compare_refuses_ids_that_are_not_job_ids_before_fetching(service, watched):
+    """``?ids=`` took path fragments, so the page fetched other routes with the user's token
+    (issue #23): only 32-hex-digit ids become paths; the rest are named on the page."""
+    svc = service["svc"]
+    svc.wait_final(service["creep"])
+    w = watched(svc.url)
+    w.goto(f"/ui/compare?ids={service['creep']},../../health,..%2Fmetrics,<b>x</b>")
+    refused = w.page.wait_for_selector("#compare-refused")
+    assert "../../health" in refused.inner_text() and "<b>x</b>" in refused.inner_text()
+    w.page.wait_for_selector("#compare-charts .chart")
+    fetched = [u for u in w.requests if "/ui/compare" not in u]  # the page itself aside
+    assert not [u for u in fetched if "health" in u or "metrics" in u or "%3Cb" in u], fetched
+    assert any(f"/jobs/{service['creep']}/series" in u for u in fetched)

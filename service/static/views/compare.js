@@ -21,8 +21,18 @@ export function overlay(seriesList, name) {
   return [xs.map((x) => x / 1e6), ...lines];
 }
 
+// A job id as the service makes them (32 hex digits). Anything else in ?ids= is refused here,
+// before it becomes part of a fetched path: "../health" would send the user's token to routes
+// the page never meant to call.
+const JOB_ID = /^[0-9a-f]{32}$/;
+
+export function parseIds(text) {
+  const given = (text || "").split(",").filter(Boolean);
+  return { ids: given.filter((id) => JOB_ID.test(id)), refused: given.filter((id) => !JOB_ID.test(id)) };
+}
+
 export async function compareView(root, _id, params) {
-  const ids = (params.get("ids") || "").split(",").filter(Boolean);
+  const { ids, refused } = parseIds(params.get("ids"));
   const page = await api.jobs(null, 200);
   const picker = h(
     "div",
@@ -43,7 +53,11 @@ export async function compareView(root, _id, params) {
     draw(picked);
   });
   const host = h("div", { class: "charts", id: "compare-charts" });
-  root.append(h("h1", {}, "Compare jobs"), h("details", { open: ids.length < 2 }, h("summary", {}, "Pick jobs"), picker, apply), host);
+  root.append(h("h1", {}, "Compare jobs"));
+  if (refused.length) {
+    root.append(h("p", { class: "error", id: "compare-refused" }, `Not job ids, left out: ${refused.join(", ")}`));
+  }
+  root.append(h("details", { open: ids.length < 2 }, h("summary", {}, "Pick jobs"), picker, apply), host);
   let charts = [];
 
   async function draw(picked) {
