@@ -42,7 +42,9 @@ RUN --mount=type=secret,id=ca set -eux; \
 
 RUN useradd --create-home --uid 10001 hipwear && mkdir -p /data && chown hipwear /data
 USER hipwear
-ENV HIPWEAR_DATA_DIR=/data HIPWEAR_HOST=0.0.0.0 HIPWEAR_PORT=8000 \
+# Any Host name: the container is reached by whatever name its operator gives it, and with
+# HOST=0.0.0.0 serve refuses to start without AUTH_TOKENS, so DNS rebinding finds no open API.
+ENV HIPWEAR_DATA_DIR=/data HIPWEAR_HOST=0.0.0.0 HIPWEAR_PORT=8000 HIPWEAR_ALLOWED_HOSTS=* \
     TI_CACHE_PATH=/home/hipwear/.cache/taichi
 VOLUME ["/data"]
 EXPOSE 8000
