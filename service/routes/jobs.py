@@ -5,11 +5,12 @@ from __future__ import annotations
 import json
 import threading
 from collections import OrderedDict
+from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Header, Query, Response
-from fastapi.responses import PlainTextResponse
+from fastapi.responses import PlainTextResponse, StreamingResponse
 
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
 from hipwear.schemas.api import (
@@ -27,7 +28,7 @@ from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE, SUBMIT_ERRORS, ResultNotReadyError
 from ..export import obj_text, series_csv, vtu_bytes
 from ..plot_kinds import FORMATS, KINDS, figure_headers
-from ..store import JobRecord, Store, StoredResult
+from ..store import JobRecord
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
 
@@ -214,89 +215,10 @@ def get_series(
     )
 
 
-def _result_or_409(store: Store, job_id: str, owner: str | None) -> tuple[JobRecord, StoredResult]:
-    job = store.get_job(job_id, owner)
-    if not job.has_result:
-        raise ResultNotReadyError(job_id, job.status.value)
-    return job, store.get_result(job_id)
-
-
-@router.get(
-    "/{job_id}/mesh",
-    response_model=MeshPublic,
-    responses={
-        **ERRORS_RESULT,
-        200: {"content": {"text/plain": {}, "application/xml": {}}},
-    },
-    summary="Worn bearing surface with nodal fields",
-)
-def get_mesh(
-    job_id: str,
-    store: StoreDep,
-    owner: OwnerDep,
-    format: Annotated[
-        Literal["json", "obj", "vtu"], Query(description="json, obj or vtu")
-    ] = "json",
-    field: Annotated[
-        Literal[tuple(FIELD_UNITS)],  # type: ignore[valid-type]
-        Query(description="Field that colours the OBJ vertices."),
-    ] = "total_penetration_mm",
-) -> Any:
-    """JSON (vertices, faces, fields with units), Wavefront OBJ with vertex colours of
-    ``field``, or VTK XML unstructured grid (.vtu) with every field as point data."""
-    job, result = _result_or_409(store, job_id, owner)
-    mesh = result.mesh
-    if format == "obj":
-        values = mesh.fields.get(field)
-        if values is None:
-            raise ResultNotReadyError(job_id, f"{job.status.value} (no field {field})")
-        text = obj_text(mesh.points_mm, mesh.triangles, values, field)
-        return PlainTextResponse(
-            text,
-            media_type="text/plain",
-            headers={"Content-Disposition": f'attachment; filename="{job_id}.obj"'},
-        )
-    if format == "vtu":
-        return Response(
-            vtu_bytes(mesh.points_mm, mesh.triangles, mesh.fields),
-            media_type="application/xml",
-            headers={"Content-Disposition": f'attachment; filename="{job_id}.vtu"'},
-        )
-    return MeshPublic(
-        job_id=job_id,
-        vertices_mm=mesh.points_mm.tolist(),
-        faces=mesh.triangles.tolist(),
-        fields={
-            k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=v.tolist())
-            for k, v in mesh.fields.items()
-        },
-    )
-
-
-@router.get(
-    "/{job_id}/result",
-    response_model=ResultPublic,
-    responses=ERRORS_RESULT,
-    summary="Summary, series and fields in one document",
-)
-def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> ResultPublic:
-    job, result = _result_or_409(store, job_id, owner)
-    fields = result.mesh.fields
-    return ResultPublic(
-        job_id=job_id,
-        status=job.status,
-        completed=result.completed,
-        summary=result.summary,
-        series_units={n: SERIES_UNITS.get(n, "-") for n in result.series},
-        series=result.series,
-        field_units={k: FIELD_UNITS.get(k, "-") for k in fields},
-        fields={k: v.tolist() for k, v in fields.items()},
-    )
-
-
-class _PlotCache:
-    """Rendered figures keyed by (job id, kind, format), least recently used out first once
-    their bytes pass ``max_bytes``. A stored result never changes, so nothing goes stale."""
+class _BytesCache:
+    """Rendered bodies (figures, mesh and result documents) keyed by (job id, what, format),
+    least recently used out first once their bytes pass ``max_bytes``. A stored result never
+    changes, so nothing goes stale."""
 
     def __init__(self, max_bytes: int) -> None:
         self.max_bytes = max_bytes
@@ -323,7 +245,131 @@ class _PlotCache:
 
 
 #: A figure is 40-300 kB (a 5000-node map: ~250 kB as PNG or SVG).
-PLOT_CACHE = _PlotCache(max_bytes=64 * 2**20)
+PLOT_CACHE = _BytesCache(max_bytes=64 * 2**20)
+#: A mesh or result document of a 20k-node job is ~4 MB: readers of the same job share one copy.
+BODY_CACHE = _BytesCache(max_bytes=128 * 2**20)
+#: What one send of a streamed body hands to the server; flow control holds the rest back
+#: while a reader is slow, so a slow reader holds a shared buffer, not a copy [bytes].
+STREAM_CHUNK = 64 * 2**10
+
+
+def _streamed(data: bytes, media_type: str, headers: dict[str, str] | None = None) -> Response:
+    """``data`` sent in ``STREAM_CHUNK`` slices of the one (cached) buffer, with its length."""
+    view = memoryview(data)
+
+    async def chunks():
+        for start in range(0, len(view), STREAM_CHUNK):
+            yield view[start : start + STREAM_CHUNK]
+
+    return StreamingResponse(
+        chunks(),
+        media_type=media_type,
+        headers={**(headers or {}), "Content-Length": str(len(data))},
+    )
+
+
+def _cached_body(key: tuple[str, str, str], render: Callable[[], bytes]) -> bytes:
+    data = BODY_CACHE.get(key)
+    if data is None:
+        data = render()
+        BODY_CACHE.put(key, data)
+    return data
+
+
+@router.get(
+    "/{job_id}/mesh",
+    response_model=MeshPublic,
+    responses={
+        **ERRORS_RESULT,
+        200: {"content": {"text/plain": {}, "application/xml": {}}},
+    },
+    summary="Worn bearing surface with nodal fields",
+)
+def get_mesh(
+    job_id: str,
+    store: StoreDep,
+    owner: OwnerDep,
+    format: Annotated[
+        Literal["json", "obj", "vtu"], Query(description="json, obj or vtu")
+    ] = "json",
+    field: Annotated[
+        Literal[tuple(FIELD_UNITS)],  # type: ignore[valid-type]
+        Query(description="Field that colours the OBJ vertices."),
+    ] = "total_penetration_mm",
+) -> Any:
+    """JSON (vertices, faces, fields with units), Wavefront OBJ with vertex colours of
+    ``field``, or VTK XML unstructured grid (.vtu) with every field as point data."""
+    job = store.get_job(job_id, owner)
+    if not job.has_result:
+        raise ResultNotReadyError(job_id, job.status.value)
+    what = f"mesh:{field}" if format == "obj" else "mesh"
+
+    def render() -> bytes:
+        mesh = store.get_result(job_id).mesh
+        if format == "obj":
+            values = mesh.fields.get(field)
+            if values is None:
+                raise ResultNotReadyError(job_id, f"{job.status.value} (no field {field})")
+            return obj_text(mesh.points_mm, mesh.triangles, values, field).encode()
+        if format == "vtu":
+            return vtu_bytes(mesh.points_mm, mesh.triangles, mesh.fields)
+        return (
+            MeshPublic(
+                job_id=job_id,
+                vertices_mm=mesh.points_mm.tolist(),
+                faces=mesh.triangles.tolist(),
+                fields={
+                    k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=v.tolist())
+                    for k, v in mesh.fields.items()
+                },
+            )
+            .model_dump_json()
+            .encode()
+        )
+
+    data = _cached_body((job_id, what, format), render)
+    if format == "obj":
+        disposition = {"Content-Disposition": f'attachment; filename="{job_id}.obj"'}
+        return _streamed(data, "text/plain; charset=utf-8", disposition)
+    if format == "vtu":
+        disposition = {"Content-Disposition": f'attachment; filename="{job_id}.vtu"'}
+        return _streamed(data, "application/xml", disposition)
+    return _streamed(data, "application/json")
+
+
+@router.get(
+    "/{job_id}/result",
+    response_model=ResultPublic,
+    responses=ERRORS_RESULT,
+    summary="Summary, series and fields in one document",
+)
+def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> Response:
+    """Streamed from one rendered copy per job, shared by every reader (``BODY_CACHE``)."""
+    job = store.get_job(job_id, owner)
+    if not job.has_result:
+        raise ResultNotReadyError(job_id, job.status.value)
+
+    def render() -> bytes:
+        result = store.get_result(job_id)
+        fields = result.mesh.fields
+        return (
+            ResultPublic(
+                job_id=job_id,
+                status=job.status,
+                completed=result.completed,
+                summary=result.summary,
+                series_units={n: SERIES_UNITS.get(n, "-") for n in result.series},
+                series=result.series,
+                field_units={k: FIELD_UNITS.get(k, "-") for k in fields},
+                fields={k: v.tolist() for k, v in fields.items()},
+            )
+            .model_dump_json()
+            .encode()
+        )
+
+    # the status is part of the document, and a job's status never changes once it has a
+    # result, except a cancel that won (which happens before the result is readable)
+    return _streamed(_cached_body((job_id, "result", job.status.value), render), "application/json")
 
 
 @router.get(
