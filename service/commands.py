@@ -24,7 +24,27 @@ logger = logging.getLogger(__name__)
 EXIT_CANNOT_START = 1
 
 
+def _report_fatal_signals() -> None:
+    """A process killed by SIGBUS, SIGSEGV, SIGFPE, SIGABRT or SIGILL (a storage fault under a
+    memory-mapped file, say) writes ``Fatal Python error`` and every thread's stack to stderr
+    before it dies, instead of vanishing without a log line."""
+    import faulthandler
+
+    faulthandler.enable(all_threads=True)
+
+
+def _exit_text(code: int) -> str:
+    """A child's exit status in words: ``status 3`` or ``signal SIGBUS``."""
+    if code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"status {code}"
+
+
 def _apply(args: argparse.Namespace, names: dict[str, str]) -> None:
+    _report_fatal_signals()
     for attr, env in names.items():
         value = getattr(args, attr, None)
         if value is not None:
@@ -298,7 +318,12 @@ class _WorkerPool:
                 if code is None or self._stopping.is_set():
                     delay = 1.0
                     continue
-                logger.error("worker pool exited with status %s; restarting in %.0f s", code, delay)
+                logger.error(
+                    "worker pool (pid %d) died of %s; restarting in %.0f s",
+                    self.proc.pid,
+                    _exit_text(code),
+                    delay,
+                )
             if self._stopping.wait(delay):
                 return
             with self._lock:

@@ -160,12 +160,13 @@ class HealingSqliteStorage(SqliteStorage):
 
     @contextlib.contextmanager
     def _setup_lock(self):
-        with open(f"{self.filename}.lock", "a+b") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)
-            try:
-                yield
-            finally:
-                fcntl.flock(lock, fcntl.LOCK_UN)
+        # read-only is enough to lock, and works on a file that cannot be written
+        fd = os.open(f"{self.filename}.lock", os.O_RDONLY | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            yield
+        finally:
+            os.close(fd)  # releases the lock
 
     def _move_aside(self, reason: str) -> None:
         now = time.time()
