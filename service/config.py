@@ -196,8 +196,8 @@ class Settings(BaseSettings):
             "Host names (comma separated) the API answers to; a request whose Host header names "
             "another gets 400, so a web page that rebinds its own name to this machine's address "
             "cannot reach the API (DNS rebinding). Default: the loopback names, plus HOST when "
-            "it is a specific address. `*` accepts any host: only behind auth or a proxy that "
-            "checks Host itself."
+            "it is a specific address; IP literals are always answered (no DNS name, nothing "
+            "to rebind). `*` accepts any host: only behind auth or a proxy that checks Host."
         ),
     )
     host: str = Field("127.0.0.1", description="Address uvicorn binds.")

@@ -13,10 +13,12 @@
 
 It refuses, before anything else, a request whose ``Host`` header names a host the service is
 not meant to be reached by (400): with auth off, a web page that rebinds its own DNS name to
-127.0.0.1 would otherwise reach the API from the user's browser (DNS rebinding). It refuses
-JSON nested deeper than ``MAX_DEPTH`` (400: no spec is nested more than a few levels, and deep
-trees make every later step, the error rendering included, recurse) and strings holding NUL
-(422: PostgreSQL cannot store them, and the same body must get the same answer on every store).
+127.0.0.1 would otherwise reach the API from the user's browser (DNS rebinding). An IP literal
+is always answered: rebinding needs a DNS name of the attacker's, which is what Host carries.
+It refuses JSON nested deeper than ``MAX_DEPTH`` (400: no spec is nested more than a few
+levels, and deep trees make every later step, the error rendering included, recurse) and
+strings holding NUL (422: PostgreSQL cannot store them, and the same body must get the same
+answer on every store).
 
 Every response carries ``X-Content-Type-Options: nosniff``.
 
@@ -172,6 +174,17 @@ def host_name(header: str) -> str:
     return name.rstrip(".")
 
 
+def _is_ip_address(name: str) -> bool:
+    """An IP literal names no DNS record, so no page can rebind it: always answered."""
+    import ipaddress
+
+    try:
+        ipaddress.ip_address(name)
+    except ValueError:
+        return False
+    return True
+
+
 class RequestGuard:
     """Host, body size, media type and strict JSON at the edge; 500s that keep the connection."""
 
@@ -195,7 +208,8 @@ class RequestGuard:
         headers = dict(scope.get("headers", ()))
         if "*" not in self.hosts:
             raw = headers.get(b"host", b"").decode("latin-1")
-            if host_name(raw) not in self.hosts:
+            name = host_name(raw)
+            if name not in self.hosts and not _is_ip_address(name):
                 shown = render_value(raw, 80) if raw else "none"
                 await _problem(
                     scope,

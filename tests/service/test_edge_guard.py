@@ -36,9 +36,20 @@ def test_a_host_the_service_is_not_reached_by_gets_400_and_nothing_is_listed(cli
 
 
 @pytest.mark.parametrize(
-    "host", ["localhost", "LOCALHOST:8000", "127.0.0.1:8000", "[::1]:8000", "[::1]", "localhost."]
+    "host",
+    [
+        "localhost",
+        "LOCALHOST:8000",
+        "127.0.0.1:8000",
+        "[::1]:8000",
+        "[::1]",
+        "localhost.",
+        "0.0.0.0:8000",  # what serve --smoke sends when bound to every interface
+        "192.0.2.7",  # any IP literal: no DNS name, so nothing to rebind
+        "[2001:db8::1]:8000",
+    ],
 )
-def test_the_loopback_names_are_answered_with_or_without_a_port(client, host):
+def test_the_loopback_names_and_ip_literals_are_answered(client, host):
     assert client.get("/jobs", headers={"host": host}).status_code == 200
 
 
@@ -51,6 +62,7 @@ def test_allowed_hosts_are_configurable_and_the_bind_address_is_allowed(
     assert named.get("/jobs", headers={"host": "wear.lab.example:8000"}).status_code == 200
     assert named.get("/jobs", headers={"host": "10.1.2.3:8000"}).status_code == 200
     assert_problem(named.get("/jobs", headers={"host": "localhost"}), 400)
+    assert_problem(named.get("/jobs", headers={"host": "lab.example"}), 400)
     wildcard = make_client(sqlite_backend.settings(allowed_hosts="*"))
     assert wildcard.get("/jobs", headers={"host": "any.example"}).status_code == 200
 
