@@ -15,8 +15,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import socket
-import subprocess
 import sys
 import tempfile
 import threading
@@ -26,6 +24,8 @@ from pathlib import Path
 import httpx
 import numpy as np
 
+from benchmarks.bench_service import _port, _start, _stop, wait_healthy
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -34,12 +34,6 @@ def _rss_mb(pid: int) -> float:
         if line.startswith("VmRSS:"):
             return int(line.split()[1]) / 1024
     return float("nan")
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _slow_read(url: str, done: list[int]) -> None:
@@ -74,22 +68,13 @@ def main() -> None:
     from hipwear.service.store import Mesh, get_store
 
     tmp = Path(tempfile.mkdtemp(prefix="hipwear-bench-dl-"))
-    port = _free_port()
-    env = {**os.environ, "HIPWEAR_DATA_DIR": str(tmp), "PYTHONPATH": str(ROOT)}
-    api = subprocess.Popen(
-        [sys.executable, "-m", "hipwear.service.cli", "api", "--port", str(port)],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    port = _port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("HIPWEAR_")}
+    env.update(HIPWEAR_DATA_DIR=str(tmp), PYTHONPATH=str(ROOT))
+    api = _start(["api", "--port", str(port)], env, tmp / "api.log")
     base = f"http://127.0.0.1:{port}"
     try:
-        for _ in range(600):
-            try:
-                if httpx.get(f"{base}/health", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
+        wait_healthy(base)
         job_id = httpx.post(f"{base}/jobs", json={"mesh": {"bearing_nodes": 300}}).json()["id"]
         store = get_store(f"sqlite:///{tmp / 'jobs.db'}")
         claim = store.claim(job_id, "bench:1", 600.0, "cpu")
@@ -104,8 +89,7 @@ def main() -> None:
         many_peak, many_s, many_bytes = _peak_during(api.pid, args.readers, url)
         after = _rss_mb(api.pid)
     finally:
-        api.terminate()
-        api.wait(timeout=30)
+        _stop(api)
     body_mb = one_bytes / 2**20
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"

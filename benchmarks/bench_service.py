@@ -59,6 +59,16 @@ def _start(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
         )
 
 
+def wait_healthy(url: str, tries: int = 300) -> None:
+    """Until ``url``'s /health answers 200 (0.1 s between tries)."""
+    for _ in range(tries):
+        try:
+            if httpx.get(f"{url}/health", timeout=1).status_code == 200:
+                return
+        except httpx.HTTPError:
+            time.sleep(0.1)
+
+
 def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGKILL)
@@ -147,12 +157,7 @@ def main() -> None:
     api = _start(["api", "--port", str(port)], env, data / "api.log")
     worker = _start(["worker"], env, data / "worker.log")
     try:
-        for _ in range(300):
-            try:
-                if httpx.get(f"{url}/health", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
+        wait_healthy(url)
         rows = overhead(url, args.jobs)
         iv = args.interval
         done = [j["id"] for j in httpx.get(f"{url}/jobs", params={"limit": 200}).json()["items"]]
