@@ -43,7 +43,10 @@ def _app():
     from hipwear.service.config import Settings
     from hipwear.service.main import create_app
 
-    return create_app(Settings(data_dir=Path(_DATA), max_bearing_nodes=2000), reaper=False)
+    # schemathesis's ASGI transport sends Host: testserver (the Host check answers only the
+    # names a service is reached by)
+    settings = Settings(data_dir=Path(_DATA), max_bearing_nodes=2000, allowed_hosts=["testserver"])
+    return create_app(settings, reaper=False)
 
 
 schema = schemathesis.openapi.from_asgi("/openapi.json", _app())
