@@ -58,8 +58,8 @@ def _worker_shutdown() -> None:
     worker.shutdown()
 
 
-#: The first 16 bytes of every SQLite database file.
-SQLITE_HEADER = b"SQLite format 3\x00"
+#: The length of an SQLite database file's header [bytes].
+SQLITE_HEADER_BYTES = 100
 #: SQLite's result codes for a file that is not, or no longer, a database it can read.
 _DAMAGED_CODES = {sqlite3.SQLITE_CORRUPT, sqlite3.SQLITE_NOTADB}
 
@@ -75,18 +75,22 @@ def _file_identity(path: str) -> tuple[int, int] | None:
 def unusable_reason(path: str) -> str | None:
     """Why the file at ``path`` cannot be a queue database, or None (also when it is missing).
 
-    Every file this storage makes holds SQLite's header by the time its creator lets go of the
-    set-up lock (switching to WAL writes the first page), so a shorter file or another header is
-    damage: truncated, overwritten, or not SQLite's at all."""
+    Every file this storage makes holds at least SQLite's first page by the time its creator
+    lets go of the set-up lock (switching to WAL writes it), so a file shorter than SQLite's
+    100-byte header is damage: truncated, or overwritten with something else. Content that is
+    not SQLite's is left for SQLite to find (SQLITE_NOTADB at the first read).
+
+    Only ``os.stat``: the file is never opened outside SQLite, because closing any descriptor
+    of a file drops every POSIX lock this process holds on it, SQLite's included; another
+    process would then take itself for the last user and delete the WAL in use."""
     try:
-        with open(path, "rb") as f:
-            head = f.read(len(SQLITE_HEADER))
+        size = os.stat(path).st_size
     except FileNotFoundError:
         return None
-    if not head:
+    if size == 0:
         return "it is empty (truncated)"
-    if head != SQLITE_HEADER:
-        return "it is not an SQLite database (no SQLite header)"
+    if size < SQLITE_HEADER_BYTES:
+        return f"it is {size} bytes, shorter than an SQLite header (truncated or overwritten)"
     return None
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 from conftest import SMALL_JOB, free_port, wait_final, wait_until
 
-from hipwear.service.queue import SQLITE_HEADER, JobQueue, Reaper, unusable_reason
+from hipwear.service.queue import JobQueue, Reaper, unusable_reason
 
 
 def _aside(queue_file: Path) -> list[Path]:
@@ -57,8 +57,10 @@ def test_a_queue_file_truncated_under_open_connections_is_moved_aside_and_rebuil
     aside = _aside(path)
     assert len(aside) == 1 and aside[0].stat().st_size == 0  # kept, as it was found
     assert api.huey.storage.heals == 1
-    with open(path, "rb") as f:
-        assert f.read(16) == SQLITE_HEADER
+    # (read through SQLite: a plain open() and close() of the file would drop this process's
+    # POSIX locks on it, SQLite's own included)
+    with sqlite3.connect(path) as check:
+        assert check.execute("SELECT count(*) FROM task").fetchone() == (0,)
     api.run_job("job-3")
     # the other connection finds its file replaced and follows it to the new one
     assert worker.pending_job_ids() == {"job-3"}
@@ -239,3 +241,38 @@ def _status(http) -> int | None:
         return http.get("/health").status_code
     except httpx.HTTPError:
         return None
+
+
+_READER = (
+    "import sys; from hipwear.service.config import Settings; "
+    "from hipwear.service.queue import JobQueue; "
+    "q = JobQueue(Settings(data_dir=sys.argv[1])); "
+    "print(','.join(sorted(q.pending_job_ids()))); q.huey.storage.close()"
+)
+
+
+def test_checking_the_file_never_drops_sqlites_locks(sqlite_backend):
+    """The file checks must not open the database file outside SQLite: closing any descriptor
+    of it drops this process's POSIX locks, so another process closing its connection took
+    itself for the last user and deleted the WAL this process was writing (messages then went
+    into a deleted file: the browser tests' workers sat idle with jobs queued)."""
+    import subprocess
+    import sys
+
+    settings = sqlite_backend.settings()
+    api = JobQueue(settings)
+    api.run_job("job-1")
+
+    def other_process() -> str:
+        out = subprocess.run(
+            [sys.executable, "-c", _READER, str(settings.data_dir)],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        return out.stdout.strip()
+
+    assert other_process() == "job-1"  # it opened, read and closed a connection of its own
+    api.run_job("job-2")  # through the connection that has been open all along
+    assert other_process() == "job-1,job-2"
+    assert (settings.data_dir / "queue.db-wal").exists()
