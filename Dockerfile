@@ -32,7 +32,8 @@ COPY pyproject.toml README.md* ./
 COPY schemas ./schemas
 COPY kernels ./kernels
 COPY service ./service
-# hipwear/ holds the package's own modules and links to the three folders above
+COPY reports ./reports
+# hipwear/ holds the package's own modules and links to the four folders above
 COPY hipwear ./hipwear
 # pip reads the host's CA from a build secret when one is given (build-image passes id=ca).
 RUN --mount=type=secret,id=ca set -eux; \

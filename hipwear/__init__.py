@@ -9,7 +9,8 @@
         job = client.wait(client.submit({}).id)
 
 Subpackages: ``hipwear.schemas`` (the job spec, pydantic; no Taichi), ``hipwear.kernels`` (the
-solver, Taichi), ``hipwear.service`` (the FastAPI app, the queue and the workers). Importing
+solver, Taichi), ``hipwear.reports`` (a result's files and figures; no Taichi),
+``hipwear.service`` (the FastAPI app, the queue, the workers and the CLI). Importing
 ``hipwear`` never imports Taichi: ``run`` starts it on its first call, and the solver's result
 types below load on first use.
 """
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from .api import Result, SpecError, WornMesh, run
+from .api import Limits, Result, SpecError, WornMesh, run
 from .client import Client, Job, ProblemError
 from .schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
 
@@ -48,6 +49,7 @@ __all__ = [
     "Job",
     "JobSpec",
     "JobStatus",
+    "Limits",
     "ProblemError",
     "Result",
     "SimulationError",

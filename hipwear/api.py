@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from .schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
-from .schemas.cost import check_cost
+from .schemas.cost import DEFAULT_MAX_JOB_CPU_S, DEFAULT_MAX_JOB_MEMORY_MB, check_cost
 
 if TYPE_CHECKING:
     from .kernels.results import UpdateReport
@@ -37,6 +37,25 @@ SpecLike = JobSpec | Mapping[str, Any] | str | os.PathLike[str]
 class SpecError(ValueError):
     """A spec that cannot be run: unreadable, invalid, or over the cost limits. The message
     names each bad field and value, one per line."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The estimated cost ``run`` refuses a spec above, before anything is allocated.
+
+    Attributes:
+        max_memory_mb: largest estimated solver memory [MB].
+        max_cpu_s: largest estimated solver work, CPU-seconds of the reference machine [s].
+
+    The defaults are the service's (``HIPWEAR_MAX_JOB_MEMORY_MB``, ``HIPWEAR_MAX_JOB_CPU_S``);
+    ``run`` reads no environment: a caller with other limits passes them.
+    """
+
+    max_memory_mb: float = DEFAULT_MAX_JOB_MEMORY_MB
+    max_cpu_s: float = DEFAULT_MAX_JOB_CPU_S
+
+
+DEFAULT_LIMITS = Limits()
 
 
 @dataclass(frozen=True)
@@ -101,7 +120,7 @@ class Result:
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """The time series, one row per geometry update, units in the header."""
-        from .service.export import series_csv
+        from .reports.export import series_csv
 
         path = Path(path)
         path.write_text(series_csv(self.series))
@@ -109,7 +128,7 @@ class Result:
 
     def to_obj(self, path: str | os.PathLike[str], field: str = "total_penetration_mm") -> Path:
         """The worn cup as Wavefront OBJ, vertices coloured by ``field``."""
-        from .service.export import obj_text
+        from .reports.export import obj_text
 
         if field not in self.fields:
             raise KeyError(f"no nodal field {field!r}; the fields are {sorted(self.fields)}")
@@ -121,7 +140,7 @@ class Result:
 
     def to_vtu(self, path: str | os.PathLike[str]) -> Path:
         """The worn cup as a VTK unstructured grid with every nodal field (ParaView)."""
-        from .service.export import vtu_bytes
+        from .reports.export import vtu_bytes
 
         path = Path(path)
         path.write_bytes(vtu_bytes(self.mesh.points_mm, self.mesh.triangles, self.fields))
@@ -208,7 +227,7 @@ def run(
     *,
     arch: str | None = None,
     progress: bool | Callable[[UpdateReport], None] = True,
-    limits: bool = True,
+    limits: Limits | bool = DEFAULT_LIMITS,
     **overrides: Any,
 ) -> Result:
     """Simulate one bearing and return its ``Result``.
@@ -220,8 +239,8 @@ def run(
             process, else cpu.
         progress: True shows a progress bar over geometry updates; a callable gets every
             ``UpdateReport``; False is silent.
-        limits: refuse a job whose estimated memory or work exceeds ``HIPWEAR_MAX_JOB_*``
-            (the service's settings) before it starts.
+        limits: refuse, before it starts, a job whose estimated memory or work exceeds these
+            ``Limits``; True is ``Limits()`` (the service's defaults), False checks nothing.
         **overrides: dotted spec paths with ``__`` for the dots, e.g.
             ``schedule__cycles=1_000_000``.
 
@@ -232,13 +251,9 @@ def run(
     job = load_spec(
         {} if spec is None else spec, {k.replace("__", "."): v for k, v in overrides.items()}
     )
-    if limits:
-        from .service.config import Settings
-
-        settings = Settings()
-        check_limits(
-            job, max_memory_mb=settings.max_job_memory_mb, max_cpu_s=settings.max_job_cpu_s
-        )
+    checked = DEFAULT_LIMITS if limits is True else limits
+    if isinstance(checked, Limits):
+        check_limits(job, max_memory_mb=checked.max_memory_mb, max_cpu_s=checked.max_cpu_s)
     from .kernels import active_arch, init_runtime, run_simulation
 
     used = init_runtime(arch or active_arch() or "cpu")

@@ -1,5 +1,5 @@
 """Names of the report figures and their formats, without matplotlib: the API validates a
-``kind`` query against these at import, and imports ``service/plots.py`` only to draw."""
+``kind`` query against these at import, and imports ``reports/plots.py`` only to draw."""
 
 from __future__ import annotations
 

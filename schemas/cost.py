@@ -134,6 +134,12 @@ FE_PLASTIC_BYTES_PER_ELEMENT = 6_800
 FE_REVOLVED_CPU_S_PER_NODE_POINT_STEP = 4.0e-8
 FE_PLASTIC_CPU_S_PER_ELEMENT_POINT = 7.0e-7
 
+#: The job limits the service ships with (``Settings.max_job_memory_mb`` and
+#: ``max_job_cpu_s``, docs/service.md) and that ``hipwear.run`` checks by default: estimated
+#: solver memory [MB] and solver work [CPU-s of the reference machine above].
+DEFAULT_MAX_JOB_MEMORY_MB = 4000.0
+DEFAULT_MAX_JOB_CPU_S = 3600.0
+
 #: Peak load of each gait preset [N] (``kernels.gait``: both knot tables peak at 3.0 kN and
 #: the shape-preserving cubic does not overshoot its knots).
 PRESET_PEAK_LOAD_N = {"prosim_walking": 3000.0, "iso14242_1": 3000.0}

@@ -2,7 +2,7 @@
 
 ``sweep`` runs every point of a grid over a base spec locally, batched (kernels/batch.py:
 designs that share array shapes run in the same kernel launches), and writes DIR/sweep.csv and
-DIR/sweep.json. ``plot`` redraws the figures (service/plots.py) of a saved ``result.json``.
+DIR/sweep.json. ``plot`` redraws the figures (reports/plots.py) of a saved ``result.json``.
 ``reproduce`` runs the paper's cases and writes an offline report (service/reproduce.py).
 
 ``run`` is ``hipwear.run`` (the Python API) plus the files; bad input (an invalid spec, an
@@ -121,7 +121,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     result.to_vtu(out / "cup.vtu")
     written = "result.json series.csv cup.obj cup.vtu"
     if not args.no_plots:
-        from . import plots
+        from hipwear.reports import plots
 
         plots.plot_result(result.to_dict(), out / "plots")
         written += " plots/"
@@ -313,7 +313,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_plot(args: argparse.Namespace) -> int:
     """Redraw the figures of a saved ``result.json`` (no Taichi)."""
-    from . import plots
+    from hipwear.reports import plots
 
     path = Path(args.result)
     try:

@@ -14,6 +14,8 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+from hipwear.schemas.cost import DEFAULT_MAX_JOB_CPU_S, DEFAULT_MAX_JOB_MEMORY_MB
+
 
 class Settings(BaseSettings):
     """All service configuration. Every field is also an environment variable ``HIPWEAR_<NAME>``."""
@@ -117,7 +119,7 @@ class Settings(BaseSettings):
         ),
     )
     max_job_memory_mb: float = Field(
-        4000.0,
+        DEFAULT_MAX_JOB_MEMORY_MB,
         gt=0.0,
         description=(
             "Largest estimated solver memory of one job (schemas.cost); larger jobs are refused "
@@ -125,7 +127,7 @@ class Settings(BaseSettings):
         ),
     )
     max_job_cpu_s: float = Field(
-        3600.0,
+        DEFAULT_MAX_JOB_CPU_S,
         gt=0.0,
         description=(
             "Largest estimated solver work of one job, in CPU-seconds of a reference 2-core "

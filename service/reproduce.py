@@ -247,7 +247,7 @@ def tables(docs: dict[str, dict[str, Any]]) -> dict[str, Any]:
 
 # -- figures -----------------------------------------------------------------------------
 def _save(fig: Any, path: Path) -> str:
-    from . import plots
+    from hipwear.reports import plots
 
     path.write_bytes(plots.figure_bytes(fig, "png"))
     return path.name
@@ -257,7 +257,7 @@ def figures(
     out: Path, docs: dict[str, dict[str, Any]], base_full: dict[str, Any], table: dict[str, Any]
 ) -> list[tuple[str, str]]:
     """Write the paper's figures rebuilt as PNG in ``out``; (file name, caption) each."""
-    from . import plots
+    from hipwear.reports import plots
 
     made: list[tuple[str, str]] = []
     mc = lambda d: np.asarray(d["series"]["cycles"], float) / 1e6  # noqa: E731

@@ -11,6 +11,8 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Header, Query, Response
 from fastapi.responses import PlainTextResponse
 
+from hipwear.reports.export import obj_text, series_csv, vtu_bytes
+from hipwear.reports.plot_kinds import FORMATS, KINDS
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
 from hipwear.schemas.api import (
     FieldPublic,
@@ -25,8 +27,6 @@ from hipwear.schemas.api import (
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE, SUBMIT_ERRORS, ResultNotReadyError
-from ..export import obj_text, series_csv, vtu_bytes
-from ..plot_kinds import FORMATS, KINDS
 from ..store import JobRecord, Store, StoredResult
 
 router = APIRouter(prefix="/jobs", tags=["jobs"])
@@ -348,7 +348,7 @@ def get_plot(
     ] = "volume",
     format: Annotated[Literal["png", "svg", "pdf"], Query(description="png, svg or pdf")] = "png",
 ) -> Response:
-    """One figure of ``service/plots.py``, drawn in the API process from the stored result and
+    """One figure of ``reports/plots.py``, drawn in the API process from the stored result and
     kept for the next request. 409 before the result exists, or when it lacks the kind's data
     (a run with no completed update)."""
     job = store.get_job(job_id, owner)
@@ -357,7 +357,7 @@ def get_plot(
     key = (job_id, kind, format)
     data = PLOT_CACHE.get(key)
     if data is None:
-        from .. import plots  # matplotlib loads on the first figure, not with the API
+        from hipwear.reports import plots  # matplotlib loads on the first figure, not with the API
 
         result = store.get_result(job_id)
         mesh = result.mesh

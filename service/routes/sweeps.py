@@ -301,7 +301,7 @@ def get_sweep_plot(
             sweep_id,
             f"Sweep {sweep_id} has no point with a result ({metric}) yet: {public.status_counts}.",
         )
-    from .. import plots  # matplotlib loads on the first figure, not with the API
+    from hipwear.reports import plots  # matplotlib loads on the first figure, not with the API
 
     fig = plots.sweep_figure(
         lines,

@@ -1,5 +1,5 @@
 // A flat map of a nodal field on the bearing surface, as the paper's Fig. 5 shows it and as
-// service/plots.py draws it: azimuthal equidistant about the cup pole. A node at polar angle
+// reports/plots.py draws it: azimuthal equidistant about the cup pole. A node at polar angle
 // theta from the cup axis (+z) and azimuth phi = atan2(y, x) sits at (theta cos phi,
 // theta sin phi) [deg]: the pole in the centre, the rim (theta = 90 deg) the outer circle, x to
 // the right and y up (the cup seen from its back). The load line meets the surface at

@@ -15,7 +15,7 @@ from conftest import ROOT, SMALL_JOB, run_cli, wait_final
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.image import imread
 
-from hipwear.service import plots
+from hipwear.reports import plots
 
 #: Two million cycles, so the wear-rate chart has two per-million bars.
 SHORT = {
@@ -190,7 +190,7 @@ def test_plots_never_import_taichi_and_the_api_loads_matplotlib_only_to_draw():
     code = (
         "import sys, hipwear.service.main, hipwear.service.routes.jobs\n"
         "assert 'matplotlib' not in sys.modules, 'the API imports matplotlib at start-up'\n"
-        "import hipwear.service.plots\n"
+        "import hipwear.reports.plots\n"
         "bad = sorted(m for m in sys.modules if m.startswith(('taichi', 'hipwear.kernels')))\n"
         "assert not bad, bad\n"
         "assert 'matplotlib.pyplot' not in sys.modules\n"

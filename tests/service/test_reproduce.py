@@ -18,8 +18,8 @@ import pytest
 from conftest import ROOT, SMALL_JOB, wait_final
 from matplotlib.image import imread
 
+from hipwear.reports import plots
 from hipwear.schemas import paper
-from hipwear.service import plots
 
 
 @pytest.fixture(scope="module")
