@@ -197,7 +197,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     from .config import Settings
     from .errors import SpecRejectedError
-    from .routes.sweeps import expand_grid
+    from .sweeps import expand_grid
 
     base = load_spec(args.spec, {})
     grid = parse_grid(args.grid)
