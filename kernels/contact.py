@@ -22,9 +22,6 @@ from .mesh import BearingMesh
 from .runtime import REAL, Scalars, ScalarsKN, Triangles
 from .state import CupState
 
-#: Nodes (or triangles) summed serially by one thread before its single atomic add.
-BLOCK = 256
-
 
 class ContactModel(Protocol):
     """What the wear loop needs of a contact model."""

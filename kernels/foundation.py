@@ -27,11 +27,10 @@ import taichi as ti
 
 from hipwear.schemas.kernel_inputs import KernelInputs
 
-from .contact import BLOCK
 from .errors import ContactSolveError
 from .material import constrained_modulus_mpa
 from .mesh import BearingMesh, build_hemisphere_mesh
-from .runtime import REAL, Scalars, ScalarsKN, Vectors
+from .runtime import BLOCK, REAL, Scalars, ScalarsKN, Vectors
 from .state import CupState
 
 N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)

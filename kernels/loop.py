@@ -36,7 +36,6 @@ from hipwear.schemas.kernel_inputs import KernelInputs
 from hipwear.schemas.results import SERIES_UNITS
 
 from .contact import (
-    BLOCK,
     ContactModel,
     CreepCoupledContactModel,
     compute_contact_area,
@@ -50,7 +49,7 @@ from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
 from .results import Checkpoint, SimulationResult, UpdateReport
-from .runtime import active_arch
+from .runtime import BLOCK, active_arch
 from .schedule import Update, schedule_for
 from .sliding import compute_sliding
 from .state import CupState

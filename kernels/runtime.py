@@ -28,6 +28,10 @@ ScalarsNK = ti.types.ndarray(dtype=REAL, ndim=2)  # (n, n_t), node-major
 TangentsNK = ti.types.ndarray(dtype=VEC2, ndim=2)  # (n, n_t) tangent-plane 2-vectors
 Triangles = ti.types.ndarray(dtype=IVEC3, ndim=1)  # (m,) node triples
 
+#: Nodes (or triangles) summed serially by one thread before its single atomic add, in every
+#: blocked sum over nodes (contact area, foundation forces, measures).
+BLOCK = 256
+
 _ARCHS = {"cpu": ti.cpu, "cuda": ti.cuda}
 _active: dict[str, object] | None = None
 
