@@ -1,6 +1,7 @@
 // The dashboard's router: one page, views chosen by the path (so /ui/jobs/{id} and
 // /ui/sweeps/{id} are stable links), in-page navigation with the History API.
 import { forgetToken, token } from "./api.js";
+import { navigate, setRouter } from "./nav.js";
 import { h } from "./util.js";
 import { listView } from "./views/list.js";
 import { submitView } from "./views/submit.js";
@@ -44,11 +45,6 @@ async function route() {
   root.append(h("h1", {}, "Not found"), h("p", {}, `No dashboard view at ${path}. `, h("a", { href: "/" }, "Jobs")));
 }
 
-export function navigate(url) {
-  history.pushState(null, "", url);
-  route();
-}
-
 document.addEventListener("click", (event) => {
   const a = event.target.closest("a[href]");
   if (!a || a.hasAttribute("data-external") || a.hasAttribute("download") || a.target) return;
@@ -69,4 +65,5 @@ signout.addEventListener("click", () => {
   route();
 });
 
+setRouter(route);
 route();

@@ -1,7 +1,7 @@
 // The job list: status, progress, design, headline results; a status filter; polling that
 // slows down while nothing is queued or running.
 import { api } from "../api.js";
-import { navigate } from "../app.js";
+import { navigate } from "../nav.js";
 import { FINAL, designText, fmt, fmtCycles, fmtDuration, fmtTime, h, poller, statusBadge } from "../util.js";
 
 const STATUSES = ["", "queued", "running", "succeeded", "failed", "cancelled"];

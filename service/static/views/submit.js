@@ -2,7 +2,7 @@
 // group per section, units and defaults shown), presets, a raw JSON editor that is the body
 // actually sent, 422 problems shown at the offending field; and a sweep form.
 import { ProblemError, api } from "../api.js";
-import { navigate } from "../app.js";
+import { navigate } from "../nav.js";
 import { fieldLabel, h } from "../util.js";
 
 const PRESET_URL = "/ui/static/presets.json";

@@ -1,7 +1,7 @@
 // A sweep: its points with their metrics (each links to its job) and the paper's Fig. 9
 // chart: the wear rate against the swept numeric field, one line per value of the other.
 import { api } from "../api.js";
-import { navigate } from "../app.js";
+import { navigate } from "../nav.js";
 import { Chart } from "../chart.js";
 import { FINAL, fmt, h, poller, statusBadge } from "../util.js";
 
