@@ -21,6 +21,7 @@ one of their refs. 9/17. The interface it implements is ``kernels.contact.Contac
 """
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import taichi as ti
@@ -225,8 +226,8 @@ class ElasticFoundationContact:
         self.tolerance = np.array([i.force_tolerance for i in designs])
         self.max_iterations = max(i.max_iterations for i in designs)
         self.iterations = 0  # Newton evaluations of the last solve
-        self._previous_mm = None  # penetration at the last solve (for the warm start)
-        self._hessian = None  # Hessian of the last solve, (B n_t, 3, 3)
+        self._previous_mm: Any = None  # penetration at the last solve (for the warm start)
+        self._hessian: np.ndarray | None = None  # Hessian of the last solve, (B n_t, 3, 3)
 
     couples_creep = False
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ class Checkpoint:
     def to_bytes(self) -> bytes:
         """Serialise to a compressed ``.npz`` byte string (no pickle)."""
         buf = io.BytesIO()
-        arrays = {
+        arrays: dict[str, Any] = {
             "updates_done": np.array(self.updates_done),
             "cycles_done": np.array(self.cycles_done),
             "wear_mm": self.wear_mm,
@@ -54,8 +55,8 @@ class Checkpoint:
         }
         for name, values in self.series.items():
             arrays[f"series.{name}"] = np.asarray(values, dtype=np.float64)
-        for name, values in self.plastic.items():
-            arrays[f"plastic.{name}"] = np.asarray(values, dtype=np.float64)
+        for name, array in self.plastic.items():
+            arrays[f"plastic.{name}"] = np.asarray(array, dtype=np.float64)
         np.savez_compressed(buf, **arrays)
         return buf.getvalue()
 

@@ -223,8 +223,8 @@ class CirculantShell:
         n = self.n_mer
         w = np.exp(2j * np.pi * np.arange(self.harmonics) / self._m)
         comp = np.zeros(n, dtype=np.int64)
-        for c in range(3):
-            comp[self._mer[..., c][self._mer[..., c] >= 0]] = c
+        for axis in range(3):
+            comp[self._mer[..., axis][self._mer[..., axis] >= 0]] = axis
         self._phi_rows = comp == 1  # the e_phi rows, where D = diag(1, i, 1) is i
         phase = np.where(self._phi_rows, 1j, 1.0)
         upper = rows <= cols

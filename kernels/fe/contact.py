@@ -42,6 +42,7 @@ import contextlib
 import logging
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import taichi as ti
@@ -82,10 +83,11 @@ PLASTIC_GAP_TOLERANCE = 1e-4
 PENETRATION_TOLERANCE = 1e-5
 
 
-_VEC3 = ti.types.vector(3, REAL)
-_ARR1 = ti.types.ndarray(dtype=REAL, ndim=1)
-_ARR2 = ti.types.ndarray(dtype=REAL, ndim=2)
-_VARR1 = ti.types.ndarray(dtype=_VEC3, ndim=1)
+# Taichi's type objects, typed Any for mypy (which cannot read them as types)
+_VEC3: Any = ti.types.vector(3, REAL)
+_ARR1: Any = ti.types.ndarray(dtype=REAL, ndim=1)
+_ARR2: Any = ti.types.ndarray(dtype=REAL, ndim=2)
+_VARR1: Any = ti.types.ndarray(dtype=_VEC3, ndim=1)
 
 
 @ti.kernel

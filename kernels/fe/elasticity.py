@@ -11,6 +11,8 @@ face's area vector from the cross product of its tangents (2x2 Gauss), giving no
 Reference: Hughes, The Finite Element Method (2000), §3.6 (the B-matrix form written out).
 """
 
+from typing import Any
+
 import numpy as np
 import taichi as ti
 
@@ -20,13 +22,14 @@ from hipwear.kernels.runtime import REAL
 _GAUSS = 1.0 / np.sqrt(3.0)
 
 # NumPy arrays passed to the kernels as external arrays: one compiled kernel per process (a
-# template field argument compiles once per field, i.e. once per mesh)
-_POINTS = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=1)
-_HEXES = ti.types.ndarray(dtype=ti.types.vector(8, ti.i32), ndim=1)
-_QUADS = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
-_GRADS = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=3)
-_WEIGHTS = ti.types.ndarray(dtype=REAL, ndim=2)
-_VALUES = ti.types.ndarray(dtype=REAL, ndim=1)
+# template field argument compiles once per field, i.e. once per mesh); Any to mypy, which
+# cannot read Taichi's type objects as types
+_POINTS: Any = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=1)
+_HEXES: Any = ti.types.ndarray(dtype=ti.types.vector(8, ti.i32), ndim=1)
+_QUADS: Any = ti.types.ndarray(dtype=ti.types.vector(4, ti.i32), ndim=1)
+_GRADS: Any = ti.types.ndarray(dtype=ti.types.vector(3, REAL), ndim=3)
+_WEIGHTS: Any = ti.types.ndarray(dtype=REAL, ndim=2)
+_VALUES: Any = ti.types.ndarray(dtype=REAL, ndim=1)
 
 
 #: corner signs of the 8 hex nodes in the trilinear ordering, one row per axis (xi, eta,

@@ -43,6 +43,7 @@ import functools
 import logging
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import taichi as ti
@@ -58,18 +59,19 @@ from .yield_screen import YieldScreen
 
 logger = logging.getLogger(__name__)
 
-_VEC3 = ti.types.vector(3, REAL)
-_VEC6 = ti.types.vector(6, REAL)
-_VEC8I = ti.types.vector(8, ti.i32)
-_NODES3 = ti.types.ndarray(dtype=_VEC3, ndim=1)
-_HEXES = ti.types.ndarray(dtype=_VEC8I, ndim=1)
-_GRADS = ti.types.ndarray(dtype=_VEC3, ndim=3)
-_GAUSS6 = ti.types.ndarray(dtype=_VEC6, ndim=2)
-_GAUSS1 = ti.types.ndarray(dtype=REAL, ndim=2)
-_FIELDS3 = ti.types.ndarray(dtype=_VEC3, ndim=2)
-_CORNERS3 = ti.types.ndarray(dtype=_VEC3, ndim=2)
-_PAIRS = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
-_NODES1 = ti.types.ndarray(dtype=REAL, ndim=1)
+# Taichi's type objects, typed Any for mypy (which cannot read them as types)
+_VEC3: Any = ti.types.vector(3, REAL)
+_VEC6: Any = ti.types.vector(6, REAL)
+_VEC8I: Any = ti.types.vector(8, ti.i32)
+_NODES3: Any = ti.types.ndarray(dtype=_VEC3, ndim=1)
+_HEXES: Any = ti.types.ndarray(dtype=_VEC8I, ndim=1)
+_GRADS: Any = ti.types.ndarray(dtype=_VEC3, ndim=3)
+_GAUSS6: Any = ti.types.ndarray(dtype=_VEC6, ndim=2)
+_GAUSS1: Any = ti.types.ndarray(dtype=REAL, ndim=2)
+_FIELDS3: Any = ti.types.ndarray(dtype=_VEC3, ndim=2)
+_CORNERS3: Any = ti.types.ndarray(dtype=_VEC3, ndim=2)
+_PAIRS: Any = ti.types.ndarray(dtype=ti.types.vector(2, ti.i32), ndim=1)
+_NODES1: Any = ti.types.ndarray(dtype=REAL, ndim=1)
 
 #: sqrt(3/2): |dev sigma| -> von Mises stress, and the flow direction's length in eps_p.
 _SQRT_3_2 = math.sqrt(1.5)
@@ -860,10 +862,10 @@ class ElasticPlasticShell:
                 hexes = np.flatnonzero(
                     prev.plastic_hexes | (upper[:, k] >= self.yield_stress_mpa - slack)
                 )
-                cand, vm = self._return_map_hexes(u_mm[:, k], prev, hexes)
+                mapped, vm = self._return_map_hexes(u_mm[:, k], prev, hexes)
                 vm_max = max(vm_max, vm, float(vm_committed[k]))
-                if cand is None:
-                    cand = prev  # no plastic flow at this time point: the same state object
+                # no plastic flow at this time point (None): the same state object
+                cand = prev if mapped is None else mapped
             new.append(cand)
             prev = cand
         self.max_von_mises_mpa = vm_max

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import logging
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -31,6 +32,9 @@ import scipy.sparse.linalg as spla
 
 from .elasticity import element_stiffness_values
 from .hexmesh import HexShellMesh
+
+if TYPE_CHECKING:
+    from .circulant import CirculantShell
 
 logger = logging.getLogger(__name__)
 
@@ -118,7 +122,8 @@ class ShellStiffness:
         self.backend = backend
         self.shell = shell
         self.timings_s: dict[str, float] = {}
-        self.circulant = None
+        self.circulant: CirculantShell | None = None
+        self._lu: _PardisoFactor | _SuperLUFactor | CirculantShell
         report = on_setup if on_setup is not None else (lambda *a: None)
         report("assembly", 0, 1, 0.0, None)
         t0 = time.perf_counter()
@@ -174,7 +179,7 @@ class ShellStiffness:
         self.dof_index = index
         self.n_free = int(free.sum())
         self.matrix = None
-        self._lu = self.circulant = CirculantShell(shell, e_mpa, nu, fixed_dofs)
+        self._lu = self.circulant = circulant = CirculantShell(shell, e_mpa, nu, fixed_dofs)
         t1 = time.perf_counter()
         report("assembly", 1, 1, t1 - t0, 0.0)
         report("factorization", 0, 1, 0.0, None)
@@ -185,10 +190,10 @@ class ShellStiffness:
             "FE stiffness (circulant): %d free dofs, %d harmonics of %d dofs (bandwidth %d), "
             "%d axis dofs, %.2fs",
             self.n_free,
-            self._lu.harmonics,
-            self._lu.n_mer,
-            self._lu.bandwidth,
-            self._lu.n_axis,
+            circulant.harmonics,
+            circulant.n_mer,
+            circulant.bandwidth,
+            circulant.n_axis,
             t1 - t0,
         )
 
