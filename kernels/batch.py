@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from hipwear.schemas.kernel_inputs import KernelInputs
 
+from .contact import CONTACT_MODELS
 from .errors import SimulationError, StopRequested
 from .loop import OnUpdate, SetupReport, Stop, run_batch
 from .results import Checkpoint, SimulationResult
@@ -31,10 +32,9 @@ logger = logging.getLogger(__name__)
 
 def group_key(inputs: KernelInputs, resume: Checkpoint | None = None) -> tuple:
     """What designs must share to run in one batch; designs with equal keys may."""
-    if inputs.contact_model != "elastic_foundation" or (
-        inputs.creep and inputs.creep_update == "implicit"
-    ):
-        return ("alone", id(inputs))  # the FE model and implicit creep run one design at a time
+    _, batches = CONTACT_MODELS.get(inputs.contact_model, (None, False))
+    if not batches or (inputs.creep and inputs.creep_update == "implicit"):
+        return ("alone", id(inputs))  # a model that does not batch (the FE one), implicit creep
     return (
         inputs.contact_model,
         inputs.bearing_nodes,

@@ -7,11 +7,12 @@ loop works on, and ``model.solve(state)`` reads ``state.penetration_mm``, ``stat
 ``state.contact_level_mm`` (> 0 in contact), ``state.head_disp_mm`` and
 ``state.force_residual_n``. The contact area (§6.4) is computed here from the contact level,
 whatever the model. To add a model: implement ``ContactModel`` and register its factory in
-``CONTACT_MODELS`` (and the name in ``schemas.solver.ContactSpec.model``).
+``CONTACT_MODELS`` (and the name in ``schemas.solver.ContactSpec.model``). ``make_contact_model``
+is the one factory: the loop, the batch driver, the service and the benchmarks all ask it.
 """
 
-from collections.abc import Callable
-from typing import Protocol
+from collections.abc import Callable, Sequence
+from typing import Protocol, cast
 
 import numpy as np
 import taichi as ti
@@ -19,6 +20,7 @@ import taichi as ti
 from hipwear.schemas.kernel_inputs import KernelInputs
 
 from .mesh import BearingMesh
+from .results import SetupCallback
 from .runtime import REAL, Scalars, ScalarsKN, Triangles
 from .state import CupState
 
@@ -31,6 +33,9 @@ class ContactModel(Protocol):
     #: solves the implicit creep update in one coupled problem); False makes the loop iterate
     #: the creep law on plain ``solve`` calls instead.
     couples_creep: bool
+    #: True when the model is also a ``BatchContactModel`` (several designs solved together,
+    #: ``meshes`` and ``select``); the loop asks it only of a batch of more than one design.
+    batches: bool
 
     def solve(self, state: CupState) -> None:
         """Pressure, contact level and head displacement of every time point of the cycle."""
@@ -62,6 +67,18 @@ class CreepCoupledContactModel(ContactModel, Protocol):
         self, state: CupState, penetration_mm: np.ndarray, creep_mm_per_n: np.ndarray
     ) -> None:
         """As ``solve``, with creep kappa_i sum_k P_ik [mm] added to the gap."""
+        ...
+
+
+class BatchContactModel(ContactModel, Protocol):
+    """A contact model of several designs of one array shape, solved together
+    (``batches = True``)."""
+
+    #: the designs' meshes, in batch order (``mesh`` is the first)
+    meshes: Sequence[BearingMesh]
+
+    def select(self, designs: Sequence[int]) -> "BatchContactModel":
+        """The model of the listed designs only, with their warm-start memory."""
         ...
 
 
@@ -123,43 +140,64 @@ def compute_contact_area(
         contact_area_mm2[q] += acc  # atomic: one add per block
 
 
-def _foundation(inputs: KernelInputs) -> ContactModel:
+def _foundation(designs: list[KernelInputs], on_setup: SetupCallback | None) -> ContactModel:
     from .foundation import ElasticFoundationContact
 
-    return ElasticFoundationContact(inputs)
+    return ElasticFoundationContact(designs)
 
 
-def _finite_element(inputs: KernelInputs) -> ContactModel:
+def _finite_element(designs: list[KernelInputs], on_setup: SetupCallback | None) -> ContactModel:
     from .fe.contact import FiniteElementContact
 
-    return FiniteElementContact(inputs, penetration_tolerance_mm=inputs.fe_penetration_tolerance_mm)
+    (inputs,) = designs
+    return FiniteElementContact(
+        inputs, penetration_tolerance_mm=inputs.fe_penetration_tolerance_mm, on_setup=on_setup
+    )
 
 
-#: ``contact.model`` -> the factory of its model (imported on use: the FE model pulls SciPy).
-CONTACT_MODELS: dict[str, Callable[[KernelInputs], ContactModel]] = {
-    "elastic_foundation": _foundation,
-    "finite_element": _finite_element,
+#: ``contact.model`` -> (the factory of its model, whether it solves a batch of several
+#: designs together). Factories import their model on use: the FE model pulls SciPy.
+CONTACT_MODELS: dict[
+    str, tuple[Callable[[list[KernelInputs], SetupCallback | None], ContactModel], bool]
+] = {
+    "elastic_foundation": (_foundation, True),
+    "finite_element": (_finite_element, False),
 }
 
 
-def meshes_of(model: ContactModel) -> list[BearingMesh]:
-    """The meshes of the designs a contact model solves, in batch order.
+def meshes_of(model: ContactModel, n_designs: int) -> list[BearingMesh]:
+    """The meshes of the ``n_designs`` designs a contact model solves, in batch order: a
+    model of one design has its ``mesh``, a batch its ``meshes``."""
+    if n_designs == 1:
+        return [model.mesh]
+    if not model.batches:
+        raise TypeError(f"{type(model).__name__} runs one design at a time, not {n_designs}")
+    return list(cast(BatchContactModel, model).meshes)
 
-    The adapter that lets a one-design model (the FE one, which knows only ``mesh``) run as a
-    batch of one: a batch model (``ElasticFoundationContact`` of several designs) lists
-    ``meshes``, any other model is the batch of its one ``mesh``.
+
+def make_contact_model(
+    designs: KernelInputs | Sequence[KernelInputs], on_setup: SetupCallback | None = None
+) -> ContactModel:
+    """The contact model a job asks for, or the one model of a batch of designs (which share
+    ``contact_model``; only a model that batches takes more than one).
+
+    Args:
+        designs: one design in kernel units, or the designs of a batch.
+        on_setup: the set-up progress callback, for a model that reports one.
+
+    Raises:
+        ValueError: an unknown model name, or a batch of a model that runs one design at a time.
     """
-    meshes = getattr(model, "meshes", None)
-    return list(meshes) if meshes is not None else [model.mesh]
-
-
-def make_contact_model(inputs: KernelInputs) -> ContactModel:
-    """The contact model a job asks for."""
+    batch = [designs] if isinstance(designs, KernelInputs) else list(designs)
+    name = batch[0].contact_model
     try:
-        factory = CONTACT_MODELS[inputs.contact_model]
+        factory, batches = CONTACT_MODELS[name]
     except KeyError:
         raise ValueError(
-            f"contact model {inputs.contact_model!r} is not known; the models are "
-            f"{sorted(CONTACT_MODELS)}"
+            f"contact model {name!r} is not known; the models are {sorted(CONTACT_MODELS)}"
         ) from None
-    return factory(inputs)
+    if len(batch) > 1 and not batches:
+        raise ValueError(
+            f"contact model {name!r} runs one design at a time, not a batch of {len(batch)}"
+        )
+    return factory(batch, on_setup)

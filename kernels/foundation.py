@@ -230,6 +230,7 @@ class ElasticFoundationContact:
         self._hessian: np.ndarray | None = None  # Hessian of the last solve, (B n_t, 3, 3)
 
     couples_creep = False
+    batches = True  # a kernels.contact.BatchContactModel: ``meshes`` and ``select``
 
     def select(self, designs: Sequence[int]) -> "ElasticFoundationContact":
         """The model of the listed designs, with their warm-start memory (``CupState.select``)."""

@@ -36,6 +36,7 @@ from hipwear.schemas.kernel_inputs import KernelInputs
 from hipwear.schemas.results import SERIES_UNITS
 
 from .contact import (
+    BatchContactModel,
     ContactModel,
     CreepCoupledContactModel,
     compute_contact_area,
@@ -48,7 +49,7 @@ from .errors import SimulationDivergedError, SimulationError, StopRequested
 from .gait import interval_rotations, sample_cycle
 from .geometry import update_geometry
 from .measures import N_MEASURES, reduce_measures
-from .results import Checkpoint, SimulationResult, UpdateReport
+from .results import Checkpoint, SetupCallback, SimulationResult, UpdateReport
 from .runtime import BLOCK, active_arch
 from .schedule import Update, schedule_for
 from .sliding import compute_sliding
@@ -82,17 +83,6 @@ class SetupReport:
     eta_s: float | None
 
 
-def _make_model(inputs: KernelInputs, on_setup: Callable[[SetupReport], None] | None):
-    if on_setup is None or inputs.contact_model != "finite_element":
-        return make_contact_model(inputs)
-    from .fe.contact import FiniteElementContact
-
-    def relay(phase: str, done: int, total: int, elapsed_s: float, eta_s: float | None) -> None:
-        on_setup(SetupReport(phase, done, total, elapsed_s, eta_s))
-
-    return FiniteElementContact(inputs, on_setup=relay)
-
-
 class _Loop:
     """State and kernel launches of one batch of designs; ``run_batch`` is its public face."""
 
@@ -112,7 +102,7 @@ class _Loop:
             for i in self.designs
         ]
         self.cycle = self.cycles[0]
-        self.state = CupState(meshes_of(model), first.time_points_per_cycle)
+        self.state = CupState(meshes_of(model, len(self.designs)), first.time_points_per_cycle)
         self.state.load_n.from_numpy(np.concatenate([c.load_cup_n for c in self.cycles]))
         rotations = [interval_rotations(c) for c in self.cycles]
         axis = np.concatenate([r[0] for r in rotations])
@@ -386,17 +376,16 @@ class _Loop:
         """A loop of the listed designs only, their state and warm start carried over."""
         if list(designs) == list(range(self.n_designs)):
             return self
-        select = getattr(self.model, "select", None)
-        if select is None:
+        if not self.model.batches:
             raise TypeError(f"{type(self.model).__name__} runs one design at a time")
         out = object.__new__(_Loop)
         out.__dict__.update(self.__dict__)
         out.designs = [self.designs[d] for d in designs]
-        out.model = select(designs)
+        out.model = cast(BatchContactModel, self.model).select(designs)
         out.should_stop = [self.should_stop[d] for d in designs]
         out.cycles = [self.cycles[d] for d in designs]
         out.cycle = out.cycles[0]
-        out.state = self.state.select(designs, meshes_of(out.model))
+        out.state = self.state.select(designs, meshes_of(out.model, len(designs)))
         out.law, out.creep_on = self.law[list(designs)], self.creep_on[list(designs)]
         out.wear_params = self.wear_params[list(designs)]
         out.creep_per_mpa = self.creep_per_mpa[list(designs)]
@@ -497,10 +486,8 @@ def run_batch(
         raise ValueError("the designs of a batch resume from the same update (or none)")
     if contact_model is not None:
         model = contact_model
-    elif len(designs) == 1:
-        model = _make_model(designs[0], on_setup)
     else:
-        model = make_contact_model_for(designs)
+        model = make_contact_model(designs, None if on_setup is None else _relay(on_setup))
     loop = _Loop(designs, model, stops)
     schedule = schedule_for(designs[0])
     book = [
@@ -605,19 +592,13 @@ def run_batch(
     return [entry.outcome for entry in book]  # type: ignore[misc]
 
 
-def make_contact_model_for(designs: Sequence[KernelInputs]) -> ContactModel:
-    """The contact model of a batch: the foundation takes the whole batch, any other model
-    (the FE one) one design."""
-    if len(designs) == 1:
-        return make_contact_model(designs[0])
-    if designs[0].contact_model != "elastic_foundation":
-        raise ValueError(
-            f"contact model {designs[0].contact_model!r} runs one design at a time, "
-            f"not a batch of {len(designs)}"
-        )
-    from .foundation import ElasticFoundationContact
+def _relay(on_setup: Callable[[SetupReport], None]) -> SetupCallback:
+    """A contact model's set-up callback that passes each report on as a ``SetupReport``."""
 
-    return ElasticFoundationContact(designs)
+    def relay(phase: str, done: int, total: int, elapsed_s: float, eta_s: float | None) -> None:
+        on_setup(SetupReport(phase, done, total, elapsed_s, eta_s))
+
+    return relay
 
 
 def _finish(
@@ -641,7 +622,7 @@ def _finish_all(
     loop.stopped.clear()
     fields = loop.final_fields()
     points = loop.state.point_mm.to_numpy()
-    meshes = meshes_of(loop.model)
+    meshes = meshes_of(loop.model, loop.n_designs)
     out = []
     for d, entry in enumerate(entries):
         series = entry.series

@@ -16,6 +16,10 @@ import numpy as np
 
 from hipwear.schemas.results import FIELD_UNITS, SERIES_UNITS
 
+#: ``on_setup(phase, done, total, elapsed_s, eta_s)``: a contact model's set-up progress (the
+#: finite-element model's phases: ``kernels.fe.contact.FiniteElementContact``).
+SetupCallback = Callable[[str, int, int, float, float | None], None]
+
 
 @dataclass
 class Checkpoint:

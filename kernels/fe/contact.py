@@ -41,7 +41,6 @@ Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/13506501
 import contextlib
 import logging
 import time
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -49,6 +48,7 @@ import taichi as ti
 
 from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
+from hipwear.kernels.results import SetupCallback
 from hipwear.kernels.runtime import REAL
 
 from .hexmesh import (
@@ -68,9 +68,6 @@ from .solver import ShellStiffness
 from .threads import one_blas_thread
 
 logger = logging.getLogger(__name__)
-
-#: ``on_setup(phase, done, total, elapsed_s, eta_s)``: see ``FiniteElementContact``
-SetupCallback = Callable[[str, int, int, float, float | None], None]
 
 #: the contact-plasticity fixed point stops when the plastic surface displacement changes by
 #: at most this fraction of the radial clearance at every node and time point [-]
@@ -253,6 +250,8 @@ class FiniteElementContact:
 
     #: the implicit creep update is one coupled contact QP here (``solve_with_creep``)
     couples_creep = True
+    #: one design per model (``kernels.contact.BatchContactModel`` is not implemented)
+    batches = False
 
     def __init__(
         self,
