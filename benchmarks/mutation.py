@@ -39,12 +39,13 @@ PYTEST = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
 TESTS = ["-m", "not slow", "tests/kernels", "tests/schemas"]
 #: The golden file is made by the code: the score must not rest on it (issue 14).
 DESELECT = ["--deselect", "tests/kernels/test_golden.py"]
-#: hipwear/ holds links to kernels/, schemas/ and service/: copied as links, they point into the
-#: copy, so the mutated file is the one the tests import.
+#: hipwear/ holds links to kernels/, schemas/, reports/ and service/: copied as links, they point
+#: into the copy, so the mutated file is the one the tests import.
 COPIED = [
     "hipwear",
     "kernels",
     "schemas",
+    "reports",
     "service",
     "tests",
     "benchmarks",
