@@ -28,8 +28,8 @@ if TYPE_CHECKING:
 
 __version__ = "0.2.0"
 
-#: Names served from ``hipwear.kernels`` on first use (importing it starts no runtime, but it
-#: imports Taichi, which the API process must never load).
+#: Names served from ``hipwear.kernels`` on first use: the API process (``import hipwear``, the
+#: service's app) loads nothing of the solver.
 _SOLVER_NAMES = ("Checkpoint", "SimulationError", "SimulationResult", "UpdateReport")
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import ast
 import re
+import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -226,6 +228,34 @@ def test_the_api_process_never_loads_taichi_or_the_solver_at_start_up(entry):
     modules, external = _loaded_at_start_up(entry)
     assert "taichi" not in external
     assert not [m for m in modules if m.startswith("hipwear.kernels")]
+
+
+@pytest.mark.parametrize(
+    "entry",
+    [
+        "hipwear.kernels",
+        "hipwear.kernels.schedule",
+        "hipwear.kernels.mesh",
+        "hipwear.kernels.gait",
+        "hipwear.kernels.material",
+        "hipwear.kernels.results",
+        "hipwear.kernels.errors",
+        "hipwear.kernels.fe.hexmesh",
+    ],
+)
+def test_the_solvers_plain_python_modules_import_without_taichi(entry):
+    # the schedule, the meshes and their counts, for a process that must not load Taichi
+    _, external = _loaded_at_start_up(entry)
+    assert "taichi" not in external
+
+
+def test_the_solvers_counters_import_without_taichi_in_a_fresh_interpreter():
+    code = (
+        "import sys, hipwear.kernels.schedule, hipwear.kernels.mesh, hipwear.kernels.fe.hexmesh\n"
+        "from hipwear.kernels import SimulationError\n"
+        "assert 'taichi' not in sys.modules, sorted(m for m in sys.modules if 'taichi' in m)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=str(ROOT))
 
 
 def test_the_start_up_walk_reaches_taichi_from_the_worker():
