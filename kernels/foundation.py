@@ -21,17 +21,17 @@ one of their refs. 9/17. The interface it implements is ``kernels.contact.Contac
 """
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import taichi as ti
 
 from hipwear.schemas.kernel_inputs import KernelInputs
 
-from .contact import BLOCK
 from .errors import ContactSolveError
 from .material import constrained_modulus_mpa
 from .mesh import BearingMesh, build_hemisphere_mesh
-from .runtime import REAL, Scalars, ScalarsKN, Vectors
+from .runtime import BLOCK, REAL, Scalars, ScalarsKN, Vectors
 from .state import CupState
 
 N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)
@@ -226,10 +226,11 @@ class ElasticFoundationContact:
         self.tolerance = np.array([i.force_tolerance for i in designs])
         self.max_iterations = max(i.max_iterations for i in designs)
         self.iterations = 0  # Newton evaluations of the last solve
-        self._previous_mm = None  # penetration at the last solve (for the warm start)
-        self._hessian = None  # Hessian of the last solve, (B n_t, 3, 3)
+        self._previous_mm: Any = None  # penetration at the last solve (for the warm start)
+        self._hessian: np.ndarray | None = None  # Hessian of the last solve, (B n_t, 3, 3)
 
     couples_creep = False
+    batches = True  # a kernels.contact.BatchContactModel: ``meshes`` and ``select``
 
     def select(self, designs: Sequence[int]) -> "ElasticFoundationContact":
         """The model of the listed designs, with their warm-start memory (``CupState.select``)."""

@@ -10,10 +10,15 @@ from __future__ import annotations
 import io
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from hipwear.schemas.results import FIELD_UNITS, SERIES_UNITS
+
+#: ``on_setup(phase, done, total, elapsed_s, eta_s)``: a contact model's set-up progress (the
+#: finite-element model's phases: ``kernels.fe.contact.FiniteElementContact``).
+SetupCallback = Callable[[str, int, int, float, float | None], None]
 
 
 @dataclass
@@ -44,7 +49,7 @@ class Checkpoint:
     def to_bytes(self) -> bytes:
         """Serialise to a compressed ``.npz`` byte string (no pickle)."""
         buf = io.BytesIO()
-        arrays = {
+        arrays: dict[str, Any] = {
             "updates_done": np.array(self.updates_done),
             "cycles_done": np.array(self.cycles_done),
             "wear_mm": self.wear_mm,
@@ -54,8 +59,8 @@ class Checkpoint:
         }
         for name, values in self.series.items():
             arrays[f"series.{name}"] = np.asarray(values, dtype=np.float64)
-        for name, values in self.plastic.items():
-            arrays[f"plastic.{name}"] = np.asarray(values, dtype=np.float64)
+        for name, array in self.plastic.items():
+            arrays[f"plastic.{name}"] = np.asarray(array, dtype=np.float64)
         np.savez_compressed(buf, **arrays)
         return buf.getvalue()
 

@@ -41,13 +41,14 @@ Reference: Liu, Fisher & Jin, Proc IMechE J 226 (2012) 552, DOI 10.1177/13506501
 import contextlib
 import logging
 import time
-from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import taichi as ti
 
 from hipwear.kernels.material import foundation_stiffness_mpa_per_mm
 from hipwear.kernels.mesh import BearingMesh
+from hipwear.kernels.results import SetupCallback
 from hipwear.kernels.runtime import REAL
 
 from .hexmesh import (
@@ -68,9 +69,6 @@ from .threads import one_blas_thread
 
 logger = logging.getLogger(__name__)
 
-#: ``on_setup(phase, done, total, elapsed_s, eta_s)``: see ``FiniteElementContact``
-SetupCallback = Callable[[str, int, int, float, float | None], None]
-
 #: the contact-plasticity fixed point stops when the plastic surface displacement changes by
 #: at most this fraction of the radial clearance at every node and time point [-]
 PLASTIC_GAP_TOLERANCE = 1e-4
@@ -82,10 +80,11 @@ PLASTIC_GAP_TOLERANCE = 1e-4
 PENETRATION_TOLERANCE = 1e-5
 
 
-_VEC3 = ti.types.vector(3, REAL)
-_ARR1 = ti.types.ndarray(dtype=REAL, ndim=1)
-_ARR2 = ti.types.ndarray(dtype=REAL, ndim=2)
-_VARR1 = ti.types.ndarray(dtype=_VEC3, ndim=1)
+# Taichi's type objects, typed Any for mypy (which cannot read them as types)
+_VEC3: Any = ti.types.vector(3, REAL)
+_ARR1: Any = ti.types.ndarray(dtype=REAL, ndim=1)
+_ARR2: Any = ti.types.ndarray(dtype=REAL, ndim=2)
+_VARR1: Any = ti.types.ndarray(dtype=_VEC3, ndim=1)
 
 
 @ti.kernel
@@ -251,6 +250,8 @@ class FiniteElementContact:
 
     #: the implicit creep update is one coupled contact QP here (``solve_with_creep``)
     couples_creep = True
+    #: one design per model (``kernels.contact.BatchContactModel`` is not implemented)
+    batches = False
 
     def __init__(
         self,

@@ -175,7 +175,7 @@ def test_every_answer_carries_nosniff(client):
 
 
 def test_a_figure_is_served_under_a_policy_that_runs_and_loads_nothing():
-    from hipwear.service.plot_kinds import FIGURE_CSP, figure_headers
+    from hipwear.reports.plot_kinds import FIGURE_CSP, figure_headers
 
     headers = figure_headers("a-b.svg")
     assert headers["Content-Security-Policy"] == FIGURE_CSP
@@ -194,7 +194,7 @@ def test_a_sweep_name_is_drawn_letter_for_letter(name):
     import matplotlib
 
     matplotlib.use("Agg")
-    from hipwear.service import plots
+    from hipwear.reports import plots
 
     lines = {name: [(0.02, 10.0), (0.04, 12.0)]}
     fig = plots.sweep_figure(lines, "radial clearance [mm]", "wear rate", title=name)
