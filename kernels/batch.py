@@ -34,7 +34,9 @@ def group_key(inputs: KernelInputs, resume: Checkpoint | None = None) -> tuple:
     if inputs.contact_model != "elastic_foundation" or (
         inputs.creep and inputs.creep_update == "implicit"
     ):
-        return ("alone", id(inputs))  # the FE model and implicit creep run one design at a time
+        # the FE model and implicit creep run one design at a time: a fresh object equals no
+        # other key, even the same inputs listed twice (whose id() would be equal)
+        return ("alone", object())
     return (
         inputs.contact_model,
         inputs.bearing_nodes,
