@@ -8,13 +8,17 @@ runs the fast kernel and schema tests there,
 with PYTHONPATH on the copy, leaving out tests/kernels/test_golden.py (a file the code made
 cannot be what catches a slip; ``--with-golden`` keeps it). A mutant is *killed* when that run
 fails, and *survives* when it passes. Each mutation's snippet must occur exactly once in its
-file (the script stops otherwise, so the list cannot rot silently). Writes the report to
+file: one that does not (the code moved on) is reported as *stale*, in the output and in the
+report, and the run goes on with the others; tests/benchmarks/test_mutations.py fails while any
+snippet is stale, so the list cannot rot silently. Writes the report to
 docs/mutation.md and into the "Mutation testing" section of docs/validation.md
 (``docs/make_validation.py`` keeps it).
 
     python benchmarks/mutation.py [--only ID ...] [--tests TEST ...] [--no-write]
 
 ``--only ID --tests tests/kernels/test_x.py::test_y`` shows that one test fails against one slip.
+A mutation with its own ``tests`` (a service module's, whose tests are outside the fast
+selection) runs those instead of the fast selection.
 
 About 20-30 s per mutant on 2 cores (Taichi recompiles the mutated kernels).
 """
@@ -66,19 +70,22 @@ HISTORY = (
 )
 
 
-def check_snippets(mutations: list[Mutation]) -> None:
-    """Every snippet occurs exactly once in its file, and every id is unique."""
+def duplicate_ids(mutations: list[Mutation]) -> list[str]:
+    """Ids used by more than one mutation (each must be unique: the report is keyed by them)."""
     ids = [m.id for m in mutations]
-    dup = {i for i in ids if ids.count(i) > 1}
-    if dup:
-        raise SystemExit(f"duplicate mutation ids: {sorted(dup)}")
+    return sorted({i for i in ids if ids.count(i) > 1})
+
+
+def stale_snippets(mutations: list[Mutation], root: Path = ROOT) -> list[tuple[Mutation, int]]:
+    """(mutation, count) of every mutation whose snippet does not occur exactly once in its
+    file under root (count 0: the code moved on; count > 1: the snippet is ambiguous)."""
+    out = []
     for m in mutations:
-        count = (ROOT / m.path).read_text().count(m.original)
+        path = root / m.path
+        count = path.read_text().count(m.original) if path.is_file() else 0
         if count != 1:
-            raise SystemExit(
-                f"mutation {m.id}: its snippet occurs {count} times in {m.path} (expected once): "
-                f"{m.original!r}"
-            )
+            out.append((m, count))
+    return out
 
 
 def copy_tree(dest: Path) -> None:
@@ -109,7 +116,9 @@ def run_tests(tree: Path, timeout_s: float, command: list[str]) -> tuple[str, st
     return "killed", failed[0] if failed else f"exit status {proc.returncode}", wall
 
 
-def markdown(results: list[dict], baseline_s: float, total_s: float) -> str:
+def markdown(
+    results: list[dict], baseline_s: float, total_s: float, stale: list[tuple[Mutation, int]]
+) -> str:
     real = [r for r in results if not r["m"].equivalent]
     equiv = [r for r in results if r["m"].equivalent]
     killed = sum(r["outcome"] == "killed" for r in real)
@@ -121,17 +130,28 @@ def markdown(results: list[dict], baseline_s: float, total_s: float) -> str:
         "small slip in a physics or reporting line: a constant off by 5%, a denominator, a "
         "cumulative for a per-interval value, an index, a sign) to a copy of the tree and runs "
         '`pytest -m "not slow" -x tests/kernels tests/schemas` on it, without the golden-file '
-        "test (the code made that file, so the score must not rest on it). "
+        "test (the code made that file, so the score must not rest on it); a mutant of a "
+        "service, API or report module runs the tests its entry names (they lie outside that "
+        "selection; the table's first failing test says which). "
         f"The unmutated selection takes {baseline_s:.0f} s; this run took {total_s / 60:.0f} min "
         "on 2 cores.",
         "",
-        f"**Score: {killed} / {len(real)} number-changing mutants killed by the fast "
-        f"selection; {len(survivors)} survived.** {len(equiv)} further mutants are equivalent: "
+        f"**Score: {killed} / {len(real)} number-changing mutants killed; "
+        f"{len(survivors)} survived.** {len(equiv)} further mutants are equivalent: "
         "they cannot change a reported number (reasons below), so surviving is no fault, though "
         "a test that pins an intermediate quantity may still kill one.",
         "",
         HISTORY,
         "",
+    ]
+    if stale:
+        lines += [
+            f"**{len(stale)} stale mutations were not run** (their snippet does not occur "
+            "exactly once in the file any more; re-aim them at the current code): "
+            + ", ".join(f"`{m.id}` ({count} times in `{m.path}`)" for m, count in stale),
+            "",
+        ]
+    lines += [
         "| mutant | file | slip | result | first failing test | s |",
         "|---|---|---|---|---|---|",
     ]
@@ -182,10 +202,21 @@ def main() -> None:
     )
     args = parser.parse_args()
     command = PYTEST + (args.tests or TESTS) + ([] if args.with_golden or args.tests else DESELECT)
-    check_snippets(MUTATIONS)
+    dup = duplicate_ids(MUTATIONS)
+    if dup:
+        raise SystemExit(f"duplicate mutation ids: {dup}")
     chosen = [m for m in MUTATIONS if not args.only or m.id in args.only]
     if args.only and len(chosen) != len(args.only):
         raise SystemExit(f"unknown ids: {sorted(set(args.only) - {m.id for m in chosen})}")
+    stale = stale_snippets(chosen)
+    for m, count in stale:
+        print(
+            f"{m.id:40s} stale: its snippet occurs {count} times in {m.path} (expected once), "
+            f"not run: {m.original!r}",
+            flush=True,
+        )
+    stale_ids = {m.id for m, _ in stale}
+    chosen = [m for m in chosen if m.id not in stale_ids]
     t_start = time.perf_counter()
     results = []
     with tempfile.TemporaryDirectory(prefix="hipwear-mutation-") as tmp:
@@ -199,13 +230,14 @@ def main() -> None:
             target = tree / m.path
             original = target.read_text()
             target.write_text(original.replace(m.original, m.mutated, 1))
+            own = PYTEST + list(m.tests) if m.tests and not args.tests else command
             try:
-                outcome, where, wall = run_tests(tree, args.timeout, command)
+                outcome, where, wall = run_tests(tree, args.timeout, own)
             finally:
                 target.write_text(original)
             results.append({"m": m, "outcome": outcome, "where": where, "wall": wall})
             print(f"{m.id:40s} {outcome:9s} {wall:5.0f} s  {where}", flush=True)
-    text = markdown(results, baseline_s, time.perf_counter() - t_start)
+    text = markdown(results, baseline_s, time.perf_counter() - t_start, stale)
     if args.no_write or args.only or args.tests:
         print(text)
     else:

@@ -1,10 +1,14 @@
 """The curated mutations of ``benchmarks/mutation.py``: small slips in physics and reporting lines.
 
-Each entry replaces one exact snippet of one file (it must occur exactly once, so the list
-fails loudly when the code moves on) by a deliberately wrong version: a constant off by 5%, a
+Each entry replaces one exact snippet of one file (it must occur exactly once:
+tests/benchmarks/test_mutations.py fails when the code moves on, and the script reports such a
+mutation as stale and runs the others) by a deliberately wrong version: a constant off by 5%, a
 wrong denominator, a cumulative instead of a per-interval value, an off-by-one index, a sign.
 ``equivalent`` is set, with the reason, for a mutant that cannot change any reported number
-(the report lists it apart; it must survive, or the reason is wrong).
+(the report lists it apart; it must survive, or the reason is wrong). ``tests`` names the test
+paths that run against a mutant outside the kernels and schemas (the service's export, plots,
+API and worker bookkeeping: their tests live in tests/service and tests/api, outside the fast
+selection); empty, the fast selection runs.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ class Mutation:
     mutated: str
     description: str
     equivalent: str = ""
+    tests: tuple[str, ...] = ()
 
 
 M = Mutation
@@ -43,15 +48,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "contact-gap-sign",
         "kernels/foundation.py",
-        "overlap = e.dot(nv) - clearance_mm - penetration_mm[i]",
-        "overlap = e.dot(nv) - clearance_mm + penetration_mm[i]",
+        "overlap = e.dot(nv) - clearance_mm - penetration_mm\n",
+        "overlap = e.dot(nv) - clearance_mm + penetration_mm\n",
         "wear and creep close the gap instead of opening it",
     ),
     M(
         "contact-unworn-thickness",
         "kernels/foundation.py",
-        "stiff = modulus_mpa / thickness_mm[i]",
-        "stiff = modulus_mpa / (thickness_mm[i] + penetration_mm[i])",
+        "p = modulus_mpa / thickness_mm * overlap",
+        "p = modulus_mpa / (thickness_mm + penetration_mm) * overlap",
         "foundation stiffness from the unworn thickness",
     ),
     M(
@@ -173,8 +178,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "sliding-chord",
         "kernels/sliding.py",
-        "arc = angle_rad[k] * speed",
-        "arc = 2.0 * ti.sin(0.5 * angle_rad[k]) * speed",
+        "arc = angle_rad[q] * speed",
+        "arc = 2.0 * ti.sin(0.5 * angle_rad[q]) * speed",
         "sliding distance as the chord instead of the arc",
     ),
     M(
@@ -219,15 +224,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "measures-wear-volume-5pc",
         "kernels/measures.py",
-        "v_w += w * area_mm2[i]",
-        "v_w += 1.05 * w * area_mm2[i]",
+        "v_w += w * area_mm2[g]",
+        "v_w += 1.05 * w * area_mm2[g]",
         "wear volume 5% too large",
     ),
     M(
         "measures-creep-volume-of-wear",
         "kernels/measures.py",
-        "out[1] += v_c",
-        "out[1] += v_w",
+        "out[o + 1] += v_c",
+        "out[o + 1] += v_w",
         "creep volume column holds the wear volume",
     ),
     M(
@@ -240,8 +245,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "measures-peak-first-time-point",
         "kernels/measures.py",
-        "m_p = ti.max(m_p, pressure_mpa[k, i])",
-        "m_p = ti.max(m_p, pressure_mpa[0, i])",
+        "m_p = ti.max(m_p, pressure_mpa[k, d * n + i])",
+        "m_p = ti.max(m_p, pressure_mpa[0, d * n + i])",
         "peak pressure of the first time point only",
     ),
     # -- kernels/creep.py --------------------------------------------------------------------
@@ -255,15 +260,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "creep-uses-cycle-mean",
         "kernels/creep.py",
-        "creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades",
-        "creep_mm[i] = creep_per_mpa * mean_pressure_mpa[i] * decades",
+        "creep_mm[i] = creep_per_mpa[d] * history_pressure_mpa[i] * decades",
+        "creep_mm[i] = creep_per_mpa[d] * mean_pressure_mpa[i] * decades",
         "creep from the interval's mean pressure instead of the history mean",
     ),
     M(
         "creep-coefficient-5pc",
         "kernels/creep.py",
-        "creep_mm[i] = creep_per_mpa * history_pressure_mpa[i]",
-        "creep_mm[i] = 1.05 * creep_per_mpa * history_pressure_mpa[i]",
+        "creep_mm[i] = creep_per_mpa[d] * history_pressure_mpa[i]",
+        "creep_mm[i] = 1.05 * creep_per_mpa[d] * history_pressure_mpa[i]",
         "creep constant B 5% too large",
     ),
     M(
@@ -327,8 +332,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "loop-rate-previous-row",
         "kernels/loop.py",
-        'prev_w = series["wear_volume_mm3"][-1] if',
-        'prev_w = series["wear_volume_mm3"][0] if',
+        'prev_w = series[d]["wear_volume_mm3"][-1] if',
+        'prev_w = series[d]["wear_volume_mm3"][0] if',
         "series wear rate against the first row instead of the previous one",
     ),
     M(
@@ -341,22 +346,22 @@ MUTATIONS: list[Mutation] = [
     M(
         "loop-mean-area-is-max",
         "kernels/loop.py",
-        "return out, float(area.mean())",
-        "return out, float(area.max())",
+        "area.reshape(s.n_designs, s.n_t).mean(axis=1)",
+        "area.reshape(s.n_designs, s.n_t).max(axis=1)",
         "mean contact area is the largest of the cycle",
     ),
     M(
         "loop-peak-load-index",
         "kernels/loop.py",
-        "s.pressure_mpa.to_numpy()[self.cycle.peak_index]",
-        "s.pressure_mpa.to_numpy()[self.cycle.peak_index - 1]",
+        "s.nodes_of(pressure, d)[cycle.peak_index]",
+        "s.nodes_of(pressure, d)[cycle.peak_index - 1]",
         "pressure at peak load from the time point before the peak",
     ),
     M(
         "loop-cycle-mean-is-history",
         "kernels/loop.py",
-        '"cycle_mean_pressure_mpa": s.mean_pressure_mpa.to_numpy()',
-        '"cycle_mean_pressure_mpa": s.history_pressure_mpa.to_numpy()',
+        '"cycle_mean_pressure_mpa": s.nodes_of(mean_p, d)',
+        '"cycle_mean_pressure_mpa": s.nodes_of(s.history_pressure_mpa.to_numpy(), d)',
         "cycle-mean pressure field holds the history mean",
     ),
     M(
