@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import hipwear
@@ -38,9 +39,38 @@ def test_an_example_job_runs(name):
     result = hipwear.run(EXAMPLES / name, progress=False, **SHORT, **extra)
     full = hipwear.api.load_spec(EXAMPLES / name)
     assert result.completed and result.series["cycles"][-1] == 200_000
-    assert result.summary["wear_volume_mm3"] > 0
+    _volumes_are_the_depth_fields_integrated_over_the_unworn_surface(result, name)
     assert result.spec.gait == full.gait and result.spec.wear_law == full.wear_law
     assert result.spec.contact.model == full.contact.model
+
+
+def _volumes_are_the_depth_fields_integrated_over_the_unworn_surface(result, name):
+    """The summary's volumes against the result's own depth fields, integrated by hand: each
+    node's share (a third of each triangle's area) of the unworn bearing sphere (radius
+    head / 2 + clearance; the worn points pushed back onto it), times its depth. The elastic
+    foundation's volumes are that sum (to round-off); the FE model gives each node a quarter of
+    its hex faces' quads, which the triangles split in two: the same total area, shared out
+    differently at second order in the element size (rtol 2e-3 at these 2 mm elements)."""
+    b = result.spec.bearing
+    radius = b.head_diameter_mm / 2 + b.radial_clearance_mm
+    p, tri = result.mesh.points_mm, result.mesh.triangles
+    ref = p / np.linalg.norm(p, axis=1)[:, None] * radius
+    a, e, c = ref[tri[:, 0]], ref[tri[:, 1]], ref[tri[:, 2]]
+    tri_area = 0.5 * np.linalg.norm(np.cross(e - a, c - a), axis=1)
+    area = np.zeros(len(p))
+    for k in range(3):
+        np.add.at(area, tri[:, k], tri_area / 3.0)
+    rtol = 2e-3 if name == "finite_element.json" else 1e-12
+    wear, creep = result.fields["wear_depth_mm"], result.fields["creep_depth_mm"]
+    assert result.summary["wear_volume_mm3"] == pytest.approx(wear @ area, rel=rtol)
+    assert result.summary["creep_volume_mm3"] == pytest.approx(creep @ area, rel=rtol, abs=1e-12)
+    assert wear @ area > 0.0  # a wear volume to compare at all
+    assert result.summary["max_wear_depth_mm"] == wear.max()
+    assert result.summary["max_linear_penetration_mm"] == pytest.approx((wear + creep).max())
+    if result.spec.schedule.creep:
+        assert creep.max() > 0.0
+    else:
+        assert creep.max() == 0.0
 
 
 def test_the_sweep_example_is_a_valid_sweep_and_its_corners_run():
