@@ -4,6 +4,7 @@ uninterrupted run; an API restart keeps queued jobs; no job is left in ``running
 
 from __future__ import annotations
 
+import io
 import os
 import signal
 
@@ -18,8 +19,14 @@ def _pid_of(worker: str) -> int:
 def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(
     sqlite_backend, procs, make_client
 ):
+    """The job restarts exactly at the cycle of the checkpoint the killed attempt left (read
+    from the store while nobody can move it: the reaper pass, ``reap_once``, is run by the
+    test once the lease is stale), which is the cycle the uninterrupted run reached after the
+    same number of updates (cycles, not an update count)."""
     procs.worker(sqlite_backend, test_update_delay_s=0.25)
-    client = make_client(sqlite_backend.settings())
+    settings = sqlite_backend.settings()
+    client = make_client(settings, reaper=False)
+    store = client.app.state.store
     victim = client.post("/jobs", json={**SMALL_JOB, "name": "killed"}).json()["id"]
 
     def mid_run():
@@ -29,15 +36,32 @@ def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(
     job = wait_until(mid_run, 120, "the job to be part-way through")
     assert job["progress"]["cycles_done"] < 300000
     os.kill(_pid_of(job["worker"]), signal.SIGKILL)
+    # the killed attempt writes no more and, without a reaper pass, nobody takes the job over
+    at_kill = client.get(f"/jobs/{victim}").json()
+    assert at_kill["attempts"] == 1 and at_kill["worker"] == job["worker"]
+    data, _ = store.load_checkpoint(victim)
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        checkpoint_cycles, checkpoint_updates = int(z["cycles_done"]), int(z["updates_done"])
+    assert checkpoint_cycles == at_kill["progress"]["cycles_done"]
+    assert checkpoint_updates == at_kill["progress"]["updates_done"] >= 4
+    from hipwear.service.queue import reap_once
+
+    wait_until(
+        lambda: victim in reap_once(store, client.app.state.queue, settings.max_attempts),
+        60,
+        "the stale lease to be reaped",
+    )
 
     reference = client.post("/jobs", json={**SMALL_JOB, "name": "uninterrupted"}).json()["id"]
     done = wait_final(client, victim)
     assert done["status"] == "succeeded", procs.logs()
     assert done["attempts"] == 2
-    assert done["resumed_from_cycle"] and 0 < done["resumed_from_cycle"] < 300000
+    assert done["resumed_from_cycle"] == checkpoint_cycles
     assert done["worker"] != job["worker"]
     ref = wait_final(client, reference)
     assert ref["status"] == "succeeded" and ref["attempts"] == 1
+    ref_cycles = client.get(f"/jobs/{reference}/result").json()["series"]["cycles"]
+    assert ref_cycles[checkpoint_updates - 1] == checkpoint_cycles
 
     got = client.get(f"/jobs/{victim}/result").json()
     want = client.get(f"/jobs/{reference}/result").json()

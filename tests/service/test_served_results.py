@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 import numpy as np
 import pytest
@@ -168,22 +167,29 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
         120,
         "the job to be part-way through",
     )
-    from sqlalchemy import update
+    from sqlalchemy import select, update
 
     from hipwear.service.store import jobs
+    from hipwear.service.store.records import Claim
 
     with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
+        first_token = conn.execute(select(jobs.c.lease_token).where(jobs.c.id == job_id)).scalar()
         conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))
     thief = store.claim(job_id, "thief:1", 60.0, "cpu")
-    assert thief is not None and thief.attempt == 2
+    assert thief is not None and thief.attempt == 2 and thief.token != first_token
+    # the first worker's attempt ends (its run returns and it writes nothing after this line)
     wait_until(
-        lambda: "lease lost" in procs.logs(), 60, "the first worker to notice its lost lease"
+        lambda: "lease lost to another worker; abandoning this attempt" in procs.logs(),
+        60,
+        "the first worker to walk away from its lost lease",
     )
     held = client.get(f"/jobs/{job_id}").json()
     assert held["worker"] == "thief:1" and held["status"] == "running"
-    time.sleep(1.0)  # three of the first worker's update periods: it writes nothing more
-    assert client.get(f"/jobs/{job_id}").json()["progress"] == held["progress"]
     assert held["progress"]["updates_done"] >= first["progress"]["updates_done"]
+    # and a write with the first attempt's token is refused, whenever it comes
+    stale = Claim(job_id=job_id, token=first_token, spec_json=thief.spec_json, attempt=1)
+    assert store.heartbeat(stale, 60.0) is False
+    assert client.get(f"/jobs/{job_id}").json()["progress"] == held["progress"]
     store.release(thief)
     done = wait_final(client, job_id)
     assert done["status"] == "succeeded" and done["attempts"] == 3, procs.logs()
