@@ -30,12 +30,45 @@ SMALL_JOB = {
     "schedule": {"cycles": 300000, "update_interval_cycles": 50000, "time_points_per_cycle": 8},
 }
 
+#: Short heartbeat and reaper periods, and a lease far longer than any stall of a loaded 2-core
+#: machine (a worker at nice 10 compiling kernels can go seconds without renewing): a live
+#: worker never loses its job by accident, so every requeue and ``attempts`` count a test sees
+#: is the code's doing. A test that kills a worker ends the dead worker's lease itself
+#: (``expire_lease``), as the lease would run out, instead of waiting the lease out.
 FAST_TIMINGS = {
-    "lease_s": 2.0,
+    "lease_s": 60.0,
     "heartbeat_s": 0.3,
     "reaper_interval_s": 0.3,
     "worker_poll_s": 0.05,
 }
+
+
+def wait_dead(pid: int, timeout_s: float = 30.0) -> None:
+    """Wait until process pid has exited (gone, or a zombie: it runs no more code)."""
+
+    def dead() -> bool:
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_text()
+        except (FileNotFoundError, ProcessLookupError):
+            return True
+        return stat.rsplit(")", 1)[1].split()[0] in ("Z", "X")
+
+    wait_until(dead, timeout_s, f"process {pid} to exit")
+
+
+def expire_lease(store, *job_ids: str) -> None:
+    """The leases of these running jobs run out now: what happens ``lease_s`` after their worker
+    died (call it once the worker is dead, ``wait_dead``; a live one would renew)."""
+    from sqlalchemy import update
+
+    from hipwear.service.store import jobs
+
+    with store.engine.begin() as conn:
+        conn.execute(
+            update(jobs)
+            .where(jobs.c.id.in_(job_ids), jobs.c.status == "running")
+            .values(lease_expires_at=0.0)
+        )
 
 
 def env_of(values: dict[str, object]) -> dict[str, str]:

@@ -85,7 +85,16 @@ def test_cancel_and_sweeps_through_the_client(served):
         assert client.wait(point["job_id"], timeout_s=120).status == "succeeded"
     table = client.sweep(sweep["id"])
     assert {p["point"]["bearing.radial_clearance_mm"] for p in table["points"]} == {0.02, 0.08}
-    assert all(p["metrics"]["wear_volume_mm3"] > 0 for p in table["points"])
+    # each point's metrics are its own series' last row (SMALL_JOB ends at 0.3 Mc: no 5 Mc one)
+    for p in table["points"]:
+        series = client.series(p["job_id"])
+        m = p["metrics"]
+        assert m["wear_volume_mm3"] == series["wear_volume_mm3"][-1] > 0.0
+        assert m["wear_rate_mm3_per_mc"] == series["wear_rate_mm3_per_mc"][-1]
+        assert m["creep_volume_mm3"] == series["creep_volume_mm3"][-1]
+        assert m["max_creep_mm"] == series["max_creep_mm"][-1]
+        assert m["max_linear_penetration_mm"] == series["max_linear_penetration_mm"][-1]
+        assert m["wear_volume_5mc_mm3"] is None
 
 
 def test_a_submit_retried_with_its_key_makes_one_job(served):

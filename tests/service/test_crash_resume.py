@@ -9,7 +9,7 @@ import os
 import signal
 
 import numpy as np
-from conftest import SMALL_JOB, wait_final, wait_until
+from conftest import SMALL_JOB, expire_lease, wait_dead, wait_final, wait_until
 
 
 def _pid_of(worker: str) -> int:
@@ -36,6 +36,7 @@ def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(
     job = wait_until(mid_run, 120, "the job to be part-way through")
     assert job["progress"]["cycles_done"] < 300000
     os.kill(_pid_of(job["worker"]), signal.SIGKILL)
+    wait_dead(_pid_of(job["worker"]))
     # the killed attempt writes no more and, without a reaper pass, nobody takes the job over
     at_kill = client.get(f"/jobs/{victim}").json()
     assert at_kill["attempts"] == 1 and at_kill["worker"] == job["worker"]
@@ -46,11 +47,8 @@ def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(
     assert checkpoint_updates == at_kill["progress"]["updates_done"] >= 4
     from hipwear.service.queue import reap_once
 
-    wait_until(
-        lambda: victim in reap_once(store, client.app.state.queue, settings.max_attempts),
-        60,
-        "the stale lease to be reaped",
-    )
+    expire_lease(store, victim)
+    assert reap_once(store, client.app.state.queue, settings.max_attempts) == [victim]
 
     reference = client.post("/jobs", json={**SMALL_JOB, "name": "uninterrupted"}).json()["id"]
     done = wait_final(client, victim)
@@ -108,8 +106,11 @@ def test_reaper_cancels_a_stale_job_that_was_asked_to_cancel(sqlite_backend, pro
         "the job to make progress",
     )
     os.killpg(procs.procs[0].pid, signal.SIGKILL)  # the whole pool dies: nobody can stop it
+    procs.procs[0].wait(timeout=30)
+    wait_dead(_pid_of(job["worker"]))
     client.delete(f"/jobs/{job_id}")
     assert client.get(f"/jobs/{job_id}").json()["status"] == "running"
+    expire_lease(client.app.state.store, job_id)
     from hipwear.service.queue import reap_once
 
     wait_until(

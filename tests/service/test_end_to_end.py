@@ -94,9 +94,12 @@ def test_a_job_runs_to_succeeded_and_serves_series_result_and_meshes(
 def test_cancel_a_running_job_stops_it_and_keeps_what_it_computed(
     sqlite_backend, procs, make_client
 ):
+    # 3 Mc at 0.3 s per update: ~70 updates, so the cancel cannot come too late for a job
+    # that has done 2 of them, however slow the machine (no window to land in)
+    long_job = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 3_000_000}}
     procs.worker(sqlite_backend, test_update_delay_s=0.3)
     client = make_client(sqlite_backend.settings())
-    job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
+    job_id = client.post("/jobs", json=long_job).json()["id"]
     queued_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
     wait_until(
         lambda: client.get(f"/jobs/{job_id}").json()["progress"]["updates_done"] >= 2,
@@ -111,10 +114,13 @@ def test_cancel_a_running_job_stops_it_and_keeps_what_it_computed(
     assert client.delete(f"/jobs/{queued_id}").json()["status"] == "cancelled"
     job = wait_final(client, job_id)
     assert job["status"] == "cancelled", procs.logs()
-    assert 0 < job["progress"]["cycles_done"] < 300000
+    progress = job["progress"]
+    assert 2 <= progress["updates_done"] < progress["updates_total"]
     result = client.get(f"/jobs/{job_id}/result").json()
     assert result["completed"] is False
-    assert len(result["series"]["cycles"]) < 15
+    # what it computed: every update it did, and the cycles where the last one ended
+    assert len(result["series"]["cycles"]) == progress["updates_done"]
+    assert result["series"]["cycles"][-1] == progress["cycles_done"] < 3_000_000
     assert client.get(f"/jobs/{job_id}/mesh?format=obj").status_code == 200
     body = client.delete(f"/jobs/{job_id}")
     assert body.status_code == 202  # cancelling a cancelled job changes nothing

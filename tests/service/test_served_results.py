@@ -17,7 +17,7 @@ import signal
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, wait_final, wait_until
+from conftest import SMALL_JOB, expire_lease, wait_dead, wait_final, wait_until
 
 SCHEDULE = {"cycles": 300_000, "update_interval_cycles": 100_000, "time_points_per_cycle": 8}
 TABLE_WITH_ABDUCTION = {
@@ -146,6 +146,8 @@ def test_a_job_whose_worker_keeps_dying_is_failed_after_max_attempts(
         )
         os.killpg(worker.pid, signal.SIGKILL)  # the whole pool: nobody hands the job back
         worker.wait(timeout=30)
+        wait_dead(int(job["worker"].rsplit(":", 1)[1]))
+        expire_lease(client.app.state.store, job_id)  # the reaper then finds it stale
     job = wait_final(client, job_id, timeout_s=60)
     assert job["status"] == "failed"
     assert job["error"] == "The worker running this job was lost 2 times."

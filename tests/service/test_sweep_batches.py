@@ -13,23 +13,28 @@ import os
 import signal
 
 import numpy as np
-from conftest import SMALL_JOB, wait_final, wait_until
+from conftest import SMALL_JOB, expire_lease, wait_dead, wait_final, wait_until
 
 CLEARANCES = [0.03, 0.04, 0.05, 0.06, 0.07, 0.08]
 
 
+#: 1 Mc at 0.2 s per update (~30 updates, ~6 s a batch): once both batches are 2 updates in,
+#: the cancel and the kill have seconds to land before a batch ends, however loaded the machine
+JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_000}}
+
+
 def _spec(clearance):
-    return {**SMALL_JOB, "bearing": {"radial_clearance_mm": clearance}}
+    return {**JOB, "bearing": {"radial_clearance_mm": clearance}}
 
 
 def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_resumes_them(
     backend, procs, make_client
 ):
-    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.1)
+    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.2)
     client = make_client(backend.settings())
     sweep = client.post(
         "/sweeps",
-        json={"base": SMALL_JOB, "grid": {"bearing.radial_clearance_mm": CLEARANCES}},
+        json={"base": JOB, "grid": {"bearing.radial_clearance_mm": CLEARANCES}},
     ).json()
     ids = [p["job_id"] for p in sweep["points"]]
 
@@ -49,6 +54,8 @@ def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_res
     killed = {j["id"] for j in running if j["worker"] == killed_worker}
     assert len(killed) >= 2  # a batch
     os.kill(int(killed_worker.rsplit(":", 1)[1]), signal.SIGKILL)
+    wait_dead(int(killed_worker.rsplit(":", 1)[1]))
+    expire_lease(client.app.state.store, *killed)  # the reaper then finds them stale
     # plain jobs of the same specs as a point of the cancel's batch and a killed point: alone
     clearance_of = dict(zip(ids, CLEARANCES, strict=True))
     others = [j["id"] for j in running if j["id"] != victim and j["id"] not in killed]
