@@ -39,7 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from mutations import MUTATIONS, Mutation  # noqa: E402
 
-PYTEST = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
+#: serial (-n 0 over pyproject's -n 2): the first failing test is then the first in file order
+PYTEST = [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p", "no:cacheprovider"]
 TESTS = ["-m", "not slow", "tests/kernels", "tests/schemas"]
 #: The golden file is made by the code: the score must not rest on it (issue 14).
 DESELECT = ["--deselect", "tests/kernels/test_golden.py"]
