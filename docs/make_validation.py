@@ -151,6 +151,10 @@ def main() -> None:
     mutation = Path(__file__).with_name("mutation.md")
     if mutation.exists():
         lines += ["", mutation.read_text().strip(), ""]
+    # the test coverage of each module (docs/coverage.md, from CI's coverage report)
+    coverage = Path(__file__).with_name("coverage.md")
+    if coverage.exists():
+        lines += ["", coverage.read_text().strip(), ""]
     OUT.write_text("\n".join(lines))
     sys.stdout.write(OUT.read_text())
 
