@@ -1,10 +1,14 @@
 """The curated mutations of ``benchmarks/mutation.py``: small slips in physics and reporting lines.
 
-Each entry replaces one exact snippet of one file (it must occur exactly once, so the list
-fails loudly when the code moves on) by a deliberately wrong version: a constant off by 5%, a
+Each entry replaces one exact snippet of one file (it must occur exactly once:
+tests/benchmarks/test_mutations.py fails when the code moves on, and the script reports such a
+mutation as stale and runs the others) by a deliberately wrong version: a constant off by 5%, a
 wrong denominator, a cumulative instead of a per-interval value, an off-by-one index, a sign.
 ``equivalent`` is set, with the reason, for a mutant that cannot change any reported number
-(the report lists it apart; it must survive, or the reason is wrong).
+(the report lists it apart; it must survive, or the reason is wrong). ``tests`` names the test
+paths that run against a mutant outside the kernels and schemas (the service's export, plots,
+API and worker bookkeeping: their tests live in tests/service and tests/api, outside the fast
+selection); empty, the fast selection runs.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ class Mutation:
     mutated: str
     description: str
     equivalent: str = ""
+    tests: tuple[str, ...] = ()
 
 
 M = Mutation
@@ -43,15 +48,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "contact-gap-sign",
         "kernels/foundation.py",
-        "overlap = e.dot(nv) - clearance_mm - penetration_mm[i]",
-        "overlap = e.dot(nv) - clearance_mm + penetration_mm[i]",
+        "overlap = e.dot(nv) - clearance_mm - penetration_mm\n",
+        "overlap = e.dot(nv) - clearance_mm + penetration_mm\n",
         "wear and creep close the gap instead of opening it",
     ),
     M(
         "contact-unworn-thickness",
         "kernels/foundation.py",
-        "stiff = modulus_mpa / thickness_mm[i]",
-        "stiff = modulus_mpa / (thickness_mm[i] + penetration_mm[i])",
+        "p = modulus_mpa / thickness_mm * overlap",
+        "p = modulus_mpa / (thickness_mm + penetration_mm) * overlap",
         "foundation stiffness from the unworn thickness",
     ),
     M(
@@ -173,8 +178,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "sliding-chord",
         "kernels/sliding.py",
-        "arc = angle_rad[k] * speed",
-        "arc = 2.0 * ti.sin(0.5 * angle_rad[k]) * speed",
+        "arc = angle_rad[q] * speed",
+        "arc = 2.0 * ti.sin(0.5 * angle_rad[q]) * speed",
         "sliding distance as the chord instead of the arc",
     ),
     M(
@@ -219,15 +224,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "measures-wear-volume-5pc",
         "kernels/measures.py",
-        "v_w += w * area_mm2[i]",
-        "v_w += 1.05 * w * area_mm2[i]",
+        "v_w += w * area_mm2[g]",
+        "v_w += 1.05 * w * area_mm2[g]",
         "wear volume 5% too large",
     ),
     M(
         "measures-creep-volume-of-wear",
         "kernels/measures.py",
-        "out[1] += v_c",
-        "out[1] += v_w",
+        "out[o + 1] += v_c",
+        "out[o + 1] += v_w",
         "creep volume column holds the wear volume",
     ),
     M(
@@ -240,8 +245,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "measures-peak-first-time-point",
         "kernels/measures.py",
-        "m_p = ti.max(m_p, pressure_mpa[k, i])",
-        "m_p = ti.max(m_p, pressure_mpa[0, i])",
+        "m_p = ti.max(m_p, pressure_mpa[k, d * n + i])",
+        "m_p = ti.max(m_p, pressure_mpa[0, d * n + i])",
         "peak pressure of the first time point only",
     ),
     # -- kernels/creep.py --------------------------------------------------------------------
@@ -255,15 +260,15 @@ MUTATIONS: list[Mutation] = [
     M(
         "creep-uses-cycle-mean",
         "kernels/creep.py",
-        "creep_mm[i] = creep_per_mpa * history_pressure_mpa[i] * decades",
-        "creep_mm[i] = creep_per_mpa * mean_pressure_mpa[i] * decades",
+        "creep_mm[i] = creep_per_mpa[d] * history_pressure_mpa[i] * decades",
+        "creep_mm[i] = creep_per_mpa[d] * mean_pressure_mpa[i] * decades",
         "creep from the interval's mean pressure instead of the history mean",
     ),
     M(
         "creep-coefficient-5pc",
         "kernels/creep.py",
-        "creep_mm[i] = creep_per_mpa * history_pressure_mpa[i]",
-        "creep_mm[i] = 1.05 * creep_per_mpa * history_pressure_mpa[i]",
+        "creep_mm[i] = creep_per_mpa[d] * history_pressure_mpa[i]",
+        "creep_mm[i] = 1.05 * creep_per_mpa[d] * history_pressure_mpa[i]",
         "creep constant B 5% too large",
     ),
     M(
@@ -327,8 +332,8 @@ MUTATIONS: list[Mutation] = [
     M(
         "loop-rate-previous-row",
         "kernels/loop.py",
-        'prev_w = series["wear_volume_mm3"][-1] if',
-        'prev_w = series["wear_volume_mm3"][0] if',
+        'prev_w = series[d]["wear_volume_mm3"][-1] if',
+        'prev_w = series[d]["wear_volume_mm3"][0] if',
         "series wear rate against the first row instead of the previous one",
     ),
     M(
@@ -341,22 +346,22 @@ MUTATIONS: list[Mutation] = [
     M(
         "loop-mean-area-is-max",
         "kernels/loop.py",
-        "return out, float(area.mean())",
-        "return out, float(area.max())",
+        "area.reshape(s.n_designs, s.n_t).mean(axis=1)",
+        "area.reshape(s.n_designs, s.n_t).max(axis=1)",
         "mean contact area is the largest of the cycle",
     ),
     M(
         "loop-peak-load-index",
         "kernels/loop.py",
-        "s.pressure_mpa.to_numpy()[self.cycle.peak_index]",
-        "s.pressure_mpa.to_numpy()[self.cycle.peak_index - 1]",
+        "s.nodes_of(pressure, d)[cycle.peak_index]",
+        "s.nodes_of(pressure, d)[cycle.peak_index - 1]",
         "pressure at peak load from the time point before the peak",
     ),
     M(
         "loop-cycle-mean-is-history",
         "kernels/loop.py",
-        '"cycle_mean_pressure_mpa": s.mean_pressure_mpa.to_numpy()',
-        '"cycle_mean_pressure_mpa": s.history_pressure_mpa.to_numpy()',
+        '"cycle_mean_pressure_mpa": s.nodes_of(mean_p, d)',
+        '"cycle_mean_pressure_mpa": s.nodes_of(s.history_pressure_mpa.to_numpy(), d)',
         "cycle-mean pressure field holds the history mean",
     ),
     M(
@@ -537,5 +542,197 @@ MUTATIONS: list[Mutation] = [
         "rotation_rad=tuple(v * DEG_TO_RAD for v in t.rotation_deg),",
         "rotation_rad=tuple(v * DEG_TO_RAD for v in t.flexion_deg),",
         "gait table rotation read from the flexion column",
+    ),
+    # -- kernels/batch.py (issue 31) ---------------------------------------------------------
+    M(
+        "batch-key-clock",
+        "kernels/batch.py",
+        "        inputs.cycles_per_minute,\n",
+        "",
+        "designs of another creep clock (cycles per minute) share a batch",
+    ),
+    M(
+        "batch-key-interval-rule",
+        "kernels/batch.py",
+        "        inputs.interval_pressure,\n",
+        "",
+        "designs of another interval rule share a batch",
+    ),
+    # -- kernels/fe/plasticity.py: the return map and the nodal fields ------------------------
+    M(
+        "fe-return-map-denominator",
+        "kernels/fe/plasticity.py",
+        "dgamma = f / (3.0 * lame_mu_mpa + hardening_mpa)",
+        "dgamma = f / (2.0 * lame_mu_mpa + hardening_mpa)",
+        "radial return: plastic multiplier over 2 mu + H instead of 3 mu + H",
+    ),
+    M(
+        "fe-nodal-no-extrapolation",
+        "kernels/fe/plasticity.py",
+        "w *= 1.0 + sg[d] * sa[d] / gauss",
+        "w *= 1.0 + sg[d] * sa[d] * gauss",
+        "Gauss-point values interpolated at +-1/3 instead of extrapolated to the corners",
+    ),
+    M(
+        "fe-nodal-sum-not-average",
+        "kernels/fe/plasticity.py",
+        "return self._node_sum / np.maximum(self._node_count, 1.0)",
+        "return self._node_sum / np.maximum(self._node_count - 1.0, 1.0)",
+        "a shared node's value: the elements' sum over one fewer than their count",
+    ),
+    M(
+        "fe-nodal-no-clip",
+        "kernels/fe/plasticity.py",
+        "return np.maximum(self.nodal_values(alpha), 0.0)",
+        "return self.nodal_values(alpha)",
+        "nodal equivalent plastic strain keeps the extrapolation's negative undershoot",
+    ),
+    # -- kernels/fe/anderson.py, yield_screen.py, projected_cg.py, circulant.py, hexmesh.py --
+    M(
+        "anderson-rider-sign",
+        "kernels/fe/anderson.py",
+        "rider -= c * (self._riders[j + 1][k] - self._riders[j][k])",
+        "rider += c * (self._riders[j + 1][k] - self._riders[j][k])",
+        "riders combined with the opposite coefficients",
+    ),
+    M(
+        "anderson-restart-inverted",
+        "kernels/fe/anderson.py",
+        "if self._r and float(r @ r) > float(self._r[-1] @ self._r[-1]):",
+        "if self._r and float(r @ r) < float(self._r[-1] @ self._r[-1]):",
+        "history restarted whenever the residual shrinks (no acceleration)",
+    ),
+    M(
+        "yield-screen-signed-change",
+        "kernels/fe/yield_screen.py",
+        "dp = np.abs(np.asarray(force_change_n, dtype=np.float64))",
+        "dp = np.asarray(force_change_n, dtype=np.float64)",
+        "stress bound from the signed force change instead of its magnitude",
+    ),
+    M(
+        "pcg-balance-partial",
+        "kernels/fe/projected_cg.py",
+        "p *= 1.0 + mu @ nrm.T",
+        "p *= 1.0 + 0.95 * mu @ nrm.T",
+        "contact forces balanced to 95% of the load correction",
+    ),
+    M(
+        "circulant-axis-term-sign",
+        "kernels/fe/circulant.py",
+        "w_hat[:, 1] -= self._y_hat[:, 1] @ a",
+        "w_hat[:, 1] += self._y_hat[:, 1] @ a",
+        "surface compliance: the pole's axis correction on harmonic 1 added, not subtracted",
+    ),
+    M(
+        "fe-contact-pressure-area",
+        "kernels/fe/contact.py",
+        "p = force_n[k, i] / area_mm2[i]",
+        "p = 1.05 * force_n[k, i] / area_mm2[i]",
+        "FE nodal pressure 5% too large for its force",
+    ),
+    # -- schemas/paper.py ---------------------------------------------------------------------
+    M(
+        "paper-range-top-is-above",
+        "schemas/paper.py",
+        "if v > hi:",
+        "if v >= hi:",
+        "a value at the top of the paper's range reported above it",
+    ),
+    M(
+        "paper-deviation-of-ours",
+        "schemas/paper.py",
+        'f"{(o / p - 1) * 100:+.0f}%"',
+        'f"{(1 - p / o) * 100:+.0f}%"',
+        "deviation relative to our value instead of the paper's",
+    ),
+    M(
+        "paper-fig8-second-million",
+        "schemas/paper.py",
+        "return [float(per_mc[0]), float(per_mc[-1])]",
+        "return [float(per_mc[1]), float(per_mc[-1])]",
+        "Fig. 8's first-million rate from the second million",
+    ),
+    # -- service and API modules: their own tests (outside the fast selection) ---------------
+    M(
+        "export-colour-scale-from-zero",
+        "reports/export.py",
+        "(v - lo) / (hi - lo)",
+        "v / hi",
+        "OBJ colour scale from 0 instead of the field's minimum",
+        tests=("tests/api/test_result_files.py",),
+    ),
+    M(
+        "export-obj-zero-based-faces",
+        "reports/export.py",
+        'np.savetxt(buf, np.asarray(triangles) + 1, fmt="f %d %d %d")',
+        'np.savetxt(buf, np.asarray(triangles), fmt="f %d %d %d")',
+        "OBJ faces 0-based",
+        tests=("tests/api/test_result_files.py",),
+    ),
+    M(
+        "export-csv-sorted-columns",
+        "reports/export.py",
+        "names = [n for n in SERIES_UNITS if n in series]",
+        "names = sorted(n for n in SERIES_UNITS if n in series)",
+        "CSV columns in alphabetical order (the header still names them)",
+        tests=("tests/api/test_result_files.py",),
+    ),
+    M(
+        "api-obj-default-field",
+        "hipwear/api.py",
+        "self.fields[field], field)",
+        'self.fields["total_penetration_mm"], field)',
+        "Result.to_obj colours by the total penetration whatever field is asked",
+        tests=("tests/api/test_result_files.py",),
+    ),
+    M(
+        "plots-bars-on-the-million-mark",
+        "reports/plots.py",
+        "centres = np.arange(per_million.size) + 0.5",
+        "centres = np.arange(per_million.size) + 1.0",
+        "wear-rate bar m drawn at m + 1 Mc instead of the middle of its million",
+        tests=("tests/service/test_plot_values.py",),
+    ),
+    M(
+        "plots-cumulative-without-origin",
+        "reports/plots.py",
+        "np.r_[0.0, mc], np.r_[0.0, wear]",
+        "np.r_[0.0, mc], np.r_[wear[0], wear]",
+        "cumulative wear line starts at the first update's volume instead of 0",
+        tests=("tests/service/test_plot_values.py",),
+    ),
+    M(
+        "plots-projection-axes-swapped",
+        "reports/plots.py",
+        "return np.column_stack([theta_deg * np.cos(phi), theta_deg * np.sin(phi)])",
+        "return np.column_stack([theta_deg * np.sin(phi), theta_deg * np.cos(phi)])",
+        "map: cup x and y swapped",
+        tests=("tests/service/test_plot_values.py",),
+    ),
+    M(
+        "cli-sweep-area-max",
+        "service/cli.py",
+        'float(np.mean(series["mean_contact_area_mm2"]))',
+        'float(np.max(series["mean_contact_area_mm2"]))',
+        "sweep.csv contact area: the largest of the updates instead of their mean",
+        tests=("tests/service/test_sweep_metrics.py",),
+    ),
+    M(
+        "sweeps-5mc-is-last",
+        "service/routes/sweeps.py",
+        "at_5mc = float(np.interp(FIVE_MC, cycles, wear))",
+        "at_5mc = float(wear[-1])",
+        "the 5 Mc wear volume is the last row's, not interpolated at 5 Mc",
+        tests=("tests/service/test_sweep_metrics.py",),
+    ),
+    M(
+        "worker-resume-mark-updates",
+        "service/worker.py",
+        "resumed_from_cycle=resume.cycles_done",
+        "resumed_from_cycle=resume.updates_done",
+        "a resumed job's restart point recorded as an update count, not a cycle",
+        tests=(
+            "tests/service/test_crash_resume.py::test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result",
+        ),
     ),
 ]

@@ -34,7 +34,10 @@ def group_key(inputs: KernelInputs, resume: Checkpoint | None = None) -> tuple:
     """What designs must share to run in one batch; designs with equal keys may."""
     _, batches = CONTACT_MODELS.get(inputs.contact_model, (None, False))
     if not batches or (inputs.creep and inputs.creep_update == "implicit"):
-        return ("alone", id(inputs))  # a model that does not batch (the FE one), implicit creep
+        # a model that does not batch (the FE one), implicit creep: one design at a time; a
+        # fresh object equals no other key, even the same inputs listed twice (whose id()
+        # would be equal)
+        return ("alone", object())
     return (
         inputs.contact_model,
         inputs.bearing_nodes,

@@ -1,4 +1,4 @@
-"""Report figures (service/plots.py, issue #11): every kind draws from a real short run, axes
+"""Report figures (reports/plots.py, issue #11): every kind draws from a real short run, axes
 carry units, a map puts a known field where the projection's formula says, and the CLI and the
 API serve them."""
 

@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, wait_final, wait_until
+from conftest import SMALL_JOB, expire_lease, wait_dead, wait_final, wait_until
 
 SCHEDULE = {"cycles": 300_000, "update_interval_cycles": 100_000, "time_points_per_cycle": 8}
 TABLE_WITH_ABDUCTION = {
@@ -147,6 +146,8 @@ def test_a_job_whose_worker_keeps_dying_is_failed_after_max_attempts(
         )
         os.killpg(worker.pid, signal.SIGKILL)  # the whole pool: nobody hands the job back
         worker.wait(timeout=30)
+        wait_dead(int(job["worker"].rsplit(":", 1)[1]))
+        expire_lease(client.app.state.store, job_id)  # the reaper then finds it stale
     job = wait_final(client, job_id, timeout_s=60)
     assert job["status"] == "failed"
     assert job["error"] == "The worker running this job was lost 2 times."
@@ -168,22 +169,31 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
         120,
         "the job to be part-way through",
     )
-    from sqlalchemy import update
+    from sqlalchemy import select, update
 
     from hipwear.service.store import jobs
+    from hipwear.service.store.records import Claim
 
+    # (two transactions: a read that then writes cannot wait for SQLite's lock, it fails)
+    with store.engine.begin() as conn:
+        first_token = conn.execute(select(jobs.c.lease_token).where(jobs.c.id == job_id)).scalar()
     with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
         conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))
     thief = store.claim(job_id, "thief:1", 60.0, "cpu")
-    assert thief is not None and thief.attempt == 2
+    assert thief is not None and thief.attempt == 2 and thief.token != first_token
+    # the first worker's attempt ends (its run returns and it writes nothing after this line)
     wait_until(
-        lambda: "lease lost" in procs.logs(), 60, "the first worker to notice its lost lease"
+        lambda: "lease lost to another worker; abandoning this attempt" in procs.logs(),
+        60,
+        "the first worker to walk away from its lost lease",
     )
     held = client.get(f"/jobs/{job_id}").json()
     assert held["worker"] == "thief:1" and held["status"] == "running"
-    time.sleep(1.0)  # three of the first worker's update periods: it writes nothing more
-    assert client.get(f"/jobs/{job_id}").json()["progress"] == held["progress"]
     assert held["progress"]["updates_done"] >= first["progress"]["updates_done"]
+    # and a write with the first attempt's token is refused, whenever it comes
+    stale = Claim(job_id=job_id, token=first_token, spec_json=thief.spec_json, attempt=1)
+    assert store.heartbeat(stale, 60.0) is False
+    assert client.get(f"/jobs/{job_id}").json()["progress"] == held["progress"]
     store.release(thief)
     done = wait_final(client, job_id)
     assert done["status"] == "succeeded" and done["attempts"] == 3, procs.logs()
