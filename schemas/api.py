@@ -134,7 +134,19 @@ class SweepMetrics(BaseModel):
     """Headline metrics of one finished grid point."""
 
     wear_rate_mm3_per_mc: float | None = Field(
-        None, description="Steady wear rate at the end of the run [mm^3 per million cycles]."
+        None,
+        description=(
+            "Wear rate over the run's last geometry update interval, the last value of the "
+            "series column of that name [mm^3 per million cycles]."
+        ),
+    )
+    mean_wear_rate_mm3_per_mc: float | None = Field(
+        None,
+        description=(
+            "Mean wear rate of the whole run, wear volume at the end / cycles x 1e6: the "
+            "summary's wear_rate_mm3_per_mc, the rate of the paper's Fig. 9 as hipwear "
+            "reproduce draws it [mm^3 per million cycles]."
+        ),
     )
     wear_volume_5mc_mm3: float | None = Field(
         None, description="Wear volume at 5 million cycles (None if the run is shorter) [mm^3]."

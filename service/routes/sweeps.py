@@ -24,6 +24,7 @@ from ..store import Series, Store
 router = APIRouter(prefix="/sweeps", tags=["sweeps"])
 
 FIVE_MC = 5_000_000
+MILLION = 1_000_000
 
 
 def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
@@ -168,8 +169,12 @@ def _metrics(series: Series) -> SweepMetrics:
     wear = series.get("wear_volume_mm3") or []
     if cycles and wear and cycles[-1] >= FIVE_MC:
         at_5mc = float(np.interp(FIVE_MC, cycles, wear))
+    mean_rate = None
+    if cycles and wear and cycles[-1] > 0:
+        mean_rate = float(wear[-1]) / float(cycles[-1]) * MILLION
     return SweepMetrics(
         wear_rate_mm3_per_mc=last("wear_rate_mm3_per_mc"),
+        mean_wear_rate_mm3_per_mc=mean_rate,
         wear_volume_5mc_mm3=at_5mc,
         wear_volume_mm3=last("wear_volume_mm3"),
         creep_volume_mm3=last("creep_volume_mm3"),
@@ -216,7 +221,8 @@ def get_sweep(sweep_id: str, store: StoreDep, owner: OwnerDep) -> SweepPublic:
 
 #: Metrics a sweep chart can show on y: SweepMetrics field -> axis label.
 PLOT_METRICS = {
-    "wear_rate_mm3_per_mc": "wear rate at the end of the run [mm$^3$ per million cycles]",
+    "mean_wear_rate_mm3_per_mc": "mean wear rate, wear volume / cycles [mm$^3$ per million cycles]",
+    "wear_rate_mm3_per_mc": "wear rate of the last update interval [mm$^3$ per million cycles]",
     "wear_volume_5mc_mm3": "wear volume at 5 million cycles [mm$^3$]",
     "wear_volume_mm3": "wear volume at the end [mm$^3$]",
     "creep_volume_mm3": "creep volume at the end [mm$^3$]",
@@ -241,12 +247,24 @@ def plot_axes(grid: dict[str, list[Any]]) -> tuple[str, list[str]] | None:
     return x, [n for n in grid if n != x]
 
 
-def _axis_label(path: str) -> str:
+def _name_and_unit(path: str) -> tuple[str, str | None]:
+    """A grid field's words and unit: ``bearing.head_diameter_mm`` -> ("head diameter", "mm")."""
     name = path.rsplit(".", 1)[-1]
     for suffix, unit in (("_mm", "mm"), ("_deg", "deg"), ("_mpa", "MPa"), ("_n", "N")):
         if name.endswith(suffix):
-            return f"{name.removesuffix(suffix).replace('_', ' ')} [{unit}]"
-    return name.replace("_", " ") + " [-]"
+            return name.removesuffix(suffix).replace("_", " "), unit
+    return name.replace("_", " "), None
+
+
+def _axis_label(path: str) -> str:
+    name, unit = _name_and_unit(path)
+    return f"{name} [{unit or '-'}]"
+
+
+def value_label(path: str, value: Any) -> str:
+    """A grid value as a legend says it: "head diameter 28 mm", "model finite_element"."""
+    name, unit = _name_and_unit(path)
+    return f"{name} {value} {unit}" if unit else f"{name} {value}"
 
 
 @router.get(
@@ -269,7 +287,7 @@ def get_sweep_plot(
     metric: Annotated[
         Literal[tuple(PLOT_METRICS)],  # type: ignore[valid-type]
         Query(description="the SweepMetrics field on y"),
-    ] = "wear_rate_mm3_per_mc",
+    ] = "mean_wear_rate_mm3_per_mc",
 ) -> Response:
     """The swept numeric grid field on x (the first with more than one value), the metric on y,
     one line per value (combination) of the other grid fields; the points finished so far.
@@ -294,7 +312,7 @@ def get_sweep_plot(
         y = getattr(p.metrics, metric) if p.metrics is not None else None
         if y is None:
             continue
-        label = ", ".join(f"{n.rsplit('.', 1)[-1]} = {p.point.get(n)}" for n in others)
+        label = ", ".join(value_label(n, p.point.get(n)) for n in others)
         lines.setdefault(label, []).append((float(p.point[x_name]), float(y)))
     if not lines:
         raise JobConflictError(
