@@ -5,7 +5,9 @@ These names are a contract shared by the solver, the CLI files and the REST API.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from enum import StrEnum
+from typing import Any
 
 #: Time-series columns, one value per geometry update, with their units.
 SERIES_UNITS: dict[str, str] = {
@@ -34,6 +36,29 @@ FIELD_UNITS: dict[str, str] = {
     # added in 0.3 (FE contact with material.yield_stress_mpa; 0 for the elastic foundation)
     "equivalent_plastic_strain": "-",
 }
+
+
+#: Fields and series columns that only an elastic-plastic finite-element run computes: other
+#: runs (the elastic foundation, a linear-elastic FE cup) store them as zeros.
+PLASTIC_FIELDS: tuple[str, ...] = ("equivalent_plastic_strain",)
+PLASTIC_SERIES: tuple[str, ...] = ("peak_equivalent_plastic_strain",)
+
+
+def computes_plasticity(spec: Mapping[str, Any] | None) -> bool:
+    """Whether a run of this spec (a JobSpec as its JSON dict, defaults filled in) computes
+    plastic strain: the finite-element contact with a yield stress (docs/model.md §6.6)."""
+    if not isinstance(spec, Mapping):
+        return True  # nothing says otherwise: show what the result holds
+    contact = spec.get("contact") or {}
+    material = spec.get("material") or {}
+    return contact.get("model") == "finite_element" and material.get("yield_stress_mpa") is not None
+
+
+def computed_fields(names: Iterable[str], spec: Mapping[str, Any] | None) -> list[str]:
+    """The nodal fields of ``names`` that the spec's model computes, in their order: without
+    plasticity, ``PLASTIC_FIELDS`` are zeros the model did not compute and are left out."""
+    plastic = computes_plasticity(spec)
+    return [n for n in names if plastic or n not in PLASTIC_FIELDS]
 
 
 class JobStatus(StrEnum):

@@ -21,6 +21,7 @@ from hipwear.schemas.api import (
     ResultPublic,
     SeriesPublic,
 )
+from hipwear.schemas.results import computed_fields
 
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
@@ -262,13 +263,15 @@ def get_mesh(
             media_type="application/xml",
             headers={"Content-Disposition": f'attachment; filename="{job_id}.vtu"'},
         )
+    # the fields the job's model computes: a foundation run's zero plastic strain is left out
+    spec = JobSpec.from_stored_json(store.get_spec_json(job_id)).model_dump(mode="json")
     return MeshPublic(
         job_id=job_id,
         vertices_mm=mesh.points_mm.tolist(),
         faces=mesh.triangles.tolist(),
         fields={
-            k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=v.tolist())
-            for k, v in mesh.fields.items()
+            k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=mesh.fields[k].tolist())
+            for k in computed_fields(mesh.fields, spec)
         },
     )
 
