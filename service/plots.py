@@ -54,6 +54,7 @@ from matplotlib.figure import Figure
 from matplotlib.tri import Triangulation
 
 from hipwear.schemas import FIELD_UNITS, SERIES_UNITS
+from hipwear.schemas.results import computed_fields
 
 from .plot_kinds import FORMATS, KINDS, MAP_KINDS, SERIES_KINDS
 
@@ -182,9 +183,14 @@ def _inclination_deg(doc: Mapping[str, Any]) -> float:
 
 
 def available_kinds(doc: Mapping[str, Any]) -> list[str]:
-    """The kinds this document has the data for, in ``KINDS`` order."""
+    """The kinds this document has the data for and its model computes, in ``KINDS`` order
+    (no map of the plastic strain a foundation run stores as zeros)."""
     out = []
+    spec = doc.get("spec")
+    computed = set(computed_fields(FIELD_UNITS, spec if isinstance(spec, Mapping) else None))
     for kind in KINDS:
+        if kind in MAP_KINDS and kind.removeprefix("map_") not in computed:
+            continue
         try:
             _check(doc, kind)
         except PlotInputError:
