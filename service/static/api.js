@@ -12,6 +12,14 @@ export class ProblemError extends Error {
   }
 }
 
+// A request that got no answer at all (the service is down, the network is gone).
+export class NetworkError extends Error {
+  constructor(path, cause) {
+    super(`${path}: ${cause.message}`);
+    this.path = path;
+  }
+}
+
 export function token() {
   return sessionStorage.getItem(TOKEN_KEY);
 }
@@ -67,11 +75,16 @@ export async function request(path, { method = "GET", body, raw = false } = {}) 
     const t = token();
     if (t) headers.Authorization = `Bearer ${t}`;
     if (body !== undefined) headers["Content-Type"] = "application/json";
-    const resp = await fetch(path, {
-      method,
-      headers,
-      body: body === undefined ? undefined : JSON.stringify(body),
-    });
+    let resp;
+    try {
+      resp = await fetch(path, {
+        method,
+        headers,
+        body: body === undefined ? undefined : JSON.stringify(body),
+      });
+    } catch (err) {
+      throw new NetworkError(path, err);
+    }
     if (resp.status === 401) {
       const problem = await problemOf(resp);
       if (t) forgetToken();

@@ -1,7 +1,7 @@
 // The dashboard's router: one page, views chosen by the path (so /ui/jobs/{id} and
 // /ui/sweeps/{id} are stable links), in-page navigation with the History API.
-import { forgetToken, token } from "./api.js";
-import { h } from "./util.js";
+import { NetworkError, ProblemError, forgetToken, token } from "./api.js";
+import { failureBox, h } from "./util.js";
 import { listView } from "./views/list.js";
 import { submitView } from "./views/submit.js";
 import { jobView } from "./views/job.js";
@@ -32,8 +32,14 @@ async function route() {
       try {
         cleanup = (await view()(root, m[1], params)) || null;
       } catch (err) {
-        root.append(h("div", { class: "error" }, `This view failed: ${err.message}`));
-        throw err;
+        // a refused or unanswered request is the page's message, not a console error; any
+        // other exception is a bug of the page and is thrown on after it is shown
+        if (err instanceof ProblemError || err instanceof NetworkError) {
+          root.append(failureBox(err, `this page's data (${path})`));
+        } else {
+          root.append(h("div", { class: "error" }, `This view failed: ${err.message}`));
+          throw err;
+        }
       }
       for (const a of document.querySelectorAll("header nav a")) {
         a.classList.toggle("active", a.getAttribute("href") === path);

@@ -27,11 +27,17 @@ export function fmt(x, digits = 3) {
   return Number(x.toPrecision(digits)).toString();
 }
 
+// A cycle count with its unit: "1.5 million cycles", "300,000 cycles", "68 cycles".
 export function fmtCycles(n) {
   if (n === null || n === undefined) return "-";
-  if (n >= 1e6) return `${fmt(n / 1e6)} Mc`;
-  if (n >= 1e3) return `${fmt(n / 1e3)} kc`;
-  return String(n);
+  if (n >= 1e6) return `${fmt(n / 1e6)} million cycles`;
+  return `${n.toLocaleString("en")} cycles`;
+}
+
+// "done of total" with the unit once: "0.3 of 1 million cycles", "68 of 300,000 cycles".
+export function fmtCyclesOf(done, total) {
+  if (total >= 1e6) return `${fmt((done || 0) / 1e6)} of ${fmtCycles(total)}`;
+  return `${(done || 0).toLocaleString("en")} of ${fmtCycles(total)}`;
 }
 
 export function fmtDuration(s) {
@@ -86,6 +92,43 @@ export function fieldLabel(name) {
   return stripped.replace(/_/g, " ");
 }
 
+const SUFFIXES = [["_mm", "mm"], ["_deg", "deg"], ["_mpa", "MPa"], ["_n", "N"]];
+
+// A grid field's name and unit (the suffixes a sweep page meets): "bearing.head_diameter_mm" -> ["head diameter", "mm"].
+function nameAndUnit(path) {
+  const name = path.split(".").pop();
+  for (const [suffix, unit] of SUFFIXES) {
+    if (name.endsWith(suffix)) return [name.slice(0, -suffix.length).replace(/_/g, " "), unit];
+  }
+  return [name.replace(/_/g, " "), null];
+}
+
+export function axisLabel(path) {
+  const [name, unit] = nameAndUnit(path);
+  return `${name} [${unit || "-"}]`;
+}
+
+// A grid value as a reader writes it: "head diameter 28 mm", "model finite_element".
+export function valueLabel(path, value) {
+  const [name, unit] = nameAndUnit(path);
+  return unit ? `${name} ${value} ${unit}` : `${name} ${value}`;
+}
+
+// Text cut to at most n characters at a word boundary, with an ellipsis when cut.
+export function shorten(text, n = 40) {
+  if (text.length <= n) return text;
+  const cut = text.slice(0, n - 1);
+  const space = cut.lastIndexOf(" ");
+  return `${(space > n / 2 ? cut.slice(0, space) : cut).replace(/[\s,;:.-]+$/, "")}…`;
+}
+
+// A sweep point's grid values in words: "head diameter 28 mm, radial clearance 0.04 mm".
+export function pointText(point) {
+  return Object.entries(point || {})
+    .map(([path, v]) => valueLabel(path, v))
+    .join(", ");
+}
+
 export const FINAL = new Set(["succeeded", "failed", "cancelled"]);
 
 export function statusBadge(status) {
@@ -102,8 +145,33 @@ export function designText(spec) {
   return `${b.head_diameter_mm} mm / ${b.radial_clearance_mm} mm, ${contact}, ${gait}, ${creep}`;
 }
 
-// Poll fn every `interval` ms; fn returns the next interval (or null to stop).
-export function poller(fn, first = 0) {
+//: wait before polling again after a failed request [ms]
+export const RETRY_MS = 5000;
+
+// Whether an error is final for the page: the thing does not exist or may not be seen.
+export function isFinalError(err) {
+  return err?.status === 404 || err?.status === 403 || err?.status === 410;
+}
+
+// An error as a sentence for the page: `what` names the thing asked for ("job 1234abcd").
+// A problem document's detail is shown as the service wrote it; a fetch that got no answer at
+// all (a TypeError from fetch) says so.
+export function failureText(err, what) {
+  if (err?.status === 404) return `Not found: ${what} does not exist (or is not yours). ${err.message}`;
+  if (err?.status === 403) return `Forbidden: this token may not see ${what}. ${err.message}`;
+  if (err?.status) return `${err.problem?.title || `HTTP ${err.status}`} while loading ${what}: ${err.message}`;
+  return `No answer from the service while loading ${what} (${err?.message || err}); retrying every ${RETRY_MS / 1000} s.`;
+}
+
+// A box on the page for a failed load (role=alert so it is read out).
+export function failureBox(err, what) {
+  return h("div", { class: "error", role: "alert", id: "load-error", dataset: { status: String(err?.status || "network") } }, failureText(err, what));
+}
+
+// Poll fn every `interval` ms; fn returns the next interval (or null to stop). A throw goes to
+// onError(err), which returns true to keep polling (after RETRY_MS) or false to stop; without
+// onError, polling goes on and the error is logged.
+export function poller(fn, first = 0, onError = null) {
   let timer = null;
   let stopped = false;
   const tick = async () => {
@@ -112,8 +180,10 @@ export function poller(fn, first = 0) {
     try {
       next = await fn();
     } catch (err) {
-      next = 5000;
-      console.warn("poll failed:", err.message);
+      next = RETRY_MS;
+      if (onError) {
+        if (!onError(err)) next = null;
+      } else console.warn("poll failed:", err.message);
     }
     if (!stopped && next !== null) timer = setTimeout(tick, next);
   };

@@ -286,9 +286,10 @@ def test_sweep_chart_has_one_line_per_head_diameter(service, watched):
     # one line per head diameter
     assert len(legend) == len(HEADS), legend
     for head in HEADS:
-        assert sum(f"head_diameter_mm = {head}" in t for t in legend) == 1, legend
+        assert sum(f"head diameter {head} mm" in t for t in legend) == 1, legend
     labels = _axis_labels(w.page, "#sweep-chart")
-    assert "radial clearance [mm]" in labels and "wear rate [mm³/Mc]" in labels
+    # the mean rate of each run, as reproduce's Fig. 9 draws it (issue #30)
+    assert "radial clearance [mm]" in labels and "mean wear rate [mm³/Mc]" in labels
     assert w.page.eval_on_selector("#sweep-chart .chart", "c => +c.dataset.points") == 2
     # every point links to its job
     links = w.page.eval_on_selector_all(

@@ -5,21 +5,30 @@ import { Chart } from "../chart.js";
 import { colourBar, range } from "../colormap.js";
 import { Cup3D } from "../cup3d.js";
 import { PolarMap } from "../map.js";
-import { FINAL, designText, errorBox, fieldLabel, fieldUnit, fmt, fmtCycles, fmtDuration, h, poller, statusBadge, unitText } from "../util.js";
+import { FINAL, designText, errorBox, failureBox, fieldLabel, fieldUnit, fmt, fmtCyclesOf, fmtDuration, h, isFinalError, poller, statusBadge, unitText } from "../util.js";
 
 //: polling interval of a queued or running job [ms]
 const POLL_MS = 1000;
 const CYCLES = "cycles [million]";
 
-// The charts of a job's series: [title, y label, [series name, label, y2?]...]
+// The charts of a job's series: [title, y label, [series name, legend label, y2?]...]; every
+// legend label carries its unit, since a chart with two axes has two.
 export const SERIES_CHARTS = [
-  ["Volume change", "volume [mm³]", [["wear_volume_mm3", "wear"], ["creep_volume_mm3", "creep"], ["total_volume_change_mm3", "total"]]],
-  ["Maximum penetration", "depth [mm]", [["max_linear_penetration_mm", "max linear penetration"], ["max_wear_depth_mm", "max wear depth"], ["max_creep_mm", "max creep depth"]]],
-  ["Wear rate per million cycles (Mc)", "wear rate [mm³/Mc]", [["wear_rate_mm3_per_mc", "wear rate"]]],
-  ["Contact", "peak pressure [MPa]", [["peak_pressure_mpa", "peak pressure"], ["mean_contact_area_mm2", "mean contact area [mm²]", true]], "contact area [mm²]"],
+  ["Volume change", "volume [mm³]", [["wear_volume_mm3", "wear [mm³]"], ["creep_volume_mm3", "creep [mm³]"], ["total_volume_change_mm3", "total [mm³]"]]],
+  ["Maximum penetration", "depth [mm]", [["max_linear_penetration_mm", "max linear penetration [mm]"], ["max_wear_depth_mm", "max wear depth [mm]"], ["max_creep_mm", "max creep depth [mm]"]]],
+  ["Wear rate of each update interval", "wear rate [mm³/Mc]", [["wear_rate_mm3_per_mc", "wear rate of the interval [mm³/Mc]"]]],
+  ["Contact", "peak pressure [MPa]", [["peak_pressure_mpa", "peak pressure [MPa]"], ["mean_contact_area_mm2", "mean contact area [mm²]", true]], "contact area [mm²]"],
 ];
 
-export function chartsFor(host) {
+//: what each set-up phase of the finite-element contact does, in the order they run
+const SETUP_PHASES = {
+  assembly: "assembling the element stiffness",
+  factorization: "factorising the stiffness",
+  compliance: "computing the surface compliance",
+};
+
+// xMaxMc: the run's length [million cycles], so the x axis is drawn before the first update.
+export function chartsFor(host, xMaxMc) {
   return SERIES_CHARTS.map(([title, yLabel, series, y2Label]) => {
     const cell = h("div", { class: "chart-cell" });
     host.append(cell);
@@ -28,6 +37,7 @@ export function chartsFor(host) {
       xLabel: CYCLES,
       yLabel,
       y2Label,
+      xMax: xMaxMc,
       points: true,
       series: series.map(([, label, y2]) => ({ label, scale: y2 ? "y2" : "y" })),
     });
@@ -42,6 +52,7 @@ export function feed(charts, series) {
 }
 
 function summaryTable(series, units) {
+  if (!(series.cycles || []).length) return h("p", { class: "muted" }, "The values at the last update appear here after the first geometry update.");
   const last = (n) => (series[n] && series[n].length ? series[n][series[n].length - 1] : null);
   const rows = [
     ["wear volume", "wear_volume_mm3"],
@@ -103,17 +114,46 @@ async function showMesh(host, job, spec) {
   };
 }
 
+// The progress line: what the job is doing now, in words. A queued job waits for a worker; a
+// running one without an update yet is setting up (the finite-element contact names its phase,
+// as the CLI does) and says for how long; after the first update, cycles, updates and the ETA.
+export function progressText(job, nowMs = Date.now()) {
+  const p = job.progress;
+  const parts = [];
+  const since = job.started_at ? Math.max(0, (nowMs - Date.parse(job.started_at)) / 1000) : null;
+  if (job.status === "queued") parts.push("queued: waiting for a worker");
+  if (job.status === "running" && !p.updates_done) {
+    const setup = SETUP_PHASES[p.phase];
+    const phases = Object.keys(SETUP_PHASES);
+    parts.push(setup ? `set-up ${phases.indexOf(p.phase) + 1} of ${phases.length}: ${setup}` : "starting: compiling the kernels and solving the first contact");
+    if (since !== null) parts.push(`running for ${fmtDuration(since)}`);
+    if (setup && p.eta_s !== null && p.eta_s !== undefined) parts.push(`this step ends in about ${fmtDuration(p.eta_s)}`);
+    return parts.join(" · ");
+  }
+  parts.push(`${fmtCyclesOf(p.cycles_done, p.cycles_total)}`, `${p.updates_done}${p.updates_total ? ` of ${p.updates_total}` : ""} updates`);
+  if (job.status === "running") {
+    if (p.phase === "initial") parts.push("initial creep phase");
+    else if (p.phase === "steady") parts.push("steady phase");
+    if (p.eta_s !== null && p.eta_s !== undefined) parts.push(`ETA ${fmtDuration(p.eta_s)}`);
+  }
+  if (job.run_wall_s) parts.push(`ran ${fmtDuration(job.run_wall_s)}`);
+  return parts.join(" · ");
+}
+
 export async function jobView(root, id) {
-  const head = h("div", { class: "job-head" });
-  const progress = h("div", { class: "job-progress" });
+  const what = `job ${id}`;
+  const head = h("div", { class: "job-head" }, h("h1", {}, `Job ${id.slice(0, 8)}`), h("p", { class: "muted mono small" }, id));
+  const banner = h("div", { id: "banner" });
+  const progress = h("div", { class: "job-progress" }, h("span", { id: "progress-text", class: "muted" }, "loading..."));
   const actions = h("div", { class: "toolbar" });
   const problem = h("div");
   const chartsHost = h("div", { class: "charts", id: "charts" });
   const summary = h("div", { id: "summary" });
   const meshHost = h("div", { id: "mesh" });
-  root.append(head, progress, actions, problem, h("h2", {}, "Series"), chartsHost, summary, h("h2", {}, "Cup"), meshHost);
-  const spec = await api.spec(id).catch(() => null);
-  const charts = chartsFor(chartsHost);
+  const body = h("div", { id: "job-body" }, progress, actions, problem, h("h2", {}, "Series"), chartsHost, summary, h("h2", {}, "Cup"), meshHost);
+  root.append(head, banner, body);
+  let spec = null;
+  let charts = null;
   let seenUpdates = -1;
   let seenStatus = null;
   let meshCleanup = null;
@@ -133,17 +173,20 @@ export async function jobView(root, id) {
 
   const tick = async () => {
     const job = await api.job(id);
+    banner.replaceChildren();
     const p = job.progress;
+    if (!charts) {
+      spec = await api.spec(id).catch(() => null);
+      charts = chartsFor(chartsHost, p.cycles_total / 1e6);
+    }
     head.replaceChildren(
       h("h1", {}, job.name || `Job ${id.slice(0, 8)}`, " ", statusBadge(job.status)),
       h("p", { class: "muted mono small" }, id),
       h("p", {}, designText(spec), job.sweep_id ? [" · part of ", h("a", { href: `/ui/sweeps/${job.sweep_id}` }, "a sweep")] : null),
     );
-    const parts = [`${fmtCycles(p.cycles_done)} of ${fmtCycles(p.cycles_total)} cycles`, `${p.updates_done}${p.updates_total ? ` of ${p.updates_total}` : ""} updates`];
-    if (p.phase && job.status === "running") parts.push(`${p.phase} phase`);
-    if (p.eta_s !== null && p.eta_s !== undefined) parts.push(`ETA ${fmtDuration(p.eta_s)}`);
-    if (job.run_wall_s) parts.push(`ran ${fmtDuration(job.run_wall_s)}`);
-    progress.replaceChildren(h("progress", { max: 100, value: Math.round(100 * p.fraction) }), h("span", { id: "progress-text" }, parts.join(" · ")));
+    // no value while nothing is measured yet: the bar is indeterminate (it moves), not empty
+    const bar = job.status === "running" && !p.updates_done ? h("progress", { max: 100 }) : h("progress", { max: 100, value: Math.round(100 * p.fraction) });
+    progress.replaceChildren(bar, h("span", { id: "progress-text", dataset: { phase: p.phase || "" } }, progressText(job)));
     if (job.status !== seenStatus) {
       seenStatus = job.status;
       const buttons = [
@@ -180,14 +223,25 @@ export async function jobView(root, id) {
     return POLL_MS;
   };
 
-  const stop = poller(tick);
-  const onResize = () => charts.forEach((c) => c.resize());
+  // Not found / forbidden: the message instead of the job, and no more polling; no answer
+  // (network, 5xx): the message above what was shown, and polling goes on.
+  const onError = (err) => {
+    banner.replaceChildren(failureBox(err, what));
+    if (isFinalError(err)) {
+      body.remove();
+      head.replaceChildren(h("h1", {}, err.status === 404 ? "Job not found" : "Job not shown"), h("p", { class: "muted mono small" }, id), h("p", {}, h("a", { href: "/" }, "All jobs")));
+      return false;
+    }
+    return true;
+  };
+  const stop = poller(tick, 0, onError);
+  const onResize = () => (charts || []).forEach((c) => c.resize());
   window.addEventListener("resize", onResize);
   return () => {
     stopped = true;
     stop();
     window.removeEventListener("resize", onResize);
-    charts.forEach((c) => c.destroy());
+    (charts || []).forEach((c) => c.destroy());
     if (meshCleanup) meshCleanup();
   };
 }

@@ -2,7 +2,7 @@
 // slows down while nothing is queued or running.
 import { api } from "../api.js";
 import { navigate } from "../app.js";
-import { FINAL, designText, fmt, fmtCycles, fmtDuration, fmtTime, h, poller, statusBadge } from "../util.js";
+import { FINAL, designText, failureBox, fmt, fmtCyclesOf, fmtDuration, fmtTime, h, poller, statusBadge } from "../util.js";
 
 const STATUSES = ["", "queued", "running", "succeeded", "failed", "cancelled"];
 //: polling interval while a listed job is active, and the longest back-off [ms]
@@ -37,9 +37,11 @@ async function headlineOf(job) {
 function progressCell(job) {
   const p = job.progress;
   const pct = Math.round(100 * (p.fraction || 0));
-  const parts = [`${fmtCycles(p.cycles_done)} of ${fmtCycles(p.cycles_total)} cycles`];
+  const parts = [`${fmtCyclesOf(p.cycles_done, p.cycles_total)}`];
   if (job.status === "running") {
-    if (p.phase) parts.push(p.phase === "initial" ? "initial creep phase" : "steady phase");
+    if (p.phase === "initial") parts.push("initial creep phase");
+    else if (p.phase === "steady") parts.push("steady phase");
+    else if (p.phase) parts.push(`set-up: ${p.phase}`);
     if (p.eta_s !== null && p.eta_s !== undefined) parts.push(`ETA ${fmtDuration(p.eta_s)}`);
   }
   return h(
@@ -61,7 +63,9 @@ export async function listView(root, _id, params) {
   const compare = h("button", { id: "compare-selected", disabled: true }, "Compare selected");
   const tbody = h("tbody");
   const info = h("span", { class: "muted small", id: "list-info" });
+  const banner = h("div", { id: "banner" });
   root.append(
+    banner,
     h("div", { class: "toolbar" }, h("h1", {}, "Jobs"), filter, h("a", { class: "button", href: "/ui/submit" }, "Submit a job"), compare, info),
     h(
       "table",
@@ -83,6 +87,7 @@ export async function listView(root, _id, params) {
   let interval = FAST_MS;
   const refresh = async () => {
     const page = await api.jobs(status);
+    banner.replaceChildren();
     const rows = await Promise.all(
       page.items.map(async (job) => {
         const [spec, head] = await Promise.all([specOf(job.id), headlineOf(job).catch(() => null)]);
@@ -121,13 +126,19 @@ export async function listView(root, _id, params) {
     return interval;
   };
 
-  let stop = poller(refresh);
+  // the list keeps polling through any failure (a job list always exists): the message stays
+  // above the last rows shown until a refresh succeeds
+  const onError = (err) => {
+    banner.replaceChildren(failureBox(err, "the job list"));
+    return true;
+  };
+  let stop = poller(refresh, 0, onError);
   filter.addEventListener("change", () => {
     status = filter.value;
     history.replaceState(null, "", status ? `/?status=${status}` : "/");
     stop();
     interval = FAST_MS;
-    stop = poller(refresh);
+    stop = poller(refresh, 0, onError);
   });
   return () => stop();
 }

@@ -1,7 +1,7 @@
 // Submit: a form built from the JobSpec JSON Schema of the service's OpenAPI document (one
 // group per section, units and defaults shown), presets, a raw JSON editor that is the body
 // actually sent, 422 problems shown at the offending field; and a sweep form.
-import { ProblemError, api } from "../api.js";
+import { ProblemError, api, request } from "../api.js";
 import { navigate } from "../app.js";
 import { fieldLabel, h } from "../util.js";
 
@@ -163,7 +163,7 @@ export function fieldOfLoc(loc, paths) {
 }
 
 export async function submitView(root) {
-  const [doc, presets] = await Promise.all([api.openapi(), fetch(PRESET_URL).then((r) => r.json())]);
+  const [doc, presets] = await Promise.all([api.openapi(), request(PRESET_URL)]);
   const resolve = resolver(doc);
   const body = doc.paths["/jobs"].post.requestBody.content["application/json"].schema;
   const jobSchema = resolve(body);

@@ -1,25 +1,21 @@
 // A sweep: its points with their metrics (each links to its job) and the paper's Fig. 9
-// chart: the wear rate against the swept numeric field, one line per value of the other.
+// chart: the mean wear rate of each run (wear volume / cycles, the rate `hipwear reproduce`
+// draws in its Fig. 9) against the swept numeric field, one line per value of the other.
 import { api } from "../api.js";
 import { navigate } from "../app.js";
 import { Chart } from "../chart.js";
-import { FINAL, fmt, h, poller, statusBadge } from "../util.js";
+import { FINAL, axisLabel, failureBox, fmt, h, isFinalError, poller, statusBadge, valueLabel } from "../util.js";
 
 const POLL_MS = 2000;
+//: the rate of the chart: the mean over the run, as the paper's Fig. 9 and `hipwear reproduce`
+export const CHART_METRIC = "mean_wear_rate_mm3_per_mc";
 const METRICS = [
-  ["wear_rate_mm3_per_mc", "wear rate [mm³/Mc]"],
+  ["mean_wear_rate_mm3_per_mc", "mean wear rate, volume / cycles [mm³/Mc]"],
+  ["wear_rate_mm3_per_mc", "wear rate of the last interval [mm³/Mc]"],
   ["wear_volume_mm3", "wear volume [mm³]"],
   ["creep_volume_mm3", "creep volume [mm³]"],
   ["max_linear_penetration_mm", "max penetration [mm]"],
 ];
-
-function axisLabel(path) {
-  const name = path.split(".").pop();
-  for (const [suffix, unit] of [["_mm", "mm"], ["_deg", "deg"], ["_mpa", "MPa"], ["_n", "N"]]) {
-    if (name.endsWith(suffix)) return `${name.slice(0, -suffix.length).replace(/_/g, " ")} [${unit}]`;
-  }
-  return `${name.replace(/_/g, " ")} [-]`;
-}
 
 // The swept field on x as GET /sweeps/{id}/plot picks it: the first numeric grid field with more
 // than one value, else the first numeric one; null when none is numeric.
@@ -31,11 +27,11 @@ export function xField(points) {
 }
 
 // Lines of the chart: one per combination of the other fields' values.
-export function sweepLines(points, x, metric = "wear_rate_mm3_per_mc") {
+export function sweepLines(points, x, metric = CHART_METRIC) {
   const others = Object.keys(points[0]?.point || {}).filter((n) => n !== x);
   const lines = new Map();
   for (const p of points) {
-    const label = others.map((n) => `${n.split(".").pop()} = ${p.point[n]}`).join(", ") || "all";
+    const label = others.map((n) => valueLabel(n, p.point[n])).join(", ") || "all points";
     if (!lines.has(label)) lines.set(label, []);
     lines.get(label).push(p);
   }
@@ -47,15 +43,17 @@ export function sweepLines(points, x, metric = "wear_rate_mm3_per_mc") {
 }
 
 export async function sweepView(root, id) {
-  const head = h("div");
+  const head = h("div", {}, h("h1", {}, `Sweep ${id.slice(0, 8)}`));
+  const banner = h("div", { id: "banner" });
   const chartHost = h("div", { class: "charts", id: "sweep-chart" });
   const tableHost = h("div", { id: "sweep-points" });
-  root.append(head, chartHost, tableHost);
+  root.append(head, banner, chartHost, tableHost);
   let chart = null;
   let shape = "";
 
   const tick = async () => {
     const sweep = await api.sweep(id);
+    banner.replaceChildren();
     const counts = Object.entries(sweep.status_counts).map(([k, v]) => `${v} ${k}`).join(", ");
     head.replaceChildren(h("h1", {}, sweep.name || `Sweep ${id.slice(0, 8)}`), h("p", { class: "muted" }, `${sweep.n_points} points: ${counts}`));
     const points = sweep.points;
@@ -83,14 +81,15 @@ export async function sweepView(root, id) {
     const x = xField(points);
     if (x) {
       const { labels, data, jobs } = sweepLines(points, x);
-      const key = `${x}|${labels.join("|")}`;
+      const key = `${x}|${data[0].join(",")}|${labels.join("|")}`;
       if (key !== shape) {
         if (chart) chart.destroy();
         shape = key;
         chart = new Chart(chartHost, {
-          title: "Wear rate against the swept field (the paper's Fig. 9); click a point for its job",
+          title: "Mean wear rate (wear volume / cycles) against the swept field, as the paper's Fig. 9; click a point for its job",
           xLabel: axisLabel(x),
-          yLabel: "wear rate [mm³/Mc]",
+          yLabel: "mean wear rate [mm³/Mc]",
+          xTicks: data[0].length <= 12 ? data[0] : undefined,
           points: true,
           series: labels.map((label) => ({ label })),
           onClickPoint: (idx, line) => {
@@ -106,7 +105,15 @@ export async function sweepView(root, id) {
     }
     return points.every((p) => FINAL.has(p.status)) ? null : POLL_MS;
   };
-  const stop = poller(tick);
+  const onError = (err) => {
+    banner.replaceChildren(failureBox(err, `sweep ${id}`));
+    if (!isFinalError(err)) return true;
+    head.replaceChildren(h("h1", {}, err.status === 404 ? "Sweep not found" : "Sweep not shown"), h("p", {}, h("a", { href: "/" }, "All jobs")));
+    chartHost.remove();
+    tableHost.remove();
+    return false;
+  };
+  const stop = poller(tick, 0, onError);
   return () => {
     stop();
     if (chart) chart.destroy();
