@@ -121,6 +121,15 @@ FIELD_LABELS: dict[str, str] = {
 
 CYCLES_LABEL = "cycles [million cycles]"
 
+#: Fixed margins of a figure's axes [in]. Matplotlib's constrained layout measured every text
+#: of a figure twice per save and took most of ``hipwear run``'s plotting time
+#: (docs/benchmarks.md, "Report figures"); the tight bounding box at save time still takes in
+#: any text that reaches past these margins, so nothing is cut off.
+MARGIN_IN = {"left": 0.8, "right": 0.3, "bottom": 0.6, "top": 0.55}
+#: Right margin with a second y axis, and the height of one row of a legend below the axes [in].
+TWIN_RIGHT_IN = 0.85
+LEGEND_ROW_IN = 0.2
+
 # rcParams are process-global and matplotlib is not thread-safe; the API renders in a thread
 # pool, so one figure is drawn (and saved) at a time.
 _LOCK = threading.RLock()
@@ -256,9 +265,43 @@ def figure(doc: Mapping[str, Any], kind: str) -> Figure:
         return _DRAW[kind](doc)
 
 
-def _new(figsize: tuple[float, float] = FIGSIZE_IN) -> tuple[Figure, Any]:
-    fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
+def _new(figsize: tuple[float, float] = FIGSIZE_IN, *, twin: bool = False) -> tuple[Figure, Any]:
+    """A figure with one axes at the fixed margins (``twin``: room for a right-hand y axis)."""
+    fig = Figure(figsize=figsize, dpi=DPI)
+    width, height = figsize
+    right = TWIN_RIGHT_IN if twin else MARGIN_IN["right"]
+    fig.subplots_adjust(
+        left=MARGIN_IN["left"] / width,
+        right=1.0 - right / width,
+        bottom=MARGIN_IN["bottom"] / height,
+        top=1.0 - MARGIN_IN["top"] / height,
+    )
     return fig, fig.add_subplot()
+
+
+def legend_below(fig: Figure, *axes: Any, ncols: int = 2) -> None:
+    """One legend of every labelled artist of ``axes``, below them (never over the data): the
+    axes move up by the legend's rows. It replaces any legend the figure or the axes had (a
+    caller that adds artists to a figure of this module calls it again)."""
+    for old in [*fig.legends, *(a.get_legend() for a in axes)]:
+        if old is not None:
+            old.remove()
+    handles, labels = [], []
+    for a in axes:
+        h, lab = a.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    if not handles:
+        return
+    ncols = min(ncols, len(handles))
+    rows = -(-len(handles) // ncols)
+    height = fig.get_figheight()
+    legend_in = rows * LEGEND_ROW_IN + 0.1
+    fig.subplots_adjust(bottom=(MARGIN_IN["bottom"] + legend_in) / height)
+    with _style():  # the report's font sizes, also for a caller outside a figure function
+        fig.legend(
+            handles, labels, loc="lower center", ncols=ncols, bbox_to_anchor=(0.5, 0.1 / height)
+        )
 
 
 def _three_lines(doc: Mapping[str, Any], names: tuple[str, str, str], ylabel: str, title: str):
@@ -271,7 +314,7 @@ def _three_lines(doc: Mapping[str, Any], names: tuple[str, str, str], ylabel: st
     ax.set_ylabel(f"{ylabel} [{series_unit(names[0])}]")
     ax.set_title(title)
     _from_zero(ax)
-    ax.legend()
+    ax.legend(loc="best")
     return fig
 
 
@@ -289,7 +332,7 @@ def _wear_rate(doc: Mapping[str, Any]) -> Figure:
     mc, wear = _series(doc, "wear_volume_mm3")
     summary = doc.get("summary") or {}
     per_million = np.asarray(summary.get("wear_rate_per_million_mm3") or [], dtype=float)
-    fig, ax = _new()
+    fig, ax = _new(twin=True)
     bar_color, line_color = "C0", "C3"
     if per_million.size:
         centres = np.arange(per_million.size) + 0.5
@@ -326,13 +369,16 @@ def _wear_rate(doc: Mapping[str, Any]) -> Figure:
     cumulative.set_ylim(bottom=0)
     cumulative.grid(False)
     ax.set_title("Wear rate")
-    _legend(ax, cumulative)
+    if per_million.size:
+        # the n-th million: whole millions on the axis
+        ax.set_xticks(np.arange(0, int(np.floor(ax.get_xlim()[1])) + 1))
+    legend_below(fig, ax, cumulative)
     return fig
 
 
 def _contact(doc: Mapping[str, Any]) -> Figure:
     mc, peak, area = _series(doc, "peak_pressure_mpa", "mean_contact_area_mm2")
-    fig, ax = _new()
+    fig, ax = _new(twin=True)
     ax.plot(mc, peak, "-o", color="C0", label=SERIES_LABELS["peak_pressure_mpa"])
     ax.set_xlabel(CYCLES_LABEL)
     ax.set_ylabel(f"peak pressure [{series_unit('peak_pressure_mpa')}]", color="C0")
@@ -341,7 +387,7 @@ def _contact(doc: Mapping[str, Any]) -> Figure:
     area_ax.set_ylabel(f"mean contact area [{series_unit('mean_contact_area_mm2')}]", color="C1")
     area_ax.grid(False)
     ax.set_title("Contact of each geometry update")
-    _legend(ax, area_ax, loc="center right")
+    legend_below(fig, ax, area_ax)
     return fig
 
 
@@ -352,7 +398,19 @@ def _map(doc: Mapping[str, Any], name: str) -> Figure:
     unit = field_unit(name)
     label = FIELD_LABELS.get(name, name)
     lo, hi = float(values.min()), float(values.max())
-    fig, ax = _new(MAP_FIGSIZE_IN)
+    fig = Figure(figsize=MAP_FIGSIZE_IN, dpi=DPI)
+    width, height = MAP_FIGSIZE_IN
+    # a square map, its colour bar to the right, the legend and x label below, the title above
+    side, left, bottom = 3.6, 0.8, 0.9
+    ax = fig.add_axes((left / width, bottom / height, side / width, side / height))
+    cax = fig.add_axes(
+        (
+            (left + side + 0.3) / width,
+            (bottom + 0.1 * side) / height,
+            0.15 / width,
+            0.8 * side / height,
+        )
+    )
     ax.grid(False)
     mesh = ax.tripcolor(
         Triangulation(uv[:, 0], uv[:, 1], triangles),
@@ -388,8 +446,11 @@ def _map(doc: Mapping[str, Any], name: str) -> Figure:
         f"{label}: min {lo:.3g}, max {hi:.3g} {unit}\n"
         "azimuthal equidistant about the cup pole, seen from the back of the cup"
     )
-    fig.legend(loc="outside lower center", ncols=2)
-    bar = fig.colorbar(mesh, ax=ax, shrink=0.85)
+    fig.legend(
+        loc="lower center", ncols=2, bbox_to_anchor=((left + side / 2) / width, 0.02 / height)
+    )
+    bar = fig.colorbar(mesh, cax=cax)
+    cax.grid(False)
     bar.set_label(f"{label} [{unit}]")
     return fig
 
@@ -397,15 +458,6 @@ def _map(doc: Mapping[str, Any], name: str) -> Figure:
 def _from_zero(ax: Any) -> None:
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
-
-
-def _legend(*axes: Any, loc: str = "upper left") -> None:
-    handles, labels = [], []
-    for a in axes:
-        h, lab = a.get_legend_handles_labels()
-        handles += h
-        labels += lab
-    axes[-1].legend(handles, labels, loc=loc)
 
 
 _DRAW = {
@@ -421,6 +473,7 @@ def clearance_figure(
     points: Iterable[tuple[float, float, float]],
     paper_points: Iterable[tuple[float, float, float]] = (),
     paper_ranges: Mapping[float, tuple[float, float]] | None = None,
+    range_clearances: tuple[float, float] = (0.02, 0.35),
 ) -> Figure:
     """The paper's Fig. 9: wear rate against radial clearance, one line per head diameter.
 
@@ -429,9 +482,12 @@ def clearance_figure(
         paper_points: the paper's values as (head, clearance, rate), drawn as open markers in
             the colour of their head's line.
         paper_ranges: head -> (lo, hi) [mm^3/Mc], a range the paper gives for that head over
-            its clearances, drawn as a shaded band in the line's colour.
+            its clearances, drawn as a bar from lo to hi at both ends of the clearances drawn
+            (``range_clearances``) in the line's colour.
+        range_clearances: the two clearances the paper's ranges span [mm].
 
-    The model's lines carry the ``gid`` "model" (one per head diameter), the markers "paper".
+    The model's lines carry the ``gid`` "model" (one per head diameter), the paper's markers
+    "paper" and its range bars "paper range".
     """
     by_head: dict[float, list[tuple[float, float]]] = {}
     for head, clearance, rate in points:
@@ -447,8 +503,24 @@ def clearance_figure(
                 xy[:, 0], xy[:, 1], "-o", color=colours[head], label=f"{head:g} mm head"
             )
             line.set_gid("model")
-        for head, (lo, hi) in (paper_ranges or {}).items():
-            ax.axhspan(lo, hi, color=colours.get(float(head), "0.5"), alpha=0.12, lw=0)
+        for i, (head, (lo, hi)) in enumerate(sorted((paper_ranges or {}).items())):
+            colour = colours.get(float(head), "0.3")
+            # side by side where two heads' bars would overlap at the same clearance
+            shift = 0.004 * (i - (len(paper_ranges or {}) - 1) / 2)
+            xs = [c + shift for c in range_clearances]
+            bars = ax.errorbar(
+                xs,
+                [(lo + hi) / 2] * 2,
+                yerr=[(hi - lo) / 2] * 2,
+                fmt="none",
+                ecolor=colour,
+                elinewidth=2.5,
+                capsize=4,
+                label=f"paper, {head:g} mm: {lo:g}-{hi:g} over c = "
+                f"{range_clearances[0]:g}-{range_clearances[1]:g} mm",
+            )
+            for artist in bars.get_children():
+                artist.set_gid("paper range")
         marked: set[float] = set()
         for head, clearance, rate in paper_points:
             colour = colours.get(float(head), "0.3")
@@ -460,13 +532,10 @@ def clearance_figure(
             line.set_gid("paper")
         ax.set_xlabel("radial clearance [mm]")
         ax.set_ylabel(f"mean wear rate [{series_unit('wear_rate_mm3_per_mc')}]")
-        title = "Wear rate against radial clearance (Fig. 9)"
-        if paper_ranges:
-            title += "\nshaded: the paper's range for the head of that colour"
-        ax.set_title(title)
+        ax.set_title("Mean wear rate (wear volume / cycles) against radial clearance (Fig. 9)")
         ax.set_xlim(left=0)
         ax.set_ylim(bottom=0)
-        ax.legend()
+        legend_below(fig, ax)
     return fig
 
 
@@ -489,7 +558,7 @@ def sweep_figure(
         if title:
             ax.set_title(title)
         if any(label for label in lines):
-            ax.legend()
+            legend_below(fig, ax, ncols=3)
     return fig
 
 
