@@ -271,14 +271,14 @@ def figures(
     ax.plot([5.0], [paper.WEAR_5MC_CREEP_MM3], "D", mfc="none", mec="C0", ms=8, label="paper")
     ax.plot([5.0], [paper.WEAR_5MC_NO_CREEP_MM3], "D", mfc="none", mec="0.4", ms=8)
     ax.set_title("Fig. 4a: volume change, 28 mm / c = 0.04 mm (paper: 62 / 50 mm$^3$ at 5 Mc)")
-    ax.legend()
+    plots.legend_below(fig, ax, ncols=3)
     made.append((_save(fig, out / "fig4a_volume.png"), "Fig. 4a: volume change against cycles"))
 
     fig = plots.figure(docs["base"], "penetration")
     ax = fig.axes[0]
     ax.plot([end], [0.2], "D", mfc="none", mec="C0", ms=8, label="paper (~0.2, ~0.1 mm)")
     ax.plot([end], [0.1], "D", mfc="none", mec="C1", ms=8)
-    ax.legend()
+    plots.legend_below(fig, ax, ncols=3)
     ax.set_title("Fig. 4b: max penetration, 28 mm / c = 0.04 mm")
     made.append((_save(fig, out / "fig4b_penetration.png"), "Fig. 4b: penetration"))
 
@@ -310,9 +310,15 @@ def figures(
         "Fig. 8: wear rate, 28 mm head (diamonds: paper, 1st and 5th Mc)",
     )
     ax = fig.axes[0]
-    for (c, (first, fifth)), mark in zip(paper.FIG8_RATES.items(), "Ds", strict=False):
-        ax.plot([1, 5], [first, fifth], mark, mfc="none", mec="k", ms=7, label=f"paper, c = {c}")
-    ax.legend(fontsize=7)
+    colour = {line.get_label(): line.get_color() for line in ax.get_lines()}
+    for c, (first, fifth) in paper.FIG8_RATES.items():
+        # in the colour of the model's line of the same clearance
+        mec = colour.get(f"c = {c:g} mm", "k")
+        ax.plot([1, 5], [first, fifth], "D", mfc="none", mec=mec, ms=7, mew=1.5,
+                label=f"paper, c = {c:g} mm")  # fmt: skip
+    n_mc = max((len(v) for v in lines.values()), default=1)
+    ax.set_xticks(range(1, n_mc + 1))  # the n-th million: whole numbers only
+    plots.legend_below(fig, ax, ncols=3)
     made.append((_save(fig, out / "fig8_wear_rate.png"), "Fig. 8: wear rate per million cycles"))
 
     points = [
@@ -326,7 +332,7 @@ def figures(
         for c, v in zip(paper.CLEARANCE_RANGE, ref, strict=True)
     ]
     ranges = {h: (r[1], r[2]) for h, r in paper.FIG9_PAPER.items() if r[0] == "range"}
-    fig = plots.clearance_figure(points, paper_points, ranges)
+    fig = plots.clearance_figure(points, paper_points, ranges, paper.CLEARANCE_RANGE)
     made.append((_save(fig, out / "fig9_clearance.png"), "Fig. 9: wear rate against clearance"))
     return made
 
@@ -382,7 +388,7 @@ def write_report(
         f"<figcaption>{html.escape(cap)}</figcaption></figure>"
         for name, cap in made
     )
-    meta_rows = _table_html(("", ""), ((k, v) for k, v in meta.items()))
+    meta_rows = _table_html(("run", "value"), ((k, v) for k, v in meta.items()))
     text = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>hipwear reproduce: Liu, Fisher &amp; Jin (2012)</title><style>{CSS}</style></head>

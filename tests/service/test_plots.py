@@ -166,7 +166,9 @@ def test_map_of_the_polar_angle_shows_it_at_the_pole_and_towards_the_rim(doc):
 
 def test_plot_result_writes_every_kind_and_refuses_an_unknown_one_before_writing(doc, tmp_path):
     paths = plots.plot_result(doc, tmp_path / "all")
-    assert [p.name for p in paths] == [f"{k}.png" for k in plots.KINDS]
+    # every kind but the plastic strain map, which the foundation does not compute (issue #30)
+    computed = [k for k in plots.KINDS if k != "map_equivalent_plastic_strain"]
+    assert [p.name for p in paths] == [f"{k}.png" for k in computed]
     assert all(p.stat().st_size > 10_000 for p in paths)
     with pytest.raises(plots.PlotInputError, match="'nope'"):
         plots.plot_result(doc, tmp_path / "bad", kinds=["volume", "nope"])
@@ -208,13 +210,13 @@ def test_cli_run_writes_plots_and_hipwear_plot_redraws_them(tmp_path):
     out = tmp_path / "out"
     proc = _hipwear("run", str(spec), "--quiet", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
-    assert sorted(p.name for p in (out / "plots").iterdir()) == sorted(
-        f"{k}.png" for k in plots.KINDS
-    )
+    # every kind but the plastic strain map: the foundation computes none (issue #30)
+    computed = [k for k in plots.KINDS if k != "map_equivalent_plastic_strain"]
+    assert sorted(p.name for p in (out / "plots").iterdir()) == sorted(f"{k}.png" for k in computed)
     proc = _hipwear("plot", str(out / "result.json"), "--out", str(tmp_path / "svg"),
                     "--format", "svg")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert len(list((tmp_path / "svg").glob("*.svg"))) == len(plots.KINDS)
+    assert len(list((tmp_path / "svg").glob("*.svg"))) == len(computed)
     kinds = ["--kind", "volume", "--kind", "map_wear_depth_mm"]
     proc = _hipwear("plot", str(out / "result.json"), "--out", str(tmp_path / "pdf"),
                     "--format", "pdf", *kinds)  # fmt: skip
