@@ -1,11 +1,34 @@
 // The worn cup in 3D (three.js, WebGL): the bearing surface with a nodal field as vertex
-// colours, rotated and zoomed with the mouse (OrbitControls). Cup frame: z is the cup axis.
+// colours, lit by a light at the camera, seen by default from the head's side (from inside the
+// cup, looking at its pole), rotated and zoomed with the mouse (OrbitControls). Cup frame: z is
+// the cup axis, the pole at +z, the rim in the plane z = 0, the head's centre at the origin.
+//
+// Wear and creep move a node outwards along its radius by its total penetration p (a tenth of a
+// millimetre on a 14 mm radius, invisible at true scale), so the surface is drawn at radius
+// r0 + k p, r0 = |x| - p the unworn radius and k the exaggeration factor shown beside the view.
+// Drawn with it: the backing (the cup's back at the outer radius and the rim face between), the
+// head (a toggle), the cup axis and the load line (-sin a, 0, cos a), a = the inclination.
 import * as THREE from "three";
 import { OrbitControls } from "/ui/static/vendor/three/OrbitControls.js";
 import { normaliser, viridis } from "./colormap.js";
 
+//: the exaggeration factors offered; the default is the one that draws the deepest point about
+//: DEFAULT_SHOWN of the radius deep
+export const FACTORS = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000];
+const DEFAULT_SHOWN = 0.06;
+
+export function defaultFactor(maxPenetrationMm, radiusMm) {
+  if (!(maxPenetrationMm > 0)) return 1;
+  const wanted = (DEFAULT_SHOWN * radiusMm) / maxPenetrationMm;
+  return FACTORS.filter((f) => f <= wanted).pop() || 1;
+}
+
+const AXIS_COLOUR = 0x1f4e9c;
+const LOAD_COLOUR = 0xd62728;
+
 export class Cup3D {
-  constructor(host, mesh) {
+  // mesh: the /jobs/{id}/mesh document; bearing: the spec's bearing (radii, inclination).
+  constructor(host, mesh, bearing = {}) {
     this.host = host;
     const width = host.clientWidth || 480;
     const height = Math.round(Math.min(480, width * 0.8));
@@ -16,35 +39,115 @@ export class Cup3D {
     this.renderer.setClearColor(0xf4f5f7);
     this.canvas = this.renderer.domElement;
     this.canvas.className = "cup3d";
+    this.canvas.cup3d = this; // what the tests read the camera and the geometry from
     host.append(this.canvas);
 
-    const positions = new Float32Array(mesh.vertices_mm.flat());
-    const index = mesh.faces.flat();
+    this.worn = mesh.vertices_mm.map((p) => new THREE.Vector3(...p));
+    const pen = mesh.fields.total_penetration_mm?.values || this.worn.map(() => 0);
+    this.penetration = pen;
+    this.unwornRadius = this.worn.map((p, i) => p.length() - pen[i]);
+    const meanRadius = this.unwornRadius.reduce((a, b) => a + b, 0) / Math.max(1, this.unwornRadius.length);
+    this.radius = meanRadius || 15;
+    this.maxPenetration = Math.max(0, ...pen);
+
+    this.positions = new Float32Array(3 * this.worn.length);
     this.geometry = new THREE.BufferGeometry();
-    this.geometry.setAttribute("position", new THREE.BufferAttribute(positions, 3));
-    this.geometry.setIndex(index);
-    this.geometry.computeVertexNormals();
-    this.colours = new Float32Array(positions.length);
+    this.geometry.setAttribute("position", new THREE.BufferAttribute(this.positions, 3));
+    this.geometry.setIndex(mesh.faces.flat());
+    this.colours = new Float32Array(this.positions.length);
     this.geometry.setAttribute("color", new THREE.BufferAttribute(this.colours, 3));
-    this.geometry.computeBoundingSphere();
-    const radius = this.geometry.boundingSphere.radius || 15;
 
     this.scene = new THREE.Scene();
-    const material = new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide });
-    this.scene.add(new THREE.Mesh(this.geometry, material));
-    this.scene.add(new THREE.AmbientLight(0xffffff, 1.6));
-    const light = new THREE.DirectionalLight(0xffffff, 1.4);
-    light.position.set(0, -1, -2);
-    this.scene.add(light);
+    // lit: a soft sky/ground light and a light that moves with the camera, so the concave
+    // bearing surface reads as a bowl from every side
+    const surface = new THREE.MeshPhongMaterial({ vertexColors: true, side: THREE.DoubleSide, shininess: 25, specular: 0x222222 });
+    this.scene.add(new THREE.Mesh(this.geometry, surface));
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.0));
 
-    // looking into the cup from below its opening, tilted so the rim shows
-    this.camera = new THREE.PerspectiveCamera(40, width / height, radius / 100, radius * 20);
-    this.camera.position.set(radius * 1.2, -radius * 1.6, -radius * 2.2);
-    this.camera.up.set(0, 0, 1);
+    const r0 = this.radius;
+    const ro = bearing.cup_outer_diameter_mm ? bearing.cup_outer_diameter_mm / 2 : r0 * 1.3;
+    this.backing = this.makeBacking(r0, ro);
+    this.scene.add(this.backing);
+    const rh = bearing.head_diameter_mm ? bearing.head_diameter_mm / 2 : r0 * 0.99;
+    this.head = new THREE.Mesh(
+      new THREE.SphereGeometry(rh, 48, 24),
+      new THREE.MeshPhongMaterial({ color: 0xc8ccd2, shininess: 80, transparent: true, opacity: 0.45, depthWrite: false }),
+    );
+    this.head.visible = false;
+    this.scene.add(this.head);
+
+    const alpha = ((bearing.inclination_deg ?? 35) * Math.PI) / 180;
+    this.inclinationDeg = bearing.inclination_deg ?? 35;
+    this.scene.add(new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(0, 0, -0.35 * r0), 1.55 * r0, AXIS_COLOUR, 0.12 * r0, 0.06 * r0));
+    const load = new THREE.Vector3(-Math.sin(alpha), 0, Math.cos(alpha));
+    this.scene.add(new THREE.ArrowHelper(load, new THREE.Vector3(0, 0, 0), 0.97 * r0, LOAD_COLOUR, 0.14 * r0, 0.07 * r0));
+
+    this.camera = new THREE.PerspectiveCamera(40, width / height, r0 / 100, r0 * 30);
+    const headlight = new THREE.DirectionalLight(0xffffff, 1.6);
+    headlight.position.set(0.3, 0.5, 1);
+    this.camera.add(headlight);
+    this.scene.add(this.camera);
     this.controls = new OrbitControls(this.camera, this.canvas);
-    this.controls.target.set(0, 0, radius * 0.4);
-    this.controls.update();
     this.controls.addEventListener("change", () => this.render());
+    this.headView();
+    this.setFactor(defaultFactor(this.maxPenetration, r0));
+  }
+
+  // The cup's back (a hemisphere at the outer radius, seen from outside) and the rim's flat
+  // face between the bearing surface and the back: the polyethylene around the bearing.
+  makeBacking(r0, ro) {
+    const group = new THREE.Group();
+    const grey = new THREE.MeshPhongMaterial({ color: 0xb9bec6, side: THREE.DoubleSide, shininess: 10 });
+    // a sphere's polar angle runs from +y; turned so the pole is +z and the rim z = 0
+    const back = new THREE.SphereGeometry(ro, 64, 16, 0, 2 * Math.PI, 0, Math.PI / 2);
+    back.rotateX(Math.PI / 2);
+    group.add(new THREE.Mesh(back, grey));
+    group.add(new THREE.Mesh(new THREE.RingGeometry(r0 * 1.002, ro, 96, 1), grey));
+    group.name = "backing";
+    return group;
+  }
+
+  // From the head's side: the camera inside the cup's opening (z < 0) looking at the pole,
+  // tilted a little off the axis so the rim shows the depth of the bowl.
+  headView() {
+    const r = this.radius;
+    this.camera.up.set(0, 1, 0);
+    this.camera.position.set(0.5 * r, -0.9 * r, -3.9 * r);
+    this.controls.target.set(0, 0, 0.35 * r);
+    this.controls.update();
+    this.render();
+  }
+
+  // The largest radius of the drawn surface [mm] (for the tests: r0 + k p at its deepest).
+  maxDrawnRadius() {
+    let best = 0;
+    for (let i = 0; i < this.worn.length; i++) {
+      best = Math.max(best, Math.hypot(this.positions[3 * i], this.positions[3 * i + 1], this.positions[3 * i + 2]));
+    }
+    return best;
+  }
+
+  // Draw the surface with its penetration exaggerated k times.
+  setFactor(k) {
+    this.factor = k;
+    for (let i = 0; i < this.worn.length; i++) {
+      const dir = this.worn[i].clone().normalize();
+      const r = this.unwornRadius[i] + k * this.penetration[i];
+      this.positions[3 * i] = dir.x * r;
+      this.positions[3 * i + 1] = dir.y * r;
+      this.positions[3 * i + 2] = dir.z * r;
+    }
+    this.geometry.attributes.position.needsUpdate = true;
+    this.geometry.computeVertexNormals();
+    this.geometry.computeBoundingSphere();
+    this.canvas.dataset.factor = String(k);
+    this.render();
+  }
+
+  setHead(visible) {
+    this.head.visible = visible;
+    this.canvas.dataset.head = visible ? "shown" : "hidden";
+    this.render();
   }
 
   // Colour the vertices by `values` over [lo, hi].

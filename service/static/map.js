@@ -37,29 +37,45 @@ export class PolarMap {
     return [this.size / 2 + u * this.scale, this.size / 2 - v * this.scale];
   }
 
-  // Fill every triangle with the colour of its mean value over [lo, hi].
+  // Every pixel of every triangle coloured by the field interpolated linearly between the
+  // triangle's three nodes (Gouraud shading, as the matplotlib map draws it): a flat colour per
+  // triangle, the mean of its nodes, made a speckled texture of the mesh.
   draw(values, lo, hi) {
     const { ctx, size } = this;
+    const ratio = this.canvas.width / size;
+    const n = this.canvas.width;
+    const image = ctx.createImageData(n, n);
+    const px = image.data;
+    for (let i = 0; i < px.length; i += 4) px.fill(255, i, i + 4);
     const norm = normaliser(lo, hi);
-    ctx.clearRect(0, 0, size, size);
-    ctx.fillStyle = "#fff";
-    ctx.fillRect(0, 0, size, size);
+    const t = values.map(norm);
+    const at = this.points.map((p) => this.px(p).map((c) => c * ratio));
     for (const [a, b, c] of this.faces) {
-      const [r, g, bl] = viridis(norm((values[a] + values[b] + values[c]) / 3));
-      const colour = `rgb(${r},${g},${bl})`;
-      ctx.fillStyle = colour;
-      ctx.strokeStyle = colour; // closes the hairline seams between triangles
-      ctx.lineWidth = 0.6;
-      ctx.beginPath();
-      for (const [k, i] of [a, b, c].entries()) {
-        const [x, y] = this.px(this.points[i]);
-        if (k === 0) ctx.moveTo(x, y);
-        else ctx.lineTo(x, y);
+      const [xa, ya] = at[a];
+      const [xb, yb] = at[b];
+      const [xc, yc] = at[c];
+      const det = (yb - yc) * (xa - xc) + (xc - xb) * (ya - yc);
+      if (det === 0) continue;
+      const x0 = Math.max(0, Math.floor(Math.min(xa, xb, xc)));
+      const x1 = Math.min(n - 1, Math.ceil(Math.max(xa, xb, xc)));
+      const y0 = Math.max(0, Math.floor(Math.min(ya, yb, yc)));
+      const y1 = Math.min(n - 1, Math.ceil(Math.max(ya, yb, yc)));
+      for (let y = y0; y <= y1; y++) {
+        for (let x = x0; x <= x1; x++) {
+          // barycentric weights of the pixel centre; a little slack closes the seams
+          const l1 = ((yb - yc) * (x + 0.5 - xc) + (xc - xb) * (y + 0.5 - yc)) / det;
+          const l2 = ((yc - ya) * (x + 0.5 - xc) + (xa - xc) * (y + 0.5 - yc)) / det;
+          const l3 = 1 - l1 - l2;
+          if (l1 < -1e-3 || l2 < -1e-3 || l3 < -1e-3) continue;
+          const [r, g, bl] = viridis(l1 * t[a] + l2 * t[b] + l3 * t[c]);
+          const k = 4 * (y * n + x);
+          px[k] = r;
+          px[k + 1] = g;
+          px[k + 2] = bl;
+        }
       }
-      ctx.closePath();
-      ctx.fill();
-      ctx.stroke();
     }
+    ctx.putImageData(image, 0, 0);
     this.grid();
   }
 

@@ -3,7 +3,7 @@
 import { api, download } from "../api.js";
 import { Chart } from "../chart.js";
 import { colourBar, range } from "../colormap.js";
-import { Cup3D } from "../cup3d.js";
+import { Cup3D, FACTORS } from "../cup3d.js";
 import { PolarMap } from "../map.js";
 import { FINAL, designText, errorBox, failureBox, fieldLabel, fieldUnit, fmt, fmtCyclesOf, fmtDuration, h, isFinalError, poller, statusBadge, unitText } from "../util.js";
 
@@ -69,6 +69,43 @@ function summaryTable(series, units) {
   );
 }
 
+// The 3D view's controls: the head on or off, the exaggeration of the worn shape (its value
+// always shown), back to the head's-side view; and what the arrows are.
+function cupControls(cup) {
+  const head = h("input", { type: "checkbox", id: "cup-head" });
+  head.addEventListener("change", () => cup.setHead(head.checked));
+  const factor = h(
+    "select",
+    { id: "cup-factor", "aria-label": "exaggeration of the worn shape" },
+    FACTORS.map((k) => h("option", { value: String(k), selected: k === cup.factor }, `× ${k}`)),
+  );
+  const note = h("span", { id: "cup-factor-note", class: "small muted" });
+  const explain = () => {
+    const shown = cup.factor * cup.maxPenetration;
+    note.textContent = cup.factor === 1 ? "true scale" : `max penetration ${fmt(cup.maxPenetration)} mm drawn as ${fmt(shown)} mm`;
+  };
+  factor.addEventListener("change", () => {
+    cup.setFactor(Number(factor.value));
+    explain();
+  });
+  explain();
+  const reset = h("button", { type: "button", id: "cup-head-view", onclick: () => cup.headView() }, "View from the head's side");
+  return h(
+    "div",
+    { class: "cup-controls" },
+    h("div", { class: "toolbar" }, h("label", { for: "cup-factor" }, "Worn shape exaggerated"), factor, note),
+    h("div", { class: "toolbar" }, h("label", {}, head, " head"), reset),
+    h(
+      "p",
+      { class: "small muted" },
+      h("span", { class: "swatch", style: "background:#1f4e9c" }),
+      " cup axis (to the pole) ",
+      h("span", { class: "swatch", style: "background:#d62728" }),
+      ` load line (${cup.inclinationDeg}° from the axis); grey: the cup's backing and rim.`,
+    ),
+  );
+}
+
 async function showMesh(host, job, spec) {
   const mesh = await api.mesh(job.id);
   const names = Object.keys(mesh.fields);
@@ -82,18 +119,19 @@ async function showMesh(host, job, spec) {
     names.map((n) => h("option", { value: n }, `${fieldLabel(n)} [${unitText(fieldUnit(n, mesh.fields[n].unit))}]`)),
   );
   if (names.includes("wear_depth_mm")) select.value = "wear_depth_mm";
-  const cupCell = h("div", { class: "view-cell", id: "cup3d" }, h("h3", {}, "Worn cup (drag to rotate, wheel to zoom)"));
+  const cupCell = h("div", { class: "view-cell", id: "cup3d" }, h("h3", {}, "Worn cup from the head's side (drag to rotate, wheel to zoom)"));
   const mapCell = h("div", { class: "view-cell", id: "map" }, h("h3", {}, "Flat map about the cup pole (Fig. 5)"));
   const cupBar = h("div");
   const mapBar = h("div");
   host.append(h("div", { class: "toolbar" }, h("label", { for: "field-select" }, "Field"), select), h("div", { class: "views" }, cupCell, mapCell));
   let cup = null;
   try {
-    cup = new Cup3D(cupCell, mesh);
+    cup = new Cup3D(cupCell, mesh, spec?.bearing || {});
   } catch (err) {
     cupCell.append(h("p", { class: "error" }, `No WebGL here: ${err.message}. The flat map shows the same field.`));
   }
   const map = new PolarMap(mapCell, mesh, spec?.bearing?.inclination_deg ?? 35);
+  if (cup) cupCell.append(cupControls(cup));
   cupCell.append(cupBar);
   mapCell.append(mapBar);
   const show = () => {
