@@ -581,16 +581,28 @@ def render(doc: Mapping[str, Any], kind: str, fmt: str = "png") -> bytes:
     """
     if fmt not in FORMATS:
         raise PlotInputError(f"unknown plot format {fmt!r}; the formats are {', '.join(FORMATS)}")
-    with _style():
+    # The figures of this module keep their text inside their fixed margins, so they are saved
+    # whole, without the tight bounding box: it draws every figure twice (figure_bytes keeps
+    # it, for the charts whose callers add titles and legends of any length).
+    with _style(), matplotlib.rc_context({"savefig.bbox": "standard"}):
         fig = figure(doc, kind)
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=DPI, metadata=_metadata(fmt))
+        fig.savefig(buf, format=fmt, dpi=DPI, metadata=_metadata(fmt), **_encoder(fmt))
     return buf.getvalue()
 
 
 def _metadata(fmt: str) -> dict[str, Any] | None:
     # No creation date, so the same result gives the same bytes.
     return {"Date": None} if fmt in ("svg", "pdf") else None
+
+
+#: zlib level of the PNG files: 1 is several times faster to write than Pillow's default 6,
+#: for files about a fifth larger (docs/benchmarks.md, "Report figures of hipwear run").
+PNG_COMPRESS_LEVEL = 1
+
+
+def _encoder(fmt: str) -> dict[str, Any]:
+    return {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
 
 
 def plot_result(
