@@ -27,6 +27,7 @@ from pydantic import ValidationError
 
 from .schemas import FIELD_UNITS, SERIES_UNITS, JobSpec
 from .schemas.cost import check_cost
+from .schemas.fields import suggestion
 
 if TYPE_CHECKING:
     from .kernels.results import UpdateReport
@@ -185,6 +186,8 @@ def format_validation_error(err: ValidationError) -> str:
         value = e.get("input")
         shown = json.dumps(value) if isinstance(value, int | float | str | bool) else None
         msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "extra_forbidden":
+            msg += suggestion(loc)
         lines.append(f"{loc}: {msg}" + (f" (got {shown})" if shown is not None else ""))
     return "invalid job spec:\n  " + "\n  ".join(lines)
 
@@ -261,6 +264,38 @@ def run(
     )
 
 
+#: An ETA is shown once this many updates after the first one have run and this much time has
+#: passed since it [s]: the first update carries the kernels' compilation and the first solve,
+#: so a rate measured over it read a minute's ETA on a three-second run.
+ETA_MIN_UPDATES = 3
+ETA_MIN_S = 0.5
+#: The bar while nothing is counted (the FE set-up), and while the updates run (tqdm writes the
+#: postfix with a leading ", ").
+SETUP_FORMAT = "{desc}{postfix}"
+RUN_FORMAT = "{desc}{percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} updates [{elapsed}{postfix}]"
+
+
+class UpdateETA:
+    """Time left from the updates after the first one: None until ``ETA_MIN_UPDATES`` of them
+    have run over at least ``ETA_MIN_S`` (a rate from one or two updates, or from the first,
+    which compiles, is not a rate)."""
+
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+        self.clock = clock
+        self.first: tuple[float, int] | None = None
+
+    def __call__(self, done: int, total: int) -> float | None:
+        now = self.clock()
+        if self.first is None:
+            self.first = (now, done)
+            return None
+        t0, n0 = self.first
+        runs, spent = done - n0, now - t0
+        if runs < ETA_MIN_UPDATES or spent < ETA_MIN_S:
+            return None
+        return spent / runs * (total - done)
+
+
 def _progress_callback(
     progress,
 ) -> tuple[Callable | None, Callable[[], None], Callable | None]:
@@ -274,23 +309,28 @@ def _progress_callback(
 
     # Geometry updates, not cycles: each costs about the same, while the early creep phase
     # covers few cycles in many updates (a cycle-based ETA read hours on a one-second run).
-    bar = tqdm(unit="update", dynamic_ncols=True)
+    bar = tqdm(unit="update", dynamic_ncols=True, bar_format=SETUP_FORMAT, desc="starting")
+    eta = UpdateETA()
 
     def on_setup(report) -> None:
-        eta = "ETA unknown" if report.eta_s is None else f"ETA {report.eta_s:.0f} s"
-        work = f" {report.done}/{report.total} columns," if report.phase == "compliance" else ""
+        known = report.eta_s is not None and report.done > 0 and report.eta_s > 0
+        left = f", ETA {report.eta_s:.0f} s" if known else ""
+        work = f"{report.done}/{report.total} columns, " if report.phase == "compliance" else ""
         bar.set_description_str(f"set-up: {report.phase}", refresh=False)
-        bar.set_postfix_str(f"{work} {report.elapsed_s:.1f} s, {eta}".strip())
+        bar.set_postfix_str(f"{work}{report.elapsed_s:.1f} s{left}")
 
     def on_update(report) -> None:
-        if bar.desc:
+        if bar.bar_format != RUN_FORMAT:
+            bar.bar_format = RUN_FORMAT
             bar.set_description_str("", refresh=False)
         if bar.total != report.updates_total:
             bar.total = report.updates_total
+        left = eta(report.updates_done, report.updates_total)
         bar.update(report.updates_done - bar.n)
         bar.set_postfix_str(
-            f"{report.cycles_done:,} of {report.cycles_total:,} cycles, {report.phase}, "
+            f"{report.cycles_done:,} of {report.cycles_total:,} cycles, {report.phase} phase, "
             f"wear {report.latest['wear_volume_mm3']:.3g} mm^3"
+            + ("" if left is None else f", ETA {left:.0f} s")
         )
 
     return on_update, bar.close, on_setup

@@ -6,7 +6,9 @@ process that forks after ``ti.init`` hangs on its first kernel. Nothing here run
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import sys
 
 import taichi as ti
 
@@ -65,21 +67,30 @@ def init_runtime(arch: str = "cpu", precision: str = "f64", debug: bool = False)
         raise RuntimeConfigError(f"arch={arch!r} is not one of {sorted(_ARCHS)}")
     if precision != "f64":
         raise RuntimeConfigError(f"precision={precision!r} is not supported; use 'f64'")
-    ti.init(
-        arch=_ARCHS[arch],
-        default_fp=ti.f64,
-        default_ip=ti.i32,
-        debug=bool(debug),
-        offline_cache=True,
-        log_level=ti.WARN,
-    )
+    # ti.init prints "[Taichi] Starting on arch=..." to stdout, which is a command's output
+    # (a CLI summary, JSON); it goes to stderr, and the log below says the same
+    with contextlib.redirect_stdout(sys.stderr):
+        ti.init(
+            arch=_ARCHS[arch],
+            default_fp=ti.f64,
+            default_ip=ti.i32,
+            debug=bool(debug),
+            offline_cache=True,
+            log_level=ti.WARN,
+        )
     used = ti.lang.impl.current_cfg().arch
     used_name = "cuda" if used == ti.cuda else "cpu" if used in (ti.x64, ti.arm64) else str(used)
     if used_name != arch:
         ti.reset()
         raise RuntimeConfigError(f"arch={arch!r} was asked for but Taichi started on {used_name}")
     _active = options
-    logger.info("Taichi runtime: arch=%s precision=%s debug=%s", used_name, precision, debug)
+    logger.info(
+        "Taichi %s runtime: arch=%s precision=%s debug=%s",
+        ".".join(str(v) for v in ti.__version__),
+        used_name,
+        precision,
+        debug,
+    )
     return used_name
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 from pathlib import Path
 
@@ -40,15 +41,63 @@ def _output_dir(path: str) -> Path:
     return out
 
 
+def _read_json_object(path: str) -> dict | None:
+    """The JSON object in ``path``, or None where it cannot be read as one (load_spec then
+    names what is wrong)."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
 def load_spec(path: str | None, overrides: dict) -> JobSpec:
     """The job spec from an optional JSON file, with command-line overrides applied."""
     from hipwear.api import SpecError
     from hipwear.api import load_spec as load
 
+    data = None if path is None else _read_json_object(path)
+    if data is not None and "grid" in data:
+        raise BadInput(
+            f"{path} is a sweep (a base spec and a grid), not one job: run it with "
+            f"'hipwear sweep {path}'"
+        )
     try:
         return load({} if path is None else path, overrides)
     except SpecError as err:
         raise BadInput(str(err)) from err
+
+
+def load_sweep(path: str | None, grid_args: list[str]) -> tuple[str | None, JobSpec, dict]:
+    """(name, base spec, grid) of ``hipwear sweep``: FILE is a sweep file (``{"name", "base",
+    "grid"}``, the body of POST /sweeps, as examples/sweep.json) or a base job spec; each
+    ``--grid`` adds a field to the file's grid or replaces its values."""
+    data = None if path is None else _read_json_object(path)
+    if data is not None and "grid" in data:
+        from hipwear.api import SpecError
+        from hipwear.api import load_spec as load
+
+        unknown = sorted(set(data) - {"name", "base", "grid"})
+        if unknown:
+            raise BadInput(
+                f"sweep file {path}: unknown key {unknown[0]!r}; a sweep file has 'name', "
+                "'base' and 'grid'"
+            )
+        if not isinstance(data["grid"], dict):
+            raise BadInput(f"sweep file {path}: 'grid' must be an object of field path -> values")
+        try:
+            base = load(data.get("base") or {})
+        except SpecError as err:
+            raise BadInput(f"sweep file {path}, base: {err}") from err
+        grid = {str(k): v for k, v in data["grid"].items()}
+        grid.update(parse_grid(grid_args))
+        return data.get("name"), base, grid
+    if not grid_args:
+        raise BadInput(
+            "hipwear sweep needs a grid: a sweep file (like examples/sweep.json) or --grid "
+            "PATH=V1,V2,..."
+        )
+    return None, load_spec(path, {}), parse_grid(grid_args)
 
 
 def _summary_table(summary: dict, wall_s: float, arch: str) -> str:
@@ -197,20 +246,24 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     from .config import Settings
     from .errors import SpecRejectedError
-    from .routes.sweeps import expand_grid
+    from .routes.sweeps import expand_grid, point_text
 
-    base = load_spec(args.spec, {})
-    grid = parse_grid(args.grid)
+    name, base, grid = load_sweep(args.spec, args.grid or [])
     try:
-        body = SweepCreate(base=base, grid=grid)
+        body = SweepCreate(name=name, base=base, grid=grid)
     except ValidationError as err:
         first = err.errors()[0]
-        loc = ".".join(str(p) for p in first["loc"])
-        raise BadInput(f"--grid {loc}: {first['msg']} (got {first.get('input')!r})") from err
+        loc = ".".join(str(p) for p in first["loc"]).removeprefix("grid.")
+        got = first.get("input")
+        shown = f" (got {json.dumps(got)})" if isinstance(got, int | float | str | bool) else ""
+        raise BadInput(f"--grid {loc}: {first['msg']}{shown}") from err
     try:
         points = expand_grid(body, MAX_LOCAL_SWEEP_POINTS)
     except SpecRejectedError as err:
-        raise BadInput(f"--grid: {err}") from err
+        rejected = err.errors[0]
+        path = str(rejected["loc"]).removeprefix("body.grid").strip(" .")
+        where = f"--grid {path}" if path and not path.startswith("(") else "--grid"
+        raise BadInput(f"{where}: {rejected['msg']}") from err
     settings = Settings()
     limit_bytes = int(settings.max_job_memory_mb * 1e6)
     if not args.no_limits:
@@ -222,7 +275,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                     spec, max_memory_mb=settings.max_job_memory_mb, max_cpu_s=settings.max_job_cpu_s
                 )
             except SpecError as err:
-                raise BadInput(f"grid point {point}: {err} (or pass --no-limits)") from err
+                raise BadInput(
+                    f"grid point {point_text(point)}: {err} (or pass --no-limits)"
+                ) from err
     fits = min(max_batch_size(spec, limit_bytes) for _, spec in points)
     if args.batch is None:
         batch = fits
@@ -279,8 +334,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             series = run.outcome.series_json()
             metrics = _sweep_metrics(series)
             row.update(metrics)
-            row["status"] = "completed"
-            doc.update(status="completed", metrics=metrics, series=series,
+            row["status"] = "succeeded"  # the word the service uses for a job
+            doc.update(status="succeeded", metrics=metrics, series=series,
                        summary=run.outcome.summary)  # fmt: skip
         rows.append(row)
         docs.append(doc)
@@ -293,6 +348,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     (out / "sweep.json").write_text(
         json.dumps(
             {
+                "name": name,
                 "base": base.model_dump(mode="json"),
                 "grid": grid,
                 "arch": arch,
@@ -305,7 +361,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     )
     sys.stdout.write(
         f"hipwear sweep: {len(points)} designs in batches of at most {batch}, "
-        f"{len(points) - failed} completed, {failed} failed; "
+        f"{len(points) - failed} succeeded, {failed} failed; "
         f"files in {out}/: sweep.csv sweep.json\n"
     )
     return EXIT_FAILED if failed else 0
@@ -372,7 +428,12 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hipwear", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="hipwear",
+        description="Wear and creep of a UHMWPE hip cup (Liu, Fisher & Jin 2012): run one job, "
+        "sweep a grid of designs, plot a result, reproduce the paper, or serve the job service "
+        "and its dashboard.",
+    )
     parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate one job locally and write its result files")
@@ -398,14 +459,19 @@ def build_parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser(
         "sweep", help="run every point of a grid over a base spec, batched, and tabulate them"
     )
-    sweep.add_argument("spec", nargs="?", help="base job spec JSON file (default: the paper's)")
+    sweep.add_argument(
+        "spec",
+        nargs="?",
+        metavar="FILE",
+        help="a sweep file (name, base, grid: the body of POST /sweeps, like examples/"
+        "sweep.json) or a base job spec JSON file (default: the paper's case)",
+    )
     sweep.add_argument(
         "--grid",
         action="append",
-        required=True,
         metavar="PATH=V1,V2,...",
         help="a JobSpec field path and its values (repeatable: the Cartesian product), "
-        "e.g. bearing.radial_clearance_mm=0.02,0.04",
+        "e.g. bearing.radial_clearance_mm=0.02,0.04; with a sweep file, adds to its grid",
     )
     sweep.add_argument("--out", required=True, metavar="DIR", help="output directory")
     sweep.add_argument(
@@ -475,6 +541,9 @@ _EXTRA_COMMANDS.append(_service_commands)
 
 
 def main(argv: list[str] | None = None) -> int:
+    # Taichi prints its version banner to stdout when it is imported (here and in the workers
+    # this process starts), between the lines this command prints; the runtime logs its arch.
+    os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "false")
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(

@@ -204,12 +204,21 @@ def cmd_api(args: argparse.Namespace) -> int:
     return _run_server(args, serve)
 
 
-def _smoke(base_url: str) -> None:
-    """Submit the default (paper) case once the API answers, and say where to watch it: the
-    job's API URL and the dashboard (``/``, which lists it, and its page ``/ui/jobs/{id}``).
+#: How often the smoke job's end is looked for [s].
+SMOKE_POLL_S = 1.0
+
+
+def _smoke(base_url: str, serving: str) -> None:
+    """Submit the default (paper) case once the API answers and print, first, the dashboard
+    link with the job's page, then the ``serving`` line; when the job ends, one line with its
+    status and wear.
 
     The socket was bound by this process before it started, so what answers is this server."""
     import httpx
+
+    def say(text: str) -> None:
+        sys.stdout.write(text + "\n")
+        sys.stdout.flush()
 
     for _ in range(300):
         try:
@@ -219,6 +228,7 @@ def _smoke(base_url: str) -> None:
             pass
         time.sleep(0.1)
     else:
+        say(serving)
         logger.error("smoke job not submitted: the API did not come up at %s", base_url)
         return
     headers = {}
@@ -229,14 +239,44 @@ def _smoke(base_url: str) -> None:
         headers["Authorization"] = f"Bearer {tokens[0]}"
     resp = httpx.post(f"{base_url}/jobs", json={}, headers=headers, timeout=10.0)
     if resp.status_code != 202:
+        say(serving)
         logger.error("smoke job refused: %s %s", resp.status_code, resp.text)
         return
     job_id = resp.json()["id"]
-    sys.stdout.write(
-        f"smoke job (the paper's 28 mm / 0.04 mm case): {base_url}{resp.headers['location']}\n"
-        f"dashboard: {base_url}/ (watch the smoke job at {base_url}/ui/jobs/{job_id})\n"
+    say(f"dashboard: {base_url}/ (watch the smoke job at {base_url}/ui/jobs/{job_id})")
+    say(serving)
+    say(f"smoke job: the paper's 28 mm / 0.04 mm case, 5 million cycles, id {job_id}")
+    while True:
+        time.sleep(SMOKE_POLL_S)
+        try:
+            job = httpx.get(f"{base_url}/jobs/{job_id}", headers=headers, timeout=10.0).json()
+        except (httpx.HTTPError, ValueError):
+            continue  # the server is stopping or busy: try again
+        if job.get("status") in ("succeeded", "failed", "cancelled"):
+            break
+    say(_smoke_end(base_url, job, headers))
+
+
+def _smoke_end(base_url: str, job: dict, headers: dict) -> str:
+    """The line printed when the smoke job ends: status, run time and, with a result, its wear."""
+    import httpx
+
+    took = job.get("run_wall_s")
+    ran = f" in {took:.0f} s" if took else ""
+    if job["status"] != "succeeded":
+        reason = f": {job['error']}" if job.get("error") else ""
+        return f"smoke job {job['status']}{ran}{reason}"
+    try:
+        summary = httpx.get(
+            f"{base_url}/jobs/{job['id']}/result", headers=headers, timeout=30.0
+        ).json()["summary"]
+    except (httpx.HTTPError, ValueError, KeyError):
+        return f"smoke job succeeded{ran} (its result could not be read)"
+    return (
+        f"smoke job succeeded{ran}: wear volume {summary['wear_volume_mm3']:.1f} mm^3 after "
+        f"{summary['cycles']:,} cycles (mean wear rate {summary['wear_rate_mm3_per_mc']:.2f} "
+        f"mm^3 per million cycles), creep volume {summary['creep_volume_mm3']:.1f} mm^3"
     )
-    sys.stdout.flush()
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -253,14 +293,16 @@ def cmd_serve(args: argparse.Namespace) -> int:
         pool = _WorkerPool([*cmd, "worker", "--exit-with-parent"])
         try:
             base_url = f"http://{settings.host}:{settings.port}"
-            sys.stdout.write(
+            serving = (
                 f"hipwear serving on {base_url} (dashboard at {base_url}/, API docs at "
                 f"{base_url}/docs); {settings.workers} "
-                f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}\n"
+                f"worker(s) on {settings.arch}; data in {settings.data_dir.resolve()}"
             )
-            sys.stdout.flush()
-            if args.smoke:
-                threading.Thread(target=_smoke, args=(base_url,), daemon=True).start()
+            if args.smoke:  # the dashboard link first, once the smoke job is in
+                threading.Thread(target=_smoke, args=(base_url, serving), daemon=True).start()
+            else:
+                sys.stdout.write(serving + "\n")
+                sys.stdout.flush()
             _serve_http(sock)
         finally:
             pool.stop()

@@ -18,6 +18,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from hipwear.schemas.api import Problem
+from hipwear.schemas.fields import suggestion
 
 logger = logging.getLogger(__name__)
 
@@ -202,9 +203,10 @@ def _validation_entries(exc: RequestValidationError) -> list[dict[str, Any]]:
     entries = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err.get("loc", ()))
-        entries.append(
-            {"loc": loc, "msg": err.get("msg", ""), "value": render_value(err.get("input"))}
-        )
+        msg = err.get("msg", "")
+        if err.get("type") == "extra_forbidden":  # a misspelt key: name the nearest field
+            msg += suggestion(loc.removeprefix("body."))
+        entries.append({"loc": loc, "msg": msg, "value": render_value(err.get("input"))})
     return entries
 
 

@@ -14,6 +14,7 @@ from pydantic import ValidationError
 
 from hipwear.schemas import JobSpec
 from hipwear.schemas.api import SweepCreate, SweepMetrics, SweepPoint, SweepPublic
+from hipwear.schemas.fields import suggestion
 
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
@@ -38,6 +39,11 @@ def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
     if keys[-1] not in node:
         raise KeyError(path)
     node[keys[-1]] = value
+
+
+def point_text(point: dict[str, Any]) -> str:
+    """A grid point as a message says it: ``bearing.head_diameter_mm = 28, ... = 0.04``."""
+    return ", ".join(f"{n} = {json.dumps(v)}" for n, v in point.items())
 
 
 def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
@@ -68,7 +74,8 @@ def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any]
                 [
                     {
                         "loc": f"body.grid.{name}",
-                        "msg": "is not a JobSpec field path (like bearing.head_diameter_mm)",
+                        "msg": "is not a JobSpec field path (like bearing.head_diameter_mm)"
+                        + suggestion(name),
                         "value": name,
                     }
                 ]
@@ -94,12 +101,18 @@ def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any]
         except ValidationError as exc:
             err = exc.errors()[0]
             loc = ".".join(str(p) for p in err["loc"])
+            # the message in the user's words: the grid value that breaks the rule, not the
+            # point as a dict
+            values = point_text(point)
+            msg = err["msg"].removeprefix("Value error, ")
             raise SpecRejectedError(
                 [
                     {
-                        "loc": f"body.grid ({loc})",
-                        "msg": f"grid point {point} gives an invalid spec: {err['msg']}",
-                        "value": point,
+                        "loc": f"body.grid.{loc}" if loc in point else f"body.grid ({loc})",
+                        "msg": f"{msg} (the grid point {values})"
+                        if loc in point
+                        else f"{loc}: {msg} (the grid point {values})",
+                        "value": err.get("input") if loc in point else values,
                     }
                 ]
             ) from None
@@ -138,7 +151,9 @@ def create_sweep(
         points = expand_grid(body, settings.max_sweep_points)
         errors = []
         for point, spec in points:
-            errors += admission.spec_errors(spec, settings, prefix=f"body.grid {point}")
+            errors += admission.spec_errors(
+                spec, settings, prefix=f"body.grid ({point_text(point)})"
+            )
         if errors:
             raise SpecRejectedError(errors)
         admission.check_quota(store, owner, len(points), settings)

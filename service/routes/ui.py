@@ -14,6 +14,7 @@ import hashlib
 import re
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 from fastapi import APIRouter, FastAPI
 from fastapi.openapi.docs import get_swagger_ui_html
@@ -21,6 +22,8 @@ from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
 from starlette.responses import Response
 from starlette.types import Scope
+
+from ..deps import SettingsDep
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 STATIC_URL = "/ui/static"
@@ -103,6 +106,24 @@ PAGE_METHODS = ["GET", "HEAD"]
 async def index() -> HTMLResponse:
     """The dashboard (the job list)."""
     return _page()
+
+
+#: The service limits a form shows beside the schema's own ranges: spec path -> Settings field.
+FORM_LIMITS = {
+    "mesh.bearing_nodes": "max_bearing_nodes",
+    "schedule.cycles": "max_cycles",
+}
+
+
+@router.get("/ui/limits.json")
+def limits(settings: SettingsDep) -> dict[str, Any]:
+    """The limits of this service that the submit form states (a spec within the schema's
+    ranges may still be over them): the largest value of each spec path, and the most points
+    of a sweep. Not secret: the same numbers a refused submission names."""
+    return {
+        "fields": {path: getattr(settings, name) for path, name in FORM_LIMITS.items()},
+        "max_sweep_points": settings.max_sweep_points,
+    }
 
 
 @router.api_route("/ui", methods=PAGE_METHODS, response_class=HTMLResponse)

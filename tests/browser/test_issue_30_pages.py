@@ -116,3 +116,33 @@ def test_issue_30_a_lost_service_is_a_message_on_the_page(tmp_path, browser, wat
         svc.close()
     # chromium logs each refused connection; that is what this test provokes
     w.errors = [e for e in w.errors if "ERR_CONNECTION_REFUSED" not in e]
+
+
+def test_issue_30_the_form_states_the_service_limit_and_names_its_defaults(api_only, watched):
+    w = watched(api_only.url, expect_status=(422,))
+    w.goto("/ui/submit")
+    w.page.wait_for_selector("#job-form")
+    with api_only.client() as c:
+        limit = c.get("/ui/limits.json").json()["fields"]["mesh.bearing_nodes"]
+    nodes = w.page.locator('[data-field="mesh.bearing_nodes"] .hint').inner_text()
+    assert f"≤ {limit} on this service" in nodes, nodes
+    assert w.page.get_attribute("#f-mesh-bearing_nodes", "max") == str(limit)
+    legends = w.page.eval_on_selector_all("fieldset > legend", "ls => ls.map(l => l.textContent)")
+    assert "FE (finite-element contact)" in legends and "Fe" not in legends, legends
+    preset = w.page.locator('[data-field="gait.preset"] option').first.inner_text()
+    assert preset == "default (prosim_walking)", preset
+    # the design comes first, the format version last
+    fields = w.page.eval_on_selector_all(
+        "#job-form [data-field]", "fs => fs.map(f => f.dataset.field)"
+    )
+    assert fields[-1] == "spec_version" and fields[0] != "spec_version", fields
+    # no section hint stops mid-sentence: each is a whole paragraph
+    hints = w.page.eval_on_selector_all("fieldset > p.hint", "ps => ps.map(p => p.textContent)")
+    assert hints and all(t.rstrip().endswith((".", ")")) for t in hints), hints
+    # a refused sweep value: the errors name the field without the request's "body." prefix
+    w.page.fill("#sweep-values-1", "0.05, -0.02")
+    w.page.select_option("#sweep-field-2", "")
+    w.page.click("#submit-sweep")
+    w.page.wait_for_selector("#sweep-errors .error")
+    text = w.page.inner_text("#sweep-errors")
+    assert "-0.02" in text and "body." not in text and "{" not in text, text

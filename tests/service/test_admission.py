@@ -64,7 +64,8 @@ def test_a_sweep_point_over_the_limits_refuses_the_whole_sweep(client):
         "grid": {"contact.fe.element_size_mm": [1.0, 0.1]},
     }
     body = assert_problem(client.post("/sweeps", json=sweep), 422)
-    assert body["errors"][0]["loc"].startswith("body.grid {'contact.fe.element_size_mm': 0.1}")
+    # the point in words, not a dict repr (issue #30)
+    assert body["errors"][0]["loc"].startswith("body.grid (contact.fe.element_size_mm = 0.1)")
     assert client.get("/jobs").json()["total"] == 0
 
 

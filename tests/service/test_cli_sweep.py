@@ -33,7 +33,8 @@ def test_sweep_writes_one_row_per_design_with_metrics_from_its_series(tmp_path):
         "--out", str(out),
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert "8 designs in batches of at most 3, 8 completed" in proc.stdout
+    # "succeeded", the word the service uses (issue #30)
+    assert "8 designs in batches of at most 3, 8 succeeded" in proc.stdout
     assert "update" in proc.stderr  # the progress bar
     with open(out / "sweep.csv") as fh:
         rows = list(csv.DictReader(fh))
@@ -51,7 +52,7 @@ def test_sweep_writes_one_row_per_design_with_metrics_from_its_series(tmp_path):
         assert float(row["bearing.radial_clearance_mm"]) == spec["bearing"]["radial_clearance_mm"]
         assert row["wear_law.kind"] == spec["wear_law"]["kind"]
         assert int(row["mesh.bearing_nodes"]) == spec["mesh"]["bearing_nodes"]
-        assert row["status"] == "completed" and design["timing"]["wall_s"] > 0
+        assert row["status"] == "succeeded" and design["timing"]["wall_s"] > 0
         expect = {
             "wear_volume_mm3": series["wear_volume_mm3"][-1],
             "wear_rate_mm3_per_mc": series["wear_volume_mm3"][-1] / 200_000 * 1e6,

@@ -54,16 +54,19 @@ function setPath(obj, path, value) {
 }
 
 // One input for a leaf field; `onSet(path, value)` with undefined meaning "use the default".
-function fieldInput(path, name, schema, onSet) {
+// limits: {path: largest value this service accepts} (GET /ui/limits.json).
+function fieldInput(path, name, schema, onSet, limits = {}) {
   const unit = unitOf(schema.description);
   const hasDefault = schema.default !== undefined && schema.default !== null;
   const labelText = `${fieldLabel(name)}${unit && unit !== "-" ? ` [${unit}]` : ""}`;
   let input;
   if (schema.enum) {
+    // a field whose default is chosen by the model (null) names it in its description
+    const named = hasDefault ? schema.default : String(schema.description || "").match(/'([^']+)' \(the default/)?.[1];
     input = h(
       "select",
       {},
-      h("option", { value: "" }, hasDefault ? `default (${schema.default})` : "default"),
+      h("option", { value: "" }, named ? `default (${named})` : "default"),
       schema.enum.map((v) => h("option", { value: v }, v)),
     );
     input.addEventListener("change", () => onSet(path, input.value === "" ? undefined : input.value));
@@ -77,6 +80,10 @@ function fieldInput(path, name, schema, onSet) {
     );
     input.addEventListener("change", () => onSet(path, input.value === "" ? undefined : input.value === "true"));
   } else if (schema.type === "number" || schema.type === "integer") {
+    const service = limits[path];
+    if (service !== undefined && (schema.maximum === undefined || service < schema.maximum)) {
+      schema = { ...schema, maximum: service, serviceLimit: true };
+    }
     input = h("input", {
       type: "number",
       step: schema.type === "integer" ? "1" : "any",
@@ -101,7 +108,7 @@ function fieldInput(path, name, schema, onSet) {
   input.id = `f-${path.replace(/\./g, "-")}`;
   const range = [
     schema.minimum !== undefined ? `≥ ${schema.minimum}` : schema.exclusiveMinimum !== undefined ? `> ${schema.exclusiveMinimum}` : null,
-    schema.maximum !== undefined ? `≤ ${schema.maximum}` : schema.exclusiveMaximum !== undefined ? `< ${schema.exclusiveMaximum}` : null,
+    schema.maximum !== undefined ? `≤ ${schema.maximum}${schema.serviceLimit ? " on this service" : ""}` : schema.exclusiveMaximum !== undefined ? `< ${schema.exclusiveMaximum}` : null,
   ].filter(Boolean);
   return h(
     "div",
@@ -114,9 +121,24 @@ function fieldInput(path, name, schema, onSet) {
 }
 
 // Fieldsets for an object schema; collects the numeric leaves (for the sweep form).
-function buildGroup(schema, prefix, resolve, onSet, numeric) {
+//: section names that are abbreviations, as a reader writes them
+const SECTION_LABELS = { fe: "FE (finite-element contact)" };
+//: fields shown last: bookkeeping, not design
+const LAST = ["spec_version"];
+
+// A description as one paragraph: a model's docstring is wrapped over lines (its first line
+// alone ended mid-sentence) and may go on with details after a blank line.
+export function oneParagraph(text) {
+  return String(text || "").split(/\n\s*\n/)[0].replace(/\s+/g, " ").trim();
+}
+
+const capitalised = (text) => text.charAt(0).toUpperCase() + text.slice(1);
+
+function buildGroup(schema, prefix, resolve, onSet, numeric, limits = {}) {
   const nodes = [];
-  for (const [name, raw] of Object.entries(schema.properties || {})) {
+  const entries = Object.entries(schema.properties || {});
+  entries.sort(([a], [b]) => LAST.includes(a) - LAST.includes(b));
+  for (const [name, raw] of entries) {
     const path = prefix ? `${prefix}.${name}` : name;
     const s = plain(raw, resolve);
     const leaves = Object.values(s.properties || {}).map((p) => plain(p, resolve));
@@ -137,14 +159,14 @@ function buildGroup(schema, prefix, resolve, onSet, numeric) {
         h(
           "fieldset",
           { class: prefix ? "nested" : "group", dataset: { group: path } },
-          h("legend", { title: s.description || "" }, fieldLabel(name)),
-          s.description ? h("p", { class: "hint" }, s.description.split("\n")[0]) : null,
-          buildGroup(s, path, resolve, onSet, numeric),
+          h("legend", { title: oneParagraph(s.description) }, SECTION_LABELS[name] || capitalised(fieldLabel(name))),
+          s.description ? h("p", { class: "hint" }, oneParagraph(s.description)) : null,
+          buildGroup(s, path, resolve, onSet, numeric, limits),
         ),
       );
       continue;
     }
-    const input = fieldInput(path, name, s, onSet);
+    const input = fieldInput(path, name, s, onSet, limits);
     if (input) nodes.push(input);
     else nodes.push(h("div", { class: "field hint", dataset: { field: path } }, `${fieldLabel(name)}: in the JSON editor`));
     if (s.type === "number" || s.type === "integer") numeric.push({ path, unit: unitOf(s.description) });
@@ -163,7 +185,7 @@ export function fieldOfLoc(loc, paths) {
 }
 
 export async function submitView(root) {
-  const [doc, presets] = await Promise.all([api.openapi(), request(PRESET_URL)]);
+  const [doc, presets, limits] = await Promise.all([api.openapi(), request(PRESET_URL), request("/ui/limits.json")]);
   const resolve = resolver(doc);
   const body = doc.paths["/jobs"].post.requestBody.content["application/json"].schema;
   const jobSchema = resolve(body);
@@ -189,7 +211,7 @@ export async function submitView(root) {
     clearErrors();
     syncJson();
   };
-  const form = h("form", { id: "job-form", novalidate: true }, buildGroup(jobSchema, "", resolve, onSet, numeric));
+  const form = h("form", { id: "job-form", novalidate: true }, buildGroup(jobSchema, "", resolve, onSet, numeric, limits.fields));
   const paths = new Set([...form.querySelectorAll("[data-field]")].map((i) => i.dataset.field));
 
   json.addEventListener("input", () => {
@@ -228,7 +250,7 @@ export async function submitView(root) {
         field.querySelector("[data-path]")?.classList.add("invalid");
         field.closest("details")?.setAttribute("open", "");
         first = first || field;
-      } else unplaced.push(`${e.loc}: ${text}`);
+      } else unplaced.push(`${String(e.loc).replace(/^body\.?/, "") || "request"}: ${text}`);
     }
     where.append(
       h(
@@ -236,7 +258,7 @@ export async function submitView(root) {
         { class: "error problem", dataset: { status: err.status } },
         h("strong", {}, `${err.status} ${err.problem.title || ""}`),
         " ",
-        err.message,
+        String(err.message).replace(/^body\.?/, ""),
         unplaced.length ? h("ul", {}, unplaced.map((t) => h("li", {}, t))) : null,
       ),
     );
