@@ -403,7 +403,9 @@ the comparison is the same code as docs/validation.md (hipwear.schemas.paper).</
 <p>Deviation: model / paper - 1, or where the model falls against a range the paper gives.</p>
 {comparison}
 <h2>Figures</h2>
-<p>Open diamonds are the paper's values; shaded bands the ranges it gives.</p>
+<p>Open diamonds are the paper's values, in the colour of the model's line they belong to;
+in Fig. 9, bars are the ranges it gives for a head over its clearances, drawn at both ends of
+them. Fig. 9's rate is the mean of each run (wear volume / cycles).</p>
 {figs}
 <h2>Fig. 9 points</h2>
 {fig9}
