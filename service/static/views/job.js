@@ -101,7 +101,7 @@ function cupControls(cup) {
       h("span", { class: "swatch", style: "background:#1f4e9c" }),
       " cup axis (to the pole) ",
       h("span", { class: "swatch", style: "background:#d62728" }),
-      ` load line (${cup.inclinationDeg}° from the axis); grey: the cup's backing and rim.`,
+      ` load line (${cup.inclinationDeg}° from the axis); grey: the cup's backing and rim. Seen from the head, left and right are those of the flat map mirrored (the map looks at the cup from its back).`,
     ),
   );
 }
