@@ -12,6 +12,7 @@ from pydantic import ValidationError
 
 from hipwear.schemas import JobSpec
 from hipwear.schemas.api import SweepCreate
+from hipwear.schemas.fields import suggestion
 
 from .errors import SpecRejectedError
 
@@ -27,6 +28,11 @@ def _set_path(tree: dict[str, Any], path: str, value: Any) -> None:
     if keys[-1] not in node:
         raise KeyError(path)
     node[keys[-1]] = value
+
+
+def point_text(point: dict[str, Any]) -> str:
+    """A grid point as a message says it: ``bearing.head_diameter_mm = 28, ... = 0.04``."""
+    return ", ".join(f"{n} = {json.dumps(v)}" for n, v in point.items())
 
 
 def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any], JobSpec]]:
@@ -57,7 +63,8 @@ def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any]
                 [
                     {
                         "loc": f"body.grid.{name}",
-                        "msg": "is not a JobSpec field path (like bearing.head_diameter_mm)",
+                        "msg": "is not a JobSpec field path (like bearing.head_diameter_mm)"
+                        + suggestion(name),
                         "value": name,
                     }
                 ]
@@ -83,12 +90,18 @@ def expand_grid(body: SweepCreate, max_points: int) -> list[tuple[dict[str, Any]
         except ValidationError as exc:
             err = exc.errors()[0]
             loc = ".".join(str(p) for p in err["loc"])
+            # the message in the user's words: the grid value that breaks the rule, not the
+            # point as a dict
+            values = point_text(point)
+            msg = err["msg"].removeprefix("Value error, ")
             raise SpecRejectedError(
                 [
                     {
-                        "loc": f"body.grid ({loc})",
-                        "msg": f"grid point {point} gives an invalid spec: {err['msg']}",
-                        "value": point,
+                        "loc": f"body.grid.{loc}" if loc in point else f"body.grid ({loc})",
+                        "msg": f"{msg} (the grid point {values})"
+                        if loc in point
+                        else f"{loc}: {msg} (the grid point {values})",
+                        "value": err.get("input") if loc in point else values,
                     }
                 ]
             ) from None

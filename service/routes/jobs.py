@@ -24,6 +24,7 @@ from hipwear.schemas.api import (
     ResultPublic,
     SeriesPublic,
 )
+from hipwear.schemas.results import computed_fields
 
 from .. import admission
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
@@ -313,14 +314,16 @@ def get_mesh(
             return obj_text(mesh.points_mm, mesh.triangles, values, field).encode()
         if format == "vtu":
             return vtu_bytes(mesh.points_mm, mesh.triangles, mesh.fields)
+        # the fields the job's model computes: a foundation run's zero plastic strain is left out
+        spec = JobSpec.from_stored_json(store.get_spec_json(job_id)).model_dump(mode="json")
         return (
             MeshPublic(
                 job_id=job_id,
                 vertices_mm=mesh.points_mm.tolist(),
                 faces=mesh.triangles.tolist(),
                 fields={
-                    k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=v.tolist())
-                    for k, v in mesh.fields.items()
+                    k: FieldPublic(unit=FIELD_UNITS.get(k, "-"), values=mesh.fields[k].tolist())
+                    for k in computed_fields(mesh.fields, spec)
                 },
             )
             .model_dump_json()
