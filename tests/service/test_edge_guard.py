@@ -206,8 +206,8 @@ def test_a_sweep_name_is_drawn_letter_for_letter(name):
     with plots._style():  # the figure's own rc settings (font sizes) for the edits
         ax = reference.axes[0]
         ax.lines[0].set_label(name)
-        ax.legend()
-        for text in ax.get_legend().get_texts():
+        plots.legend_below(reference, ax, ncols=3)  # as sweep_figure places its legend
+        for text in reference.legends[0].get_texts():
             text.set_parse_math(False)
         ax.set_title(name, parse_math=False)
     drawn = io.BytesIO(plots.figure_bytes(fig, "png"))
