@@ -43,7 +43,7 @@ def _run(out: Path, plots: bool) -> float:
 
 def _figures(result: Path) -> dict[str, float]:
     """Seconds per figure kind (drawn and saved as PNG), matplotlib already imported."""
-    from hipwear.service import plots
+    from hipwear.reports import plots
 
     doc = json.loads(result.read_text())
     out = {}

@@ -69,7 +69,13 @@ def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, p
         job = wait_final(client, job_id)
         assert job["status"] == "succeeded", procs.logs()
         assert job["attempts"] == 1  # ran once, duplicates and all
-    assert client.get("/health").json()["queue_drift"]["missing_last"] == 0
+    # a check that ran while the last job sat between dequeue and claim counted it missing
+    # (and sent a harmless duplicate): the next check, with every job finished, finds none
+    wait_until(
+        lambda: client.get("/health").json()["queue_drift"]["missing_last"] == 0,
+        30,
+        "a reconciliation that finds no queued job without its message",
+    )
 
 
 def test_a_job_whose_message_is_waiting_is_not_enqueued_again(sqlite_backend, make_client):

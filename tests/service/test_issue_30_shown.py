@@ -81,8 +81,8 @@ def test_issue_30_only_an_elastic_plastic_fe_run_shows_plastic_strain(spec, plas
 
 
 def test_issue_30_a_foundation_result_has_no_plastic_strain_map():
+    from hipwear.reports import plots
     from hipwear.schemas import JobSpec
-    from hipwear.service import plots
 
     n = 4
     doc = {
