@@ -349,7 +349,8 @@ def test_auth_prompts_for_a_token_and_asks_again_after_a_401(auth_service, watch
     # a deep link in the same tab uses the kept token
     w.goto(f"/ui/jobs/{job_id}")
     w.page.wait_for_selector(".job-head h1")
-    assert "owned job" in w.page.inner_text(".job-head")
+    # the head is drawn before the job's record arrives (its id first, then its name)
+    wait_until(lambda: "owned job" in w.page.inner_text(".job-head"), 10, "the job's name")
     assert not dialog.is_visible()
 
 

@@ -177,10 +177,15 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
     # (two transactions: a read that then writes cannot wait for SQLite's lock, it fails)
     with store.engine.begin() as conn:
         first_token = conn.execute(select(jobs.c.lease_token).where(jobs.c.id == job_id)).scalar()
-    with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
-        conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))
-    thief = store.claim(job_id, "thief:1", 60.0, "cpu")
-    assert thief is not None and thief.attempt == 2 and thief.token != first_token
+
+    def steal():
+        with store.engine.begin() as conn:  # the lease runs out (a stalled worker, say)
+            conn.execute(update(jobs).where(jobs.c.id == job_id).values(lease_expires_at=0.0))
+        return store.claim(job_id, "thief:1", 60.0, "cpu")
+
+    # the live worker's heartbeat can renew between the expiry and the claim: try again then
+    thief = wait_until(steal, 30, "a claim of the expired lease")
+    assert thief.attempt == 2 and thief.token != first_token
     # the first worker's attempt ends (its run returns and it writes nothing after this line)
     wait_until(
         lambda: "lease lost to another worker; abandoning this attempt" in procs.logs(),
