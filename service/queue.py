@@ -84,9 +84,13 @@ def unusable_reason(path: str) -> str | None:
     of a file drops every POSIX lock this process holds on it, SQLite's included; another
     process would then take itself for the last user and delete the WAL in use."""
     try:
-        size = os.stat(path).st_size
+        return _size_reason(os.stat(path).st_size)
     except FileNotFoundError:
         return None
+
+
+def _size_reason(size: int) -> str | None:
+    """``unusable_reason`` for a file of ``size`` bytes."""
     if size == 0:
         return "it is empty (truncated)"
     if size < SQLITE_HEADER_BYTES:
@@ -200,11 +204,15 @@ class HealingSqliteStorage(SqliteStorage):
 
     def _connection_is_stale(self) -> bool:
         """Whether the open connection's file was replaced or has become unusable."""
-        if _file_identity(self.filename) != self._identity:
+        try:  # one stat per use: this runs before every queue operation
+            st = os.stat(self.filename)
+        except FileNotFoundError:
+            st = None
+        if (None if st is None else (st.st_dev, st.st_ino)) != self._identity:
             self.replacements += 1
             logger.warning("queue: %s was replaced; reconnecting to the new file", self.filename)
             return True
-        reason = unusable_reason(self.filename)
+        reason = None if st is None else _size_reason(st.st_size)
         if reason is not None:
             self._damaged = self._identity
             logger.warning("queue: %s became unusable (%s)", self.filename, reason)

@@ -234,6 +234,15 @@ class _BytesCache:
                 self._items.move_to_end(key)
             return data
 
+    def get_or_render(self, key: tuple[str, str, str], render: Callable[[], bytes]) -> bytes:
+        """The cached bytes of ``key``, rendered (and kept) on the first request; a render that
+        raises keeps nothing."""
+        data = self.get(key)
+        if data is None:
+            data = render()
+            self.put(key, data)
+        return data
+
     def put(self, key: tuple[str, str, str], data: bytes) -> None:
         with self._lock:
             if key in self._items:
@@ -267,14 +276,6 @@ def _streamed(data: bytes, media_type: str, headers: dict[str, str] | None = Non
         media_type=media_type,
         headers={**(headers or {}), "Content-Length": str(len(data))},
     )
-
-
-def _cached_body(key: tuple[str, str, str], render: Callable[[], bytes]) -> bytes:
-    data = BODY_CACHE.get(key)
-    if data is None:
-        data = render()
-        BODY_CACHE.put(key, data)
-    return data
 
 
 @router.get(
@@ -330,7 +331,7 @@ def get_mesh(
             .encode()
         )
 
-    data = _cached_body((job_id, what, format), render)
+    data = BODY_CACHE.get_or_render((job_id, what, format), render)
     if format == "obj":
         disposition = {"Content-Disposition": f'attachment; filename="{job_id}.obj"'}
         return _streamed(data, "text/plain; charset=utf-8", disposition)
@@ -372,7 +373,8 @@ def get_result(job_id: str, store: StoreDep, owner: OwnerDep) -> Response:
 
     # the status is part of the document, and a job's status never changes once it has a
     # result, except a cancel that won (which happens before the result is readable)
-    return _streamed(_cached_body((job_id, "result", job.status.value), render), "application/json")
+    key = (job_id, "result", job.status.value)
+    return _streamed(BODY_CACHE.get_or_render(key, render), "application/json")
 
 
 @router.get(
@@ -403,9 +405,8 @@ def get_plot(
     job = store.get_job(job_id, owner)
     if not job.has_result:
         raise ResultNotReadyError(job_id, job.status.value)
-    key = (job_id, kind, format)
-    data = PLOT_CACHE.get(key)
-    if data is None:
+
+    def render() -> bytes:
         from hipwear.reports import plots  # matplotlib loads on the first figure, not with the API
 
         result = store.get_result(job_id)
@@ -418,10 +419,11 @@ def get_plot(
             "mesh": {"points_mm": mesh.points_mm, "triangles": mesh.triangles},
         }
         try:
-            data = plots.render(doc, kind, format)
+            return plots.render(doc, kind, format)
         except plots.PlotInputError as err:
             raise ResultNotReadyError(job_id, f"{job.status.value} ({err})") from err
-        PLOT_CACHE.put(key, data)
+
+    data = PLOT_CACHE.get_or_render((job_id, kind, format), render)
     return Response(
         data,
         media_type=FORMATS[format],
