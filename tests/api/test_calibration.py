@@ -17,7 +17,8 @@ import pytest
 import hipwear
 from hipwear.calibration import KernelModel, Series
 from hipwear.schemas import JobSpec
-from hipwear.schemas.calibration import CalibrationOptions, parse_csv
+from hipwear.schemas.calibration import CalibrationData, CalibrationOptions, parse_csv
+from tests.api.lockstep import Lockstep
 
 FAST = CalibrationOptions(bootstrap=0, leave_one_design_out=False)
 COARSE = JobSpec.model_validate(
@@ -213,6 +214,20 @@ def kernel_data(true: dict[str, float], cycles, rel_sd: float, seed: int, statio
     return parse_csv(volume_csv(rows))
 
 
+def noisy_draw(curves: list[Series], cycles, rel_sd: float, rng) -> CalibrationData:
+    """3 stations of each design at ``cycles``, the solver's curve times (1 + rel_sd z)."""
+    rows = []
+    for j, (cyc, wear) in enumerate(curves):
+        c = CLEARANCES[j]["bearing.radial_clearance_mm"]
+        for s in range(3):
+            for n in cycles:
+                v = float(np.interp(n, cyc, wear)) * (1 + rel_sd * rng.standard_normal())
+                rows.append((f"D{j}S{s}", n, v, c))
+    data = parse_csv(volume_csv(rows))
+    assert data.designs() == CLEARANCES  # the design indices of the shared model's
+    return data
+
+
 def test_data_made_by_the_default_material_return_the_default():
     data = kernel_data({"wear_law.csr_scale": 1e-9}, (250_000, 500_000, 1_000_000), 0.0, 0)
     cal = hipwear.calibrate(data, base=COARSE, fit={"wear_law.csr_scale": (1e-10, 1e-8, 2.5e-9)},
@@ -327,18 +342,14 @@ def test_solver_intervals_cover_over_noise_draws():
     km = KernelModel(FINER, [dict(d) for d in CLEARANCES], ["wear_law.csr_scale"], max(EARLY))
     curves = km([(d, (true,)) for d in range(len(CLEARANCES))])
     rng = np.random.default_rng(40)
-    for _ in range(draws):
-        rows = []
-        for j, (cyc, wear) in enumerate(curves):
-            c = CLEARANCES[j]["bearing.radial_clearance_mm"]
-            for s in range(3):
-                for n in EARLY[2:]:
-                    v = float(np.interp(n, cyc, wear)) * (1 + 0.05 * rng.standard_normal())
-                    rows.append((f"D{j}S{s}", n, v, c))
-        cal = hipwear.calibrate(parse_csv(volume_csv(rows)), base=FINER,
-                                fit={"wear_law.csr_scale": (1e-10, 1e-8, 1e-9)},
-                                options=CalibrationOptions(bootstrap=0, relative_errors=True,
-                                                           leave_one_design_out=False))  # fmt: skip
+    data = [noisy_draw(curves, EARLY[2:], 0.05, rng) for _ in range(draws)]
+    options = CalibrationOptions(bootstrap=0, relative_errors=True, leave_one_design_out=False)
+    cals = Lockstep(km).run([
+        lambda model, d=d: hipwear.calibrate(d, base=FINER, options=options, model=model,
+                                             fit={"wear_law.csr_scale": (1e-10, 1e-8, 1e-9)})
+        for d in data
+    ])  # fmt: skip
+    for cal in cals:
         lo, hi = cal.estimates["wear_law.csr_scale"]["ci95"]
         hits += lo <= true <= hi
     assert hits >= 34, hits
@@ -378,19 +389,23 @@ def test_two_parameter_solver_intervals_cover_over_noise_draws():
     km = KernelModel(MID, [dict(d) for d in CLEARANCES], list(true), max(EARLY))
     curves = km([(d, tuple(true.values())) for d in range(len(CLEARANCES))])
     rng = np.random.default_rng(2628)
+    data = [noisy_draw(curves, EARLY, 0.02, rng) for _ in range(draws)]
+    options = CalibrationOptions(bootstrap=0, relative_errors=True, leave_one_design_out=False)
+    lock = Lockstep(km)
+    cals = lock.run([
+        lambda model, d=d: hipwear.calibrate(d, base=MID, fit=TWO, options=options, model=model)
+        for d in data
+    ])  # fmt: skip
+    # the lockstep changes nothing a fit sees: the first draw alone, on its own solver model
+    alone = hipwear.calibrate(data[0], base=MID, fit=TWO, options=options)
+    for p in true:
+        assert cals[0].estimates[p]["value"] == pytest.approx(alone.estimates[p]["value"],
+                                                              rel=1e-9)  # fmt: skip
+        assert cals[0].estimates[p]["ci95"] == pytest.approx(alone.estimates[p]["ci95"], rel=1e-9)
+    assert lock.rounds < sum(c.doc["optimizer"]["evaluations"] for c in cals)
     hits = {p: 0 for p in true}
     both = 0
-    for _ in range(draws):
-        rows = []
-        for j, (cyc, wear) in enumerate(curves):
-            c = CLEARANCES[j]["bearing.radial_clearance_mm"]
-            for s in range(3):
-                for n in EARLY:
-                    v = float(np.interp(n, cyc, wear)) * (1 + 0.02 * rng.standard_normal())
-                    rows.append((f"D{j}S{s}", n, v, c))
-        cal = hipwear.calibrate(parse_csv(volume_csv(rows)), base=MID, fit=TWO,
-                                options=CalibrationOptions(bootstrap=0, relative_errors=True,
-                                                           leave_one_design_out=False))  # fmt: skip
+    for cal in cals:
         inside = {p: cal.estimates[p]["ci95"][0] <= v <= cal.estimates[p]["ci95"][1]
                   for p, v in true.items()}  # fmt: skip
         for p in true:
