@@ -1318,41 +1318,371 @@ MUTATIONS: list[Mutation] = [
         "rim_fraction += fraction",
         "activity mix: rim contact fractions summed, not fraction-weighted",
     ),
+    # -- kernels/fe/compliance.py (issue 31) -------------------------------------------------
+    M(
+        "fe-compliance-orbit-column-unpermuted",
+        "kernels/fe/compliance.py",
+        "out[:, sel] = stack[np.ix_(self.symmetry[qk], slot[sel])]",
+        "out[:, sel] = stack[np.ix_(self.symmetry[0], slot[sel])]",
+        "dense compliance: a column copied from its orbit representative without the "
+        "symmetry's row map",
+    ),
+    M(
+        "fe-compliance-eta-all-columns",
+        "kernels/fe/compliance.py",
+        'report("compliance", done, total, el, el / done * (total - done))',
+        'report("compliance", done, total, el, el / done * total)',
+        "set-up ETA of the compliance: the time per column times all columns, not those left",
+    ),
+    # -- kernels/fe/solver.py (issue 31) -----------------------------------------------------
+    M(
+        "fe-solver-unit-force-without-z",
+        "kernels/fe/solver.py",
+        "            for i in range(3):\n                rhs[col_dofs[cs, i], np.arange(nb)]",
+        "            for i in range(2):\n                rhs[col_dofs[cs, i], np.arange(nb)]",
+        "normal compliance: the unit normal force loses its z component",
+    ),
+    M(
+        "fe-solver-surface-force-sign",
+        "kernels/fe/solver.py",
+        "f[:, : p.shape[1]] = p[:, :, None] * normals[None, :, :]",
+        "f[:, : p.shape[1]] = -p[:, :, None] * normals[None, :, :]",
+        "sparse back ends: the surface's normal contact forces pull instead of push",
+    ),
+    # -- kernels/fe/unknowns.py (issue 31) ---------------------------------------------------
+    M(
+        "fe-unknowns-creep-weight-not-squared",
+        "kernels/fe/unknowns.py",
+        "weights=self.w**2 * x",
+        "weights=self.w * x",
+        "a patch's creep compliance sum w_i x_i, not sum w_i^2 x_i",
+    ),
+    M(
+        "fe-unknowns-patch-weight-by-count",
+        "kernels/fe/unknowns.py",
+        "total = np.bincount(patch, weights=area, minlength=self.n)",
+        "total = np.bincount(patch, minlength=self.n)",
+        "a patch's force spread by node area over the node count, not the patch area (the "
+        "weights do not sum to 1)",
+    ),
+    # -- kernels/state.py (issue 31) ---------------------------------------------------------
+    M(
+        "state-batch-triangles-of-design-0",
+        "kernels/state.py",
+        "[mesh.triangles + d * self.n_nodes for d, mesh in enumerate(meshes)]",
+        "[mesh.triangles for d, mesh in enumerate(meshes)]",
+        "a batch's triangles all index the first design's nodes",
+    ),
+    M(
+        "state-small-vectors-two-components",
+        "kernels/state.py",
+        "        for c in ti.static(range(3)):\n            out[q, c] = src[q][c]",
+        "        for c in ti.static(range(2)):\n            out[q, c] = src[q][c]",
+        "the load and head displacement copied to NumPy without their z component",
+    ),
+    # -- kernels/wear_laws/archard.py, contact_area.py (issue 31) ----------------------------
+    M(
+        "archard-sliding-for-work",
+        "kernels/wear_laws/archard.py",
+        "return params[d, 0] * work",
+        "return params[d, 0] * sliding_in_contact",
+        "Archard's law: the factor times the sliding in contact, not the frictional work",
+    ),
+    M(
+        "archard-factor-5pc",
+        "kernels/wear_laws/archard.py",
+        "return params[d, 0] * work",
+        "return 1.05 * params[d, 0] * work",
+        "Archard's law: the factor k 5% too large",
+    ),
+    M(
+        "contact-area-law-offset-slope-swapped",
+        "kernels/wear_laws/contact_area.py",
+        "wear_coefficient(csr, params[d, 0], params[d, 1], params[d, 2], params[d, 3])",
+        "wear_coefficient(csr, params[d, 1], params[d, 0], params[d, 2], params[d, 3])",
+        "contact-area law: C(CSR) with the offset and the slope swapped",
+    ),
+    M(
+        "contact-area-law-work-for-sliding",
+        "kernels/wear_laws/contact_area.py",
+        "return c * sliding_in_contact",
+        "return c * work",
+        "contact-area law: C(CSR) times the frictional work, not the sliding in contact",
+    ),
+    # -- reports/study_report.py (issue 31) --------------------------------------------------
+    M(
+        "study-report-interval-upper-is-lower",
+        "reports/study_report.py",
+        'return f"[{v[0]:.4g}, {v[1]:.4g}]"',
+        'return f"[{v[0]:.4g}, {v[0]:.4g}]"',
+        "study report: every 95% interval shows its lower end twice",
+        tests=("tests/service/test_study_report_values.py",),
+    ),
+    M(
+        "study-report-sd-interval-of-mean",
+        "reports/study_report.py",
+        "f\"{s['sd']:.4g} {_ci(s['sd_ci95'])}\"",
+        "f\"{s['sd']:.4g} {_ci(s['mean_ci95'])}\"",
+        "study report: the sd's interval is the mean's",
+        tests=("tests/service/test_study_report_values.py",),
+    ),
+    M(
+        "study-report-ecdf-from-zero",
+        "reports/study_report.py",
+        "np.arange(1, len(s) + 1) / len(s)",
+        "np.arange(len(s)) / len(s)",
+        "study figure: the ECDF one sample low (0 at the smallest, never 1)",
+        tests=("tests/service/test_study_report_values.py",),
+    ),
+    # -- schemas/geometry.py (issue 31) ------------------------------------------------------
+    M(
+        "geometry-cup-radius-without-clearance",
+        "schemas/geometry.py",
+        "return self.head_diameter_mm / 2.0 + self.radial_clearance_mm",
+        "return self.head_diameter_mm / 2.0",
+        "spec: the cup radius without the clearance (the thickness check, the surface files)",
+    ),
+    M(
+        "geometry-min-thickness-5pc",
+        "schemas/geometry.py",
+        "MIN_THICKNESS_MM = 0.5\n",
+        "MIN_THICKNESS_MM = 0.525\n",
+        "spec: the thinnest accepted polyethylene 5% thicker",
+    ),
+    # -- schemas/kernel_inputs.py (issue 31) -------------------------------------------------
+    M(
+        "kernel-inputs-cup-radius-without-clearance",
+        "schemas/kernel_inputs.py",
+        "return self.head_radius_mm + self.radial_clearance_mm",
+        "return self.head_radius_mm",
+        "kernel inputs: the cup radius is the head's (no clearance)",
+    ),
+    M(
+        "kernel-inputs-thickness-to-head",
+        "schemas/kernel_inputs.py",
+        "return self.cup_outer_radius_mm - self.cup_radius_mm",
+        "return self.cup_outer_radius_mm - self.head_radius_mm",
+        "kernel inputs: the polyethylene thickness measured to the head, not the cup surface",
+    ),
+    # -- schemas/loading.py (issue 31) -------------------------------------------------------
+    M(
+        "loading-period-end-refused",
+        "schemas/loading.py",
+        "if self.time_s[-1] > self.period_s:",
+        "if self.time_s[-1] >= self.period_s:",
+        "a gait table whose last sample is at the period is refused",
+    ),
+    M(
+        "loading-scaled-peak-unchecked",
+        "schemas/loading.py",
+        "if self.table is not None and max(self.table.load_n) * self.load_scale > 50_000.0:",
+        "if self.table is not None and max(self.table.load_n) > 50_000.0:",
+        "a table's peak load checked against 50 kN without load_scale",
+        tests=("tests/api/test_study.py::test_load_scale_multiplies_the_waveform_and_is_bounded",),
+    ),
+    M(
+        "loading-mix-fraction-one-refused",
+        "schemas/loading.py",
+        "not 0.0 < self.fraction <= 1.0",
+        "not 0.0 < self.fraction < 1.0",
+        "a mix activity of fraction 1 is refused",
+    ),
+    # -- schemas/results.py (issue 31) -------------------------------------------------------
+    M(
+        "results-plastic-fields-for-any-yield",
+        "schemas/results.py",
+        'return contact.get("model") == "finite_element" and material.get("yield_stress_mpa")',
+        'return contact.get("model") == "finite_element" or material.get("yield_stress_mpa")',
+        "plastic strain shown for every FE run, and a foundation run with a yield stress",
+        tests=(
+            "tests/service/test_issue_30_shown.py::"
+            "test_issue_30_only_an_elastic_plastic_fe_run_shows_plastic_strain",
+        ),
+    ),
+    M(
+        "results-peak-pressure-unit",
+        "schemas/results.py",
+        '"peak_pressure_mpa": "MPa",',
+        '"peak_pressure_mpa": "kPa",',
+        "the series' peak pressure labelled kPa",
+    ),
+    # -- schemas/solver.py (issue 31) --------------------------------------------------------
+    M(
+        "schedule-cycles-per-year-5pc",
+        "schemas/solver.py",
+        "DEFAULT_CYCLES_PER_YEAR = 2.24e6",
+        "DEFAULT_CYCLES_PER_YEAR = 2.352e6",
+        "default walking cycles per year 5% high (every mm/year)",
+    ),
+    M(
+        "schedule-update-limit-off-by-one",
+        "schemas/solver.py",
+        "if after > 20_000:",
+        "if after >= 20_000:",
+        "a schedule of exactly 20000 geometry updates is refused",
+    ),
+    M(
+        "schedule-creep-clock-default",
+        "schemas/solver.py",
+        "    cycles_per_minute: float = Field(\n        32.0,",
+        "    cycles_per_minute: float = Field(\n        30.0,",
+        "default creep clock 30 cycles per minute, not the paper's 32",
+    ),
+    # -- service/calibrations.py (issue 31) --------------------------------------------------
+    M(
+        "calibrate-cli-upper-from-start",
+        "service/calibrations.py",
+        "upper=values[1],",
+        "upper=values[-1],",
+        "--fit PATH=LO:HI:START reads START as the upper bound",
+        tests=(
+            "tests/service/test_cli_calibrate.py::test_fit_arguments_are_lower_upper_and_start",
+        ),
+    ),
+    M(
+        "calibrate-cli-interval-reversed",
+        "service/calibrations.py",
+        'lo, hi = e["ci95"]',
+        'hi, lo = e["ci95"]',
+        "hipwear calibrate prints each 95% interval upper end first",
+        tests=(
+            "tests/service/test_cli_calibrate.py::"
+            "test_the_example_calibrates_through_the_command_line",
+        ),
+    ),
+    # -- service/limits.py (issue 31) --------------------------------------------------------
+    M(
+        "limits-body-at-the-limit-refused",
+        "service/limits.py",
+        "too_big = int(length) > self.max_bytes",
+        "too_big = int(length) >= self.max_bytes",
+        "a body of exactly max_request_bytes is refused 413",
+        tests=("tests/service/test_routes.py::test_a_body_of_exactly_the_limit_is_taken",),
+    ),
+    M(
+        "limits-chunks-counted-one-at-a-time",
+        "service/limits.py",
+        "seen += len(chunk)",
+        "seen = len(chunk)",
+        "a chunked body measured by its largest chunk, not its length",
+        tests=("tests/service/test_routes.py::test_oversized_request_is_413_problem",),
+    ),
+    M(
+        "limits-depth-off-by-one",
+        "service/limits.py",
+        "if _depth(tree) > MAX_DEPTH:",
+        "if _depth(tree) >= MAX_DEPTH:",
+        "a body nested exactly MAX_DEPTH levels is refused",
+        tests=(
+            "tests/service/test_edge_guard.py::"
+            "test_every_nesting_depth_gets_a_4xx_and_the_service_answers_after",
+        ),
+    ),
+    # -- service/reported.py (issue 31) ------------------------------------------------------
+    M(
+        "reported-rates-wear-of-previous-row",
+        "service/reported.py",
+        '"wear_volume_mm3": series["wear_volume_mm3"][-1],',
+        '"wear_volume_mm3": series["wear_volume_mm3"][-2],',
+        "the series' rates from the wear volume of the row before the last",
+        tests=("tests/service/test_reported_rates.py",),
+    ),
+    M(
+        "reported-rates-first-penetration",
+        "service/reported.py",
+        "return values[-1] if values is not None and len(values) else None",
+        "return values[0] if values is not None and len(values) else None",
+        "the series' penetration rate from the first row's penetration",
+        tests=("tests/service/test_reported_rates.py",),
+    ),
+    # -- service/reproduce.py (issue 31) -----------------------------------------------------
+    M(
+        "reproduce-csr-scale-unperturbed",
+        "service/reproduce.py",
+        'spec["wear_law"] = {"csr_scale": f * defaults.wear_law.csr_scale}',
+        'spec["wear_law"] = {"csr_scale": defaults.wear_law.csr_scale}',
+        "reproduce: the C(CSR) scale sensitivity cases run the base scale",
+        tests=(
+            "tests/service/test_reproduce.py::test_each_sensitivity_case_moves_its_input_by_its_factor",
+        ),
+    ),
+    M(
+        "reproduce-sensitivity-change-of-perturbed",
+        "service/reproduce.py",
+        'entry[f"{metric}_change_pct"] = (s[metric] / base[metric] - 1) * 100',
+        'entry[f"{metric}_change_pct"] = (1 - base[metric] / s[metric]) * 100',
+        "reproduce: the sensitivity's change in percent of the perturbed case, not the base",
+        tests=(
+            "tests/service/test_reproduce.py::test_report_numbers_are_those_of_the_result_files",
+        ),
+    ),
+    # -- service/routes/jobs.py (issue 31) ---------------------------------------------------
+    M(
+        "route-job-eta-after-the-run",
+        "service/routes/jobs.py",
+        "eta_s=job.eta_s if running else None,",
+        "eta_s=job.eta_s,",
+        "a finished job still shows its last ETA",
+        tests=("tests/service/test_job_public.py",),
+    ),
+    M(
+        "route-job-fraction-of-updates",
+        "service/routes/jobs.py",
+        "fraction=min(1.0, done / total) if total else 0.0,",
+        "fraction=min(1.0, job.updates_done / total) if total else 0.0,",
+        "a job's progress fraction from its update count over its cycles",
+        tests=("tests/service/test_job_public.py",),
+    ),
+    # -- service/studies.py (issue 31) -------------------------------------------------------
+    M(
+        "studies-sample-index-from-one",
+        "service/studies.py",
+        "({SAMPLE_KEY: i, **hs.sample_point(d, i)}",
+        "({SAMPLE_KEY: i + 1, **hs.sample_point(d, i)}",
+        "a served study numbers its samples from 1 (its result looks for sample 0)",
+        tests=(
+            "tests/service/test_studies.py::"
+            "test_a_study_runs_as_sweep_points_cancels_resumes_and_matches_the_local_run",
+        ),
+    ),
+    M(
+        "studies-cli-p95-is-median",
+        "service/studies.py",
+        "{wear['p5']:.4g}-{wear['p95']:.4g}",
+        "{wear['p5']:.4g}-{wear['p50']:.4g}",
+        "hipwear study prints the median as the wear rate's 95th percentile",
+        tests=("tests/api/test_study.py::test_the_example_study_runs_on_the_command_line",),
+    ),
+    # -- service/sweeps.py (issue 31) --------------------------------------------------------
+    M(
+        "sweeps-grid-at-the-limit-refused",
+        "service/sweeps.py",
+        "if n_points > max_points:",
+        "if n_points >= max_points:",
+        "a sweep of exactly the service's most grid points is refused",
+        tests=("tests/service/test_sweep_grid.py",),
+    ),
+    M(
+        "sweeps-set-under-base-material",
+        "service/sweeps.py",
+        'for section in ("material", "wear_law"):',
+        'for section in ("wear_law",):',
+        "a material_set sweep point keeps the base's material over its set's",
+        tests=(
+            "tests/schemas/test_material_sets.py::"
+            "test_a_local_sweep_over_a_set_file_takes_the_files_material",
+        ),
+    ),
 ]
 
 #: Modules of the package with no curated slip yet, each with why (issue 31: the list must
 #: follow the code: tests/benchmarks/test_mutations.py fails on a module that is in neither
 #: MUTATIONS nor here, and on one listed here that has a slip or is gone).
-_NUMBERS = "computes numbers a user sees: a slip is due (left open in issue 31)"
 _PLUMBING = (
     "process, store or HTTP plumbing with no number of its own; the service tests check its "
     "behaviour (states, codes, messages), which a one-line slip list does not fit"
 )
 NOT_YET_MUTATED: dict[str, str] = {
-    **{
-        path: _NUMBERS
-        for path in (
-            "kernels/fe/compliance.py",
-            "kernels/fe/solver.py",
-            "kernels/fe/unknowns.py",
-            "kernels/state.py",
-            "kernels/wear_laws/archard.py",
-            "kernels/wear_laws/contact_area.py",
-            "reports/study_report.py",
-            "schemas/geometry.py",
-            "schemas/kernel_inputs.py",
-            "schemas/loading.py",
-            "schemas/results.py",
-            "schemas/solver.py",
-            "service/calibrations.py",
-            "service/limits.py",
-            "service/reported.py",
-            "service/reproduce.py",
-            "service/routes/jobs.py",
-            "service/studies.py",
-            "service/sweeps.py",
-        )
-    },
     **{
         path: _PLUMBING
         for path in (

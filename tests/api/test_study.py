@@ -291,7 +291,15 @@ def test_the_example_study_runs_on_the_command_line(tmp_path, capsys):
     lines = (out / "samples.csv").read_text().splitlines()
     assert len(lines) == 4
     assert lines[0].split(",")[: 1 + len(study["vary"])] == ["sample", *study["vary"]]
-    assert "3 designs" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "3 designs" in printed
+    # the wear rate's mean and 5th-95th percentiles of the three samples, by NumPy from
+    # samples.csv (not the study's statistics)
+    head = lines[0].split(",")
+    col = head.index("wear_rate_mm3_per_mc")
+    y = np.array([float(row.split(",")[col]) for row in lines[1:]])
+    mean, p5, p95 = y.mean(), np.percentile(y, 5), np.percentile(y, 95)
+    assert f"wear rate mean {mean:.4g} mm^3/Mc, p5-p95 {p5:.4g}-{p95:.4g}" in printed
 
 
 @pytest.mark.parametrize(

@@ -228,3 +228,19 @@ def test_creep_update_defaults_to_explicit_for_the_foundation_and_implicit_for_t
     for choice in ("explicit", "implicit"):
         spec = JobSpec.model_validate({**fe, "schedule": {"creep_update": choice}})
         assert spec.to_kernel_inputs().creep_update == choice
+
+
+def test_the_thinnest_accepted_cup_is_half_a_millimetre():
+    """Limit by hand: a 28 mm head with 0.04 mm clearance has R_c = 14.04 mm, so a 29.1 mm
+    cup is 0.51 mm thick (taken) and a 29.06 mm cup 0.49 mm (refused, naming 0.49)."""
+    JobSpec.model_validate({"bearing": {"cup_outer_diameter_mm": 29.1}})
+    (err,) = errors_of({"bearing": {"cup_outer_diameter_mm": 29.06}})
+    assert "thickness of 0.49 mm" in err["msg"] and "at least 0.5 mm" in err["msg"]
+
+
+def test_a_schedule_of_20000_updates_is_taken_and_one_more_is_refused():
+    """Limit by hand: 2,000,000 cycles at 100 per update are 20000 geometry updates (the
+    most allowed); 2,000,100 cycles are 20001."""
+    JobSpec.model_validate({"schedule": {"cycles": 2_000_000, "update_interval_cycles": 100}})
+    (err,) = errors_of({"schedule": {"cycles": 2_000_100, "update_interval_cycles": 100}})
+    assert "needs 20001 geometry updates; at most 20000" in err["msg"]

@@ -137,6 +137,21 @@ def test_a_sweep_over_material_set_takes_each_set_whole():
     assert points[DEFAULT_SET].wear_law.kind == "contact_area"
 
 
+def test_a_local_sweep_over_a_set_file_takes_the_files_material(tmp_path):
+    """The library's sets share the default material, so only a set of its own shows whether
+    the base's material overrides the set's: a file with E = 720 MPa (written here) swept
+    locally gives 720, with the grid's own poisson ratio on top."""
+    from hipwear.schemas.api import SweepCreate
+
+    material = {**library()[DEFAULT_SET].material, "elastic_modulus_mpa": 720.0}
+    path = str(_write(tmp_path, material=material))
+    body = SweepCreate.model_validate(
+        {"grid": {"material_set": [path], "material.poisson_ratio": [0.45]}}
+    )
+    ((_, spec),) = expand_grid(body, 10, allow_files=True)
+    assert spec.material.elastic_modulus_mpa == 720.0 and spec.material.poisson_ratio == 0.45
+
+
 def test_a_set_with_a_whole_wear_law_dump_needs_sources_only_for_what_its_law_reads(tmp_path):
     """A calibration writes spec.wear_law whole (every law's fields): only the chosen law's
     constants need a source; the others are not read."""

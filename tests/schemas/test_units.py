@@ -130,3 +130,37 @@ def test_a_spec_stored_by_0_4_reads_back_and_computes_as_before():
     spec = JobSpec.from_stored_json(json.dumps(old))
     assert spec.spec_version == "0.5"
     assert spec.to_kernel_inputs() == JobSpec().to_kernel_inputs()
+
+
+def test_every_unit_is_the_one_its_name_says():
+    """Reference: the naming convention of the contract (a column ends in its unit), not the
+    tables themselves: ``_mpa`` is MPa, ``_mm3`` mm^3, ``_mm2`` mm^2, ``_mm`` mm, ``_n`` N,
+    ``_mg`` mg, ``_s`` s; a rate ``_per_mc`` is per million cycles."""
+    from hipwear.schemas.results import (
+        CYCLE_SERIES_UNITS,
+        DERIVED_SERIES_UNITS,
+        FIELD_UNITS,
+        SERIES_UNITS,
+    )
+
+    suffixes = {"_mpa": "MPa", "_mm3": "mm^3", "_mm2": "mm^2", "_mm": "mm", "_n": "N",
+                "_mg": "mg", "_s": "s"}  # fmt: skip
+    tables = (SERIES_UNITS, CYCLE_SERIES_UNITS, DERIVED_SERIES_UNITS, FIELD_UNITS, SUMMARY_UNITS)
+    checked = 0
+    for units in tables:
+        for name, unit in units.items():
+            if "_per_" in name:
+                base, per = name.rsplit("_per_", 1)
+                if per == "mc":
+                    assert unit.endswith("per million cycles"), (name, unit)
+                    base_unit = next((u for s, u in suffixes.items() if base.endswith(s)), None)
+                    if base_unit is not None:
+                        assert unit.startswith(base_unit + " per"), (name, unit)
+                        checked += 1
+                continue
+            for suffix, expected in suffixes.items():
+                if name.endswith(suffix):
+                    assert unit.split(" ", 1)[0] == expected, (name, unit)
+                    checked += 1
+                    break
+    assert checked > 20

@@ -28,6 +28,11 @@ def test_the_example_calibrates_through_the_command_line(tmp_path):
     assert "wear_law.csr_scale = " in proc.stdout
     doc = json.loads((out / "calibration.json").read_text())
     e = doc["estimates"]["wear_law.csr_scale"]
+    # the printed line is the file's estimate, its interval lower end first
+    lo, hi = e["ci95"]
+    assert lo < e["value"] < hi
+    assert f"wear_law.csr_scale = {e['value']:.5g} " in proc.stdout
+    assert f"95% [{lo:.4g}, {hi:.4g}]" in proc.stdout
     # the example's data were made with 2e-9 (benchmarks/calibration_data.py)
     assert 1.8e-9 < e["value"] < 2.2e-9 and e["identifiable"]
     assert doc["data"]["density_g_per_cm3"] == 0.93 and doc["data"]["density_source"] == "data"
@@ -54,3 +59,12 @@ def test_a_bound_that_excludes_the_start_exits_2(tmp_path):
                    "wear_law.csr_scale=2e-9:1e-8", "--out", str(tmp_path / "o"))  # fmt: skip
     assert proc.returncode == 2
     assert "--fit wear_law.csr_scale: the start 1e-09 lies outside the bounds" in proc.stderr
+
+
+def test_fit_arguments_are_lower_upper_and_start():
+    """``--fit PATH=LO:HI[:START]`` by hand: the numbers in the order the help gives them."""
+    from hipwear.service.calibrations import parse_fit
+
+    two, three = parse_fit(["wear_law.csr_scale=1e-10:1e-8", "material.creep_b=0.5:2:1.5"])
+    assert (two.path, two.lower, two.upper, two.start) == ("wear_law.csr_scale", 1e-10, 1e-8, None)
+    assert (three.path, three.lower, three.upper, three.start) == ("material.creep_b", 0.5, 2, 1.5)

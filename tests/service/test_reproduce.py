@@ -93,6 +93,36 @@ def test_sensitivity_moves_the_input_it_names(report):
     assert max(load) == pytest.approx(1.1 * 2992.0, rel=0.02)  # the sampled ProSim peak
 
 
+def test_each_sensitivity_case_moves_its_input_by_its_factor():
+    """Every sensitivity case's spec, without running it: its input is the factor times the
+    default (the spec's default, read from JobSpec, not from the case), and nothing else moves;
+    the creep clock's 60 cycles per minute and the ProSim peak (2992 N sampled) by hand."""
+    from hipwear.schemas import JobSpec
+    from hipwear.service.reproduce import Case, case_spec
+
+    d = JobSpec()
+    read = {
+        "creep_b": lambda s: s.material.creep_coefficient_per_mpa,
+        "csr_scale": lambda s: s.wear_law.csr_scale,
+        "cycles_per_minute": lambda s: s.schedule.cycles_per_minute,
+        "load": lambda s: max(s.gait.table.load_n) if s.gait.table else None,
+    }
+    base = {"creep_b": d.material.creep_coefficient_per_mpa, "csr_scale": d.wear_law.csr_scale,
+            "cycles_per_minute": 32.0, "load": 2992.0}  # fmt: skip
+    for key, f in (("creep_b", 0.8), ("creep_b", 1.2), ("csr_scale", 0.8), ("csr_scale", 1.2),
+                   ("cycles_per_minute", 60.0 / 32.0), ("load", 0.9), ("load", 1.1)):  # fmt: skip
+        spec = JobSpec.model_validate(
+            case_spec(Case(f"sens_{key}", perturb=(key, f)), "elastic_foundation", 300)
+        )
+        rel = 0.02 if key == "load" else 1e-12
+        assert read[key](spec) == pytest.approx(f * base[key], rel=rel), (key, f)
+        for other, value in base.items():
+            if other not in (key, "load"):
+                assert read[other](spec) == pytest.approx(value, rel=1e-12), (key, other)
+    assert case_spec(Case("x", perturb=("cycles_per_minute", 60.0 / 32.0)), "elastic_foundation",
+                     None)["schedule"]["cycles_per_minute"] == 60.0  # fmt: skip
+
+
 def test_every_figure_of_the_report_exists_and_is_not_blank(report):
     page = (report / "report.html").read_text()
     sources = re.findall(r'src="([^"]+)"', page)

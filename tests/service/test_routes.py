@@ -3,6 +3,7 @@ limits as problem documents, paging, cancelling a queued job, auth, sweeps, heal
 
 from __future__ import annotations
 
+import json
 import sys
 
 import pytest
@@ -80,6 +81,19 @@ def test_oversized_request_is_413_problem(sqlite_backend, make_client):
     assert_problem(
         client.post("/jobs", content=chunks, headers={"content-type": "application/json"}), 413
     )
+
+
+def test_a_body_of_exactly_the_limit_is_taken(sqlite_backend, make_client):
+    """The limit is the largest body taken (docs/service.md: a body *over* MAX_REQUEST_BYTES
+    gets 413): a job padded with blanks to exactly 2048 bytes is queued, one byte more is
+    refused."""
+    client = make_client(sqlite_backend.settings(max_request_bytes=2048))
+    text = json.dumps(SMALL_JOB)
+    headers = {"content-type": "application/json"}
+    exact = (text + " " * (2048 - len(text))).encode()
+    assert len(exact) == 2048
+    assert client.post("/jobs", content=exact, headers=headers).status_code == 202
+    assert_problem(client.post("/jobs", content=exact + b" ", headers=headers), 413)
 
 
 def test_unknown_job_is_404_problem_and_unready_result_is_409(client):
