@@ -1564,8 +1564,8 @@ MUTATIONS: list[Mutation] = [
         "service/limits.py",
         "seen += len(chunk)",
         "seen = len(chunk)",
-        "a chunked body measured by its largest chunk, not its length",
-        tests=("tests/service/test_routes.py::test_oversized_request_is_413_problem",),
+        "a chunked body measured by its last chunk, not its length",
+        tests=("tests/service/test_request_guard.py",),
     ),
     M(
         "limits-depth-off-by-one",

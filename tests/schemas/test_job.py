@@ -37,6 +37,9 @@ def test_defaults_are_the_papers_28mm_004mm_case():
     assert spec.schedule.time_points_per_cycle == 16
     assert spec.schedule.update_interval_cycles == 250_000
     assert spec.bearing.thickness_mm == pytest.approx(22.0 - 14.04)
+    # the creep clock: the paper's initial phase is "2000 min = 64,000 cycles" (32 a minute)
+    assert spec.schedule.initial_phase_minutes == 2000.0
+    assert spec.schedule.initial_phase_minutes * spec.schedule.cycles_per_minute == 64_000
 
 
 def test_contract_keys_round_trip_through_json():
