@@ -69,6 +69,9 @@ COPIED = [
     "tests",
     "benchmarks",
     "docs",
+    # the example inputs some service and API tests read (the calibration data, the study
+    # file): without them those tests fail in the copy, which would count as a kill
+    "examples",
     "pyproject.toml",
 ]
 REPORT = ROOT / "docs" / "mutation.md"
