@@ -48,6 +48,12 @@ def test_the_example_calibrates_through_the_service(sqlite_backend, procs, make_
     for kind in ("fit", "residuals"):
         png = client.get(f"/calibrations/{cid}/plot", params={"kind": kind})
         assert png.status_code == 200 and png.content[:4] == b"\x89PNG"
+    # each kind is its own figure (the route: "data and fitted curves ..., or the residuals")
+    titles = {"fit": "data and fitted model", "residuals": "Residuals per station"}
+    for kind, title in titles.items():
+        svg = client.get(f"/calibrations/{cid}/plot", params={"kind": kind, "format": "svg"})
+        assert svg.status_code == 200 and title in svg.text, kind
+        assert all(t not in svg.text for k, t in titles.items() if k != kind), kind
     mset = client.get(f"/calibrations/{cid}/material_set").json()
     assert mset["wear_law"]["csr_scale"] == e["value"]
     assert client.delete(f"/calibrations/{cid}").status_code == 409

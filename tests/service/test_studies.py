@@ -51,6 +51,9 @@ def test_a_study_runs_as_sweep_points_cancels_resumes_and_matches_the_local_run(
     assert doc["n_failed"] == 0
     csv = client.get(f"/studies/{sid}/samples.csv")
     assert csv.status_code == 200 and len(csv.text.strip().splitlines()) == 5
+    # its columns: the sample index, then the varied fields (no unnamed row-index column)
+    head = csv.text.splitlines()[0].split(",")
+    assert head[: 1 + len(study["vary"])] == ["sample", *study["vary"]]
     # the sweep of the study shows its points too
     assert client.get(f"/sweeps/{sid}").json()["n_points"] == 4
 
