@@ -22,7 +22,8 @@ that killed each mutant): a kill there is a kill, in a few seconds instead of th
 selection's minutes. A mutant that survives those (or has none recorded) then runs the whole
 selection (or its entry's own ``tests``), so a survivor is only ever reported after the whole
 selection passed against it. Before any mutant, the union of those first tests must pass
-unmutated in the copy, and the whole selection too before the first mutant that needs it.
+unmutated in the copy, and the whole selection (or an entry's own tests) too before the first
+mutant that runs it.
 ``--jobs N`` runs N mutants at a time, each in its own copy of the tree; ``--log FILE`` appends
 one JSON line per mutant as it finishes (a run stopped half-way keeps what it measured).
 
@@ -244,6 +245,8 @@ class Trees:
         self.lock = threading.Lock()
         self.baseline_lock = threading.Lock()
         self.baseline_s: float | None = None
+        #: the entries' own test lists that passed unmutated in a copy
+        self.own_passed: set[tuple[str, ...]] = set()
         self.timeout_s = timeout_s
         self.command = command
 
@@ -264,6 +267,18 @@ class Trees:
                 self.baseline_s = wall
                 print(f"unmutated whole selection: passed in {wall:.0f} s", flush=True)
 
+    def own_tests_pass(self, tree: Path, own: list[str]) -> None:
+        """An entry's own tests pass unmutated in the copy (once per list): a test that fails
+        there for another reason (a file the copy lacks) would count every slip as killed."""
+        key = tuple(own)
+        with self.baseline_lock:
+            if key not in self.own_passed:
+                outcome, where, wall = run_tests(tree, self.timeout_s, own)
+                if outcome != "survived":
+                    raise SystemExit(f"unmutated, an entry's own tests fail in the copy ({where})")
+                self.own_passed.add(key)
+                print(f"unmutated own tests: passed in {wall:.0f} s", flush=True)
+
 
 def run_mutant(
     m: Mutation, trees: Trees, first: list[str], own: list[str], needs_baseline: bool
@@ -283,6 +298,8 @@ def run_mutant(
             selection = "own" if m.tests else "whole"
             if needs_baseline:
                 trees.whole_selection_passes(tree)
+            else:
+                trees.own_tests_pass(tree, own)
             target.write_text(original.replace(m.original, m.mutated, 1))
             outcome, where, _ = run_tests(tree, trees.timeout_s, own)
     finally:
