@@ -40,7 +40,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from .base import SpecModel
-from .fields import spec_field_paths, suggestion
+from .fields import _models, spec_field_paths, suggestion
 from .job import JobSpec
 
 #: The measured quantity a data set gives (after the soak correction of raw weighings).
@@ -192,9 +192,19 @@ def _parse_value(text: str) -> Any:
         return t
 
 
+def _shown(value: Any) -> str:
+    """A cell as the file gives it: CSV text quoted, a JSON value as JSON (true, null)."""
+    if isinstance(value, str):
+        return repr(value)
+    try:
+        return json.dumps(value)
+    except (TypeError, ValueError):
+        return repr(value)
+
+
 def _number(value: Any, loc: str, col: str) -> float:
     if isinstance(value, bool):
-        raise _fail(f"{loc}, column {col}", f"{value!r} is not a number", value)
+        raise _fail(f"{loc}, column {col}", f"{_shown(value)} is not a number", value)
     if isinstance(value, str):
         text = value.strip()
         if not text:
@@ -208,7 +218,7 @@ def _number(value: Any, loc: str, col: str) -> float:
                 value,
             ) from None
     if not isinstance(value, int | float):
-        raise _fail(f"{loc}, column {col}", f"{value!r} is not a number", value)
+        raise _fail(f"{loc}, column {col}", f"{_shown(value)} is not a number", value)
     v = float(value)
     if not math.isfinite(v):
         raise _fail(f"{loc}, column {col}", f"{value!r} is not a finite number", value)
@@ -263,8 +273,11 @@ def _check_columns(columns: Sequence[str], where: str) -> tuple[str, list[str], 
     sd = [c for c in ("sd_mg", "sd_mm3") if c in cols]
     if sd:
         want = "sd_mm3" if quantity == "volume_mm3" else "sd_mg"
-        if sd != [want]:
-            raise _fail(f"{where}, column {sd[0]}", f"with {quantity} the sd column is {want}")
+        wrong = [c for c in sd if c != want]
+        if wrong:  # named: the other one (both given, the right one is sd[0])
+            raise _fail(
+                f"{where}, column {wrong[0]}", f"with {quantity} the sd column is {want}", wrong[0]
+            )
     paths = spec_field_paths()
     design = []
     for c in cols:
@@ -447,10 +460,17 @@ def parse_csv(text: str, **kw: Any) -> CalibrationData:
     if not numbered:
         raise _fail("line 1", "the file holds no header and no rows")
     reader = csv.reader(io.StringIO("\n".join(line for _, line in numbered)))
-    try:
-        table = list(reader)
-    except csv.Error as err:
-        raise _fail("csv", f"is not valid CSV: {err}") from None
+    table: list[list[str]] = []
+    while len(table) < len(numbered):  # one row per line: a row's location is its line
+        n = numbered[len(table)][0]
+        try:
+            cells = next(reader)
+        except csv.Error as err:
+            raise _fail(f"line {n}", f"is not valid CSV: {err}") from None
+        if reader.line_num != len(table) + 1:
+            raise _fail(f"line {n}", "has a quoted cell that goes on past the end of the line; "
+                        "a cell is on one line")  # fmt: skip
+        table.append(cells)
     header_line, header = numbered[0][0], [c.strip() for c in table[0]]
     rows = []
     for (n, _), cells in zip(numbered[1:], table[1:], strict=True):
@@ -614,14 +634,14 @@ class CalibrationCreate(SpecModel):
 
 
 def _leaf_annotation(path: str) -> Any:
-    model: type[BaseModel] = JobSpec
+    """The annotation of a spec field path's leaf, through optional and annotated sub-models
+    (``cup.rim_edge`` is a discriminated union: the first of its models that has the leaf)."""
+    models: list[type[BaseModel]] = [JobSpec]
     *parents, leaf = path.split(".")
     for p in parents:
-        info = model.model_fields[p]
-        subs = [a for a in _args(info.annotation) if isinstance(a, type)
-                and issubclass(a, BaseModel)]  # fmt: skip
-        model = subs[0]
-    return model.model_fields[leaf].annotation
+        models = [s for m in models if p in m.model_fields
+                  for s in _models(m.model_fields[p].annotation)]  # fmt: skip
+    return next(m.model_fields[leaf].annotation for m in models if leaf in m.model_fields)
 
 
 def _args(annotation: Any) -> tuple[Any, ...]:
@@ -632,8 +652,12 @@ def _args(annotation: Any) -> tuple[Any, ...]:
 
 
 def get_path(spec: Mapping[str, Any], path: str) -> Any:
+    """A dotted path's value in a spec's JSON dict; None under a null sub-object (``cup.hood``
+    unset)."""
     node: Any = spec
     for key in path.split("."):
+        if node is None:
+            return None
         node = node[key]
     return node
 
@@ -643,7 +667,9 @@ def set_path(tree: dict[str, Any], path: str, value: Any) -> None:
     *parents, leaf = path.split(".")
     node = tree
     for key in parents:
-        node = node.setdefault(key, {})
+        if not isinstance(node.get(key), dict):  # absent or null (cup.hood unset)
+            node[key] = {}
+        node = node[key]
     node[leaf] = value
 
 
@@ -718,6 +744,11 @@ def check_fit(
                 if bound_loc is not None:
                     raise _fail(bound_loc, f"{what} (station {station.name!r}: {where}: {msg})",
                                 first.get("input")) from None  # fmt: skip
+                if where in starts:  # a fitted field's start, not the base, is the bad value
+                    j = list(starts).index(where)
+                    raise _fail(f"fit[{j}].start", f"{where}: the start {starts[where]} is not a "
+                                f"valid value (station {station.name!r}: {msg})",
+                                starts[where]) from None  # fmt: skip
                 if where in station.design:
                     loc = f"{station.locs[0]}, column {where}"
                 else:
