@@ -15,6 +15,8 @@ if TYPE_CHECKING:
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
+#: CalibrationOptions fields whose option is not the field's name with dashes.
+OPTION_OF = {"density_g_per_cm3": "--density"}
 
 
 def prepare_request(body: CalibrationCreate) -> Prepared:
@@ -70,6 +72,17 @@ def problem_text(problem: dict[str, Any], data_name: str) -> str:
     return f"{data_name}, {loc}: {problem['msg']}"
 
 
+def problem_loc(loc: str) -> str:
+    """A CalibrationDataError's location as a 422 problem names it: a fit parameter's and the
+    base spec's in the body (``body.fit[0].lower``, ``body.base.cup.hood.height_deg``), the
+    data's inside ``body.data (...)``."""
+    if loc.startswith("fit"):
+        return f"body.{loc}"
+    if loc.startswith("base spec "):
+        return "body.base." + loc.removeprefix("base spec ").split(" (", 1)[0]
+    return f"body.data ({loc})"
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """``hipwear calibrate DATA --base SPEC --fit PATH=LO:HI ... --out DIR``."""
     from pydantic import ValidationError
@@ -97,8 +110,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     except ValueError as err:  # ValidationError is a ValueError
         if isinstance(err, ValidationError):
             first = err.errors()[0]
-            loc = ".".join(str(p) for p in first["loc"]).replace("_", "-")
-            return bad(f"--{loc}: {first['msg']} (got {first.get('input')!r})")
+            loc = ".".join(str(p) for p in first["loc"])
+            option = OPTION_OF.get(loc, "--" + loc.replace("_", "-"))
+            return bad(f"{option}: {first['msg']} (got {first.get('input')!r})")
         return bad(str(err))
     try:
         prepared = prepare(args.data, base=args.base, fit=fit, options=options)

@@ -22,7 +22,7 @@ from hipwear.schemas.calibration import (
 from hipwear.schemas.job import JobSpec
 
 from .. import admission
-from ..calibrations import prepare_request
+from ..calibrations import prepare_request, problem_loc
 from ..deps import OwnerDep, QueueDep, SettingsDep, StoreDep
 from ..errors import PROBLEM_RESPONSE as PROBLEM
 from ..errors import SUBMIT_ERRORS, JobConflictError, JobNotFoundError, SpecRejectedError
@@ -88,9 +88,7 @@ def create_calibration(
             raise SpecRejectedError(
                 [
                     {
-                        "loc": f"body.{p['loc']}"
-                        if str(p["loc"]).startswith("fit")
-                        else f"body.data ({p['loc']})",
+                        "loc": problem_loc(str(p["loc"])),
                         "msg": p["msg"],
                         "value": p.get("value"),
                     }

@@ -145,3 +145,31 @@ def test_the_calibrations_list_has_the_calibrations_and_not_the_other_jobs(
     cancelled = client.get("/calibrations", params={"status": "cancelled"}).json()
     assert [j["id"] for j in cancelled["items"]] == [second]
     assert {j["id"] for j in client.get("/jobs").json()["items"]} == {first, job, second}
+
+
+def test_bad_json_data_and_base_gaps_answer_422_naming_where(sqlite_backend, make_client):
+    """The JSON form of the data (``data``, not ``data_csv``) is read as the CSV is: a bad row
+    is named by its index in ``rows`` and its column; a field the base lacks once a fit sets
+    a sub-object (the hood's height) is named in the body's base, not in its data; both data
+    forms at once are refused. Nothing is queued. Reference: the rows and fields built here."""
+    client = make_client(sqlite_backend.settings())
+    rows = [
+        {"station": "A", "cycles": 500000, "mass_loss_mg": 10.0},
+        {"station": "A", "cycles": 400000, "mass_loss_mg": 19.0},
+    ]
+    body = {**_body(), "data_csv": None, "data": {"rows": rows, "density_g_per_cm3": 0.93}}
+    r = client.post("/calibrations", json=body)
+    assert r.status_code == 422, r.text
+    (e,) = r.json()["errors"]
+    assert e["loc"] == "body.data (rows[1], column cycles)" and e["value"] == 400000
+    assert "400000 does not exceed 500000 (rows[0])" in e["msg"]
+    body = _body()
+    body["fit"] = [{"path": "cup.hood.extent_deg", "lower": 1.0, "upper": 90.0, "start": 30.0}]
+    r = client.post("/calibrations", json=body)
+    assert r.status_code == 422, r.text
+    (e,) = r.json()["errors"]
+    assert e["loc"] == "body.base.cup.hood.height_deg"
+    assert e["msg"] == "cup.hood.height_deg: Field required"
+    r = client.post("/calibrations", json={**_body(), "data": {"rows": rows}})
+    assert r.status_code == 422 and "give the data once" in r.text
+    assert client.get("/jobs").json()["total"] == 0
