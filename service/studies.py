@@ -87,6 +87,8 @@ def _loc_for_cli(loc: str) -> str:
     """A study error's field as the command line names it (``--vary PATH``, ``--samples``)."""
     if loc.startswith("vary."):
         return f"--vary {loc.removeprefix('vary.')}"
+    if loc == "vary" or loc.startswith("vary ("):  # nothing varied; a sample's spec invalid
+        return f"--{loc}"
     if loc in ("samples", "seed", "indices"):
         return f"--{loc}"
     if loc.startswith("calibration"):

@@ -370,3 +370,178 @@ def test_load_scale_multiplies_the_waveform_and_is_bounded():
         JobSpec.model_validate({"gait": {"table": heavy, "load_scale": 3.0}})
     with pytest.raises(ValidationError, match="less than or equal to 5"):
         JobSpec.model_validate({"gait": {"load_scale": 6.0}})
+
+
+# -- more refusals of ``hipwear study`` (in-process), and its run with the model replaced -----
+HEAVY_TABLE = {
+    "time_s": [0, 0.25, 0.5, 0.75],
+    "load_n": [100, 20_000, 500, 100],
+    "flexion_deg": [20, 0, -10, 5],
+    "rotation_deg": [0, 5, 0, -5],
+}
+VARY = ["--vary", "bearing.inclination_deg~normal(45,5)"]
+
+
+def _files(tmp_path) -> dict[str, str]:
+    """Files the refusals below read: (name -> path), written here."""
+    files = {
+        "list": "[1, 2]",
+        "cut": '{"vary": \n',
+        "typo": json.dumps({"vary": {"bearing.inclination_deg": "normal(45,5)"}, "sampels": 3}),
+        "cal": json.dumps({"estimates": {"wear_law.csr_scale": {"value": 1e-9, "stderr": -1e-10}}}),
+        "heavy": json.dumps({"gait": {"table": HEAVY_TABLE}}),
+    }
+    out = {}
+    for name, text in files.items():
+        (tmp_path / f"{name}.json").write_text(text)
+        out[name] = str(tmp_path / f"{name}.json")
+    out["missing"] = str(tmp_path / "missing.json")
+    return out
+
+
+STUDY_REFUSALS = [
+    (["{missing}"], "study file {missing}: cannot be read as JSON ([Errno 2] No such file"),
+    (["{cut}"], "study file {cut}: cannot be read as JSON (Expecting value: line 2 column 1"),
+    (["{list}"], "study file {list}: must be a JSON object"),
+    ([*VARY, "--calibration", "{list}"], "calibration file {list}: must be a JSON object"),
+    ([*VARY, "--calibration", "{missing}"], "calibration file {missing}: cannot be read as JSON"),
+    ([*VARY, "--calibration", "{cal}"],
+     "--calibration (calibration.estimates.wear_law.csr_scale): stderr must be > 0, got -1e-10"),
+    (["{typo}"], "invalid study:\n  sampels: Extra inputs are not permitted (got 3)"),
+    ([*VARY, "--samples", "1"],
+     "invalid study:\n  samples: Input should be greater than or equal to 2 (got 1)"),
+    ([*VARY, "--indices", "--samples", "48"],
+     "--samples: must be a power of two with indices (Saltelli's scheme), got 48"),
+    # N (k + 2) designs with indices: 32768 x (2 + 2) = 131072, over 100000
+    ([*VARY, "--vary", "gait.load_scale~uniform(0.8,1.2)", "--indices", "--samples", "32768"],
+     "--samples: the study runs 131072 designs; at most 100000 are allowed"),
+    ([], "--vary: varies nothing; give at least one PATH~DIST"),
+    # a load scale of 3.5 takes the table's 20 kN peak over 50 kN: the sample's spec is invalid
+    (["{heavy}", "--vary", "gait.load_scale~uniform(1,5)"],
+     "--vary (gait): sample 0 (gait.load_scale = 3.54785): load_scale=3.5478467492858172 takes "
+     "the table's peak load 20000.0 N above 50000 N"),
+    (["--vary", "bearing.radial_clearance_mm~normal(0.05,0.05)", "--out-of-range", "reject"],
+     "--vary bearing.radial_clearance_mm: sample 2 is -0.0369749, outside the field's range "
+     "(0, 2]"),
+    # truncated, the same clearance study is valid and goes on to the batch size
+    (["--vary", "bearing.radial_clearance_mm~normal(0.05,0.05)", "--out-of-range", "truncate"],
+     "--batch must be at least 1, got 0"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("args", "words"), STUDY_REFUSALS)
+def test_more_bad_studies_exit_2_naming_the_file_option_or_field(tmp_path, capsys, args, words):
+    """Reference: the files and options built here (the file's name, the key or option that is
+    wrong, the value given); the sample numbers are those of seed 0 (the default). Each case
+    has --batch 0, refused after every check of the study: a study the checks let through
+    stops there instead of running."""
+    files = _files(tmp_path)
+    argv = [a.format(**files) for a in args] + ["--batch", "0"]
+    assert main(["study", *argv, "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hipwear: ") and words.format(**files) in err, err
+    assert "Traceback" not in err and not (tmp_path / "o").exists()
+
+
+def test_a_sample_over_the_cost_limits_exits_2_suggesting_no_limits(tmp_path, capsys, monkeypatch):
+    """The service's limits apply on the command line too (HIPWEAR_MAX_JOB_MEMORY_MB, read by
+    Settings): the paper's case on its default mesh needs more than 1 MB, so the first sample
+    is refused, named with its value (seed 0's first draw), with the field, the limit, and
+    --no-limits as the way out."""
+    monkeypatch.setenv("HIPWEAR_MAX_JOB_MEMORY_MB", "1")
+    out = tmp_path / "o"
+    assert main(["study", *VARY, "--samples", "2", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hipwear: sample 0 ({'bearing.inclination_deg': 46.75174613628282}): ")
+    assert "mesh.bearing_nodes: needs an estimated" in err and "allows 1.0 MB" in err
+    assert err.endswith(" (or pass --no-limits)\n") and "Traceback" not in err
+    assert not (out / "samples.csv").exists()
+
+
+def _series(rate: float) -> dict[str, list[float]]:
+    """A sample's final series at 0.2 Mc with a wear rate of ``rate`` mm^3/Mc."""
+    return {
+        "cycles": [100_000.0, 200_000.0],
+        "wear_volume_mm3": [0.1 * rate, 0.2 * rate],
+        "max_linear_penetration_mm": [0.01, 0.02],
+        "max_creep_mm": [0.0, 0.0],
+        "creep_volume_mm3": [0.0, 0.0],
+        "peak_pressure_mpa": [20.0, 20.0],
+        "rim_contact_fraction": [0.0, 0.0],
+        "rim_peak_pressure_mpa": [0.0, 0.0],
+    }
+
+
+def test_the_study_command_shows_progress_and_summarises_the_run(tmp_path, capsys, monkeypatch):
+    """The model is replaced by a run that reports each update and gives each sample a known
+    wear rate (10, 20, 30 mm^3/Mc); the rest is the command's. Reference: the progress bar's
+    total is every sample's updates, 12 each here (docs/model.md §8: 10 initial-phase steps
+    up to 64,000 cycles, then updates at 100,000 and 200,000), so 3 samples end at 36/36; the
+    summary's mean is 20 and its p5-p95 11-29 (numpy's linear percentiles of 10, 20, 30)."""
+    calls = []
+
+    def run(body, *, arch, batch_size, limits, on_update):
+        calls.append((arch, batch_size))
+        _, d, specs = hs.prepare(body)
+        for _ in range(12 * len(specs)):
+            on_update(None)
+        series = [_series(r) for r in (10.0, 20.0, 30.0)]
+        return hs.finish(body, d, specs, series, {"batch_size": 3, "wall_s": 0.25})
+
+    from hipwear.reports import study_report
+
+    def report(out, doc, table):  # the figures take seconds; tests/service/ test them
+        reported.append(doc["n_runs"])
+        (out / "report.html").write_text("")
+        return [out / "report.html"]
+
+    reported: list[int] = []
+    monkeypatch.setattr(hs, "run_study", run)
+    monkeypatch.setattr(study_report, "write", report)
+    base = tmp_path / "base.json"
+    base.write_text(json.dumps(SHORT_BASE))
+    out = tmp_path / "out"
+    args = ["study", str(base), *VARY, "--samples", "3", "--batch", "3", "--out", str(out)]
+    assert main(args) == 0
+    assert calls == [("cpu", 3)]
+    captured = capsys.readouterr()
+    assert "3 samples" in captured.err and "36/36" in captured.err
+    assert captured.out == (
+        "hipwear study: 3 designs in batches of at most 3 in 0.2 s, 0 failed; wear rate mean "
+        f"20 mm^3/Mc, p5-p95 11-29; files in {out}/: samples.csv samples.parquet study.json "
+        "report.html\n"
+    )
+    assert len((out / "samples.csv").read_text().splitlines()) == 4
+    assert reported == [3]
+
+
+def test_a_runtime_that_cannot_start_exits_1_with_its_reason(tmp_path, capsys, monkeypatch):
+    """A Taichi runtime that cannot be (re)started as asked (RuntimeConfigError, as
+    kernels.runtime raises it for a second arch in one process) is a failure (exit 1), not bad
+    input, said on one line; nothing is written."""
+    from hipwear.kernels.runtime import RuntimeConfigError
+
+    def run(body, **kw):
+        raise RuntimeConfigError("Taichi is running on cpu; cannot switch to cuda")
+
+    monkeypatch.setattr(hs, "run_study", run)
+    out = tmp_path / "out"
+    args = ["study", *VARY, "--samples", "2", "--arch", "cuda", "--out", str(out), "--quiet"]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert err == ("hipwear: Taichi is running on cpu; cannot switch to cuda\n")
+    assert "Traceback" not in err and not (out / "samples.csv").exists()
+
+
+def test_the_command_line_names_a_studys_fields_as_its_options():
+    """Reference: the options of ``hipwear study --help``."""
+    from hipwear.service.studies import _loc_for_cli
+
+    assert _loc_for_cli("vary.gait.load_scale") == "--vary gait.load_scale"
+    assert _loc_for_cli("vary") == "--vary"
+    assert _loc_for_cli("vary (gait)") == "--vary (gait)"
+    assert _loc_for_cli("samples") == "--samples"
+    assert _loc_for_cli("seed") == "--seed"
+    assert _loc_for_cli("indices") == "--indices"
+    assert _loc_for_cli("calibration.correlation") == "--calibration (calibration.correlation)"
+    assert _loc_for_cli("base") == "base"  # no option of its own: the study file's key
