@@ -147,3 +147,50 @@ def test_a_studys_designs_have_their_own_quota_beside_the_jobs_one(backend, make
     # a cancelled study frees its designs' places
     client.post(f"/studies/{first.json()['id']}/cancel")
     assert client.post("/studies", json={**study, "seed": 31}).status_code == 202
+
+
+def test_a_sobol_study_resumes_nothing_while_queued_and_cancels_around_a_finished_sample(
+    sqlite_backend, make_client
+):
+    """A Sobol study (indices) of 4 base samples and 4 factors is 4 x (4 + 2) = 24 designs
+    (Saltelli's scheme); resuming it while every sample is still queued queues nothing; a
+    sample that finishes between the cancel's listing and its own cancel (its request_cancel
+    answers 409) is left as it is and the others are cancelled; the result of a study whose
+    samples all failed has no outcomes and no indices. Reference: the counts worked out here."""
+    from hipwear.service import studies
+    from hipwear.service.errors import JobConflictError
+
+    client = make_client(sqlite_backend.settings(max_active_study_runs_per_owner=100))
+    study = {**_study(), "indices": True, "method": "sobol"}
+    made = client.post("/studies", json=study)
+    assert made.status_code == 202, made.text
+    sid = made.json()["id"]
+    assert made.json()["n_runs"] == 24 and made.json()["status_counts"] == {"queued": 24}
+    resumed = client.post(f"/studies/{sid}/resume")
+    assert resumed.status_code == 200 and resumed.json()["status_counts"] == {"queued": 24}
+    assert client.get("/jobs").json()["total"] == 24  # no new job
+
+    store = client.app.state.store
+    jobs = client.get("/jobs", params={"limit": 100}).json()["items"]
+    finished = jobs[0]["id"]
+
+    class Racing:
+        """The store, but one job finishes as its cancel arrives."""
+
+        def __getattr__(self, name):
+            return getattr(store, name)
+
+        def request_cancel(self, job_id, owner=None):
+            if job_id == finished:
+                raise JobConflictError(job_id, f"Job {job_id} has finished.")
+            return store.request_cancel(job_id, owner)
+
+    studies.cancel(Racing(), sid, None)
+    assert client.get(f"/jobs/{finished}").json()["status"] == "queued"
+    counts = client.get(f"/studies/{sid}").json()["status_counts"]
+    assert counts == {"queued": 1, "cancelled": 23}
+    client.post(f"/studies/{sid}/cancel")
+    doc = client.get(f"/studies/{sid}/result").json()
+    assert doc["n_runs"] == 24 and doc["n_failed"] == 24
+    assert doc["outcomes"] == {} and doc["sobol"] == {}
+    assert doc["request"]["indices"] is True
