@@ -193,9 +193,8 @@ def _parse_value(text: str) -> Any:
 
 
 def _shown(value: Any) -> str:
-    """A cell as the file gives it: CSV text quoted, a JSON value as JSON (true, null)."""
-    if isinstance(value, str):
-        return repr(value)
+    """A cell that is not text as the file gives it: a JSON value as JSON (true, null); what
+    JSON has no form for (rows passed from Python) as Python shows it."""
     try:
         return json.dumps(value)
     except (TypeError, ValueError):

@@ -216,6 +216,21 @@ def test_bad_json_names_the_key_the_column_and_the_value(doc, loc, says, value):
     _check(_problem(parse_data, text, "data.json", density_g_per_cm3=0.93), loc, says, value)
 
 
+def test_a_value_json_has_no_form_for_is_shown_as_python_shows_it():
+    """Rows passed from Python (parse_rows) may hold what no file can: a Decimal is refused
+    like any non-number, shown as repr gives it."""
+    from decimal import Decimal
+
+    from hipwear.schemas.calibration import parse_rows
+
+    rows = [(f"rows[{j}]", dict(r)) for j, r in enumerate(ROWS)]
+    rows[1][1]["mass_loss_mg"] = Decimal("19.0")
+    problem = _problem(parse_rows, rows, ["station", "cycles", "mass_loss_mg"],
+                       density_g_per_cm3=0.93)  # fmt: skip
+    _check(problem, "rows[1], column mass_loss_mg", "Decimal('19.0') is not a number",
+           Decimal("19.0"))  # fmt: skip
+
+
 def test_design_cells_read_as_json_would_give_them():
     """A CSV design cell is a JSON scalar: true/false in any case a bool, a whole number an
     int, a decimal a float, anything else text; the JSON rows form with those values gives the
