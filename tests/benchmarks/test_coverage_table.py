@@ -16,7 +16,7 @@ assert _spec is not None and _spec.loader is not None
 TABLE = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(TABLE)
 
-SOURCE = '''import taichi as ti
+SOURCE = """import taichi as ti
 
 
 @ti.kernel
@@ -29,7 +29,7 @@ def plain(a):
     if a:
         return 1
     return 2
-'''
+"""
 
 
 def test_rows_count_missed_statements_by_function_and_kernel_bodies(tmp_path):
