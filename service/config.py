@@ -229,6 +229,14 @@ class Settings(BaseSettings):
             "cancel a worker deterministically in the middle of a run [s]."
         ),
     )
+    test_update_delay_file: Path | None = Field(
+        None,
+        description=(
+            "Testing only: with TEST_UPDATE_DELAY_S, sleep only while this file exists, so a "
+            "test that needs a run slow until it has killed or cancelled it removes the file "
+            "then and the rest of the run goes at full speed."
+        ),
+    )
 
     @field_validator("auth_tokens", "admin_tokens", "allowed_hosts", mode="before")
     @classmethod

@@ -126,6 +126,14 @@ def _hand_back() -> None:
             time.sleep(0.05)
 
 
+def _pace(settings: Settings) -> None:
+    """Testing only: the pause after every update (``test_update_delay_s``), while
+    ``test_update_delay_file`` exists where one is named."""
+    delay, gate = settings.test_update_delay_s, settings.test_update_delay_file
+    if delay and (gate is None or gate.exists()):
+        time.sleep(delay)
+
+
 def _announce(store: Store, arch: str, stop: threading.Event) -> None:
     """Refresh this worker's row in the roll /health reads."""
     interval = max(1.0, get_settings().heartbeat_s)
@@ -315,8 +323,7 @@ def _run_calibration(store: Store, settings: Settings, claim: Claim, request_jso
             progress_now.update(phase=str(info["phase"]), updates_done=int(info["batches"]),
                                 elapsed_s=time.perf_counter() - t0)  # fmt: skip
             _write_or_abandon(store, claim, retry_s, "progress", **progress_now)
-            if settings.test_update_delay_s:
-                time.sleep(settings.test_update_delay_s)  # tests: a batch to kill the worker in
+            _pace(settings)  # tests: a batch to kill the worker in
 
         def save(data: bytes) -> None:
             try:
@@ -447,7 +454,6 @@ def _run_points(store: Store, settings: Settings, points: list[_Point]) -> None:
     """Run the claimed points as one batch (one point: a batch of one), each with its own
     lease, cancel flag, progress, checkpoints and result."""
     retry_s = settings.store_retry_s
-    delay = settings.test_update_delay_s
 
     def on_update_of(point: _Point):
         start_updates = point.resume.updates_done if point.resume is not None else 0
@@ -480,8 +486,7 @@ def _run_points(store: Store, settings: Settings, points: list[_Point]) -> None:
                 # others go on
                 point.abandoned = type(exc).__name__
                 watch.lost.set()
-            if delay:
-                time.sleep(delay)
+            _pace(settings)
 
         return on_update
 

@@ -13,13 +13,14 @@ import os
 import signal
 
 import numpy as np
-from conftest import SMALL_JOB, expire_lease, round_off, wait_dead, wait_final, wait_until
+from conftest import SMALL_JOB, Pace, expire_lease, round_off, wait_dead, wait_final, wait_until
 
 CLEARANCES = [0.03, 0.04, 0.05, 0.06, 0.07, 0.08]
 
 
-#: 1 Mc at 0.2 s per update (~30 updates, ~6 s a batch): once both batches are 2 updates in,
-#: the cancel and the kill have seconds to land before a batch ends, however loaded the machine
+#: 1 Mc at 0.2 s per point and update (~30 updates, ~18 s a batch of 3): once both batches are
+#: 2 updates in, the cancel and the kill have seconds to land before a batch ends, however
+#: loaded the machine. The pause ends once both have landed (``Pace``): the rest runs at speed.
 JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_000}}
 
 
@@ -30,7 +31,8 @@ def _spec(clearance):
 def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_resumes_them(
     backend, procs, make_client
 ):
-    procs.worker(backend, n=2, sweep_batch_size=3, test_update_delay_s=0.2)
+    pace = Pace(procs.tmp_path, 0.2)
+    procs.worker(backend, n=2, sweep_batch_size=3, **pace.settings)
     client = make_client(backend.settings())
     sweep = client.post(
         "/sweeps",
@@ -56,6 +58,21 @@ def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_res
     os.kill(int(killed_worker.rsplit(":", 1)[1]), signal.SIGKILL)
     wait_dead(int(killed_worker.rsplit(":", 1)[1]))
     expire_lease(client.app.state.store, *killed)  # the reaper then finds them stale
+
+    def cancel_landed():
+        """The victim left its batch: its batch mates went 2 updates past it (a batch's points
+        advance together), or it is cancelled already."""
+        jobs = [client.get(f"/jobs/{job_id}").json() for job_id in ids]
+        (cancelled,) = [j for j in jobs if j["id"] == victim]
+        done = cancelled["progress"]["updates_done"]
+        return cancelled["status"] == "cancelled" or any(
+            j["worker"] == running[0]["worker"] and j["progress"]["updates_done"] >= done + 2
+            for j in jobs
+            if j["id"] != victim and j["status"] == "running"
+        )
+
+    wait_until(cancel_landed, 120, "the cancelled point to leave its batch")
+    pace.off()
     # plain jobs of the same specs as a point of the cancel's batch and a killed point: alone
     clearance_of = dict(zip(ids, CLEARANCES, strict=True))
     others = [j["id"] for j in running if j["id"] != victim and j["id"] not in killed]
