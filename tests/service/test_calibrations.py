@@ -88,12 +88,13 @@ def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(
     import os
     import signal
 
-    from conftest import expire_lease, wait_dead
+    from conftest import Pace, expire_lease, wait_dead
 
     from hipwear.calibration import checkpoint_cache
     from hipwear.service.queue import reap_once
 
-    procs.worker(sqlite_backend, test_update_delay_s=0.5)
+    pace = Pace(procs.tmp_path, 0.5)  # slow until the kill; the resume and reference at speed
+    procs.worker(sqlite_backend, **pace.settings)
     settings = sqlite_backend.settings()
     client = make_client(settings, reaper=False)
     store = client.app.state.store
@@ -108,6 +109,7 @@ def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(
     pid = int(job["worker"].rsplit(":", 1)[1])
     os.kill(pid, signal.SIGKILL)
     wait_dead(pid)
+    pace.off()
     data, _ = store.load_checkpoint(victim)
     cached = checkpoint_cache(data, ["wear_law.csr_scale"])
     assert len(cached) >= 3 * 2  # at least 3 batches of 2 designs' runs were kept
