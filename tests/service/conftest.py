@@ -47,12 +47,16 @@ class Pace:
     """A worker's pause after every update (``test_update_delay_s``) that lasts only while the
     test needs a slow run (a window to kill or cancel it in): ``settings`` go to the worker,
     ``off()`` ends the pause for every worker started with them, and the rest of their runs
-    go at full speed (the pause file is gone)."""
+    go at full speed (the pause file is gone); ``on()`` starts it again."""
 
-    def __init__(self, tmp_path: Path, delay_s: float) -> None:
+    def __init__(self, tmp_path: Path, delay_s: float, on: bool = True) -> None:
         self.file = tmp_path / f"paced-{uuid.uuid4().hex[:8]}"
-        self.file.touch()
         self.settings = {"test_update_delay_s": delay_s, "test_update_delay_file": self.file}
+        if on:
+            self.on()
+
+    def on(self) -> None:
+        self.file.touch()
 
     def off(self) -> None:
         self.file.unlink(missing_ok=True)

@@ -15,11 +15,10 @@ from __future__ import annotations
 
 import sqlite3
 import threading
-import time
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, round_off, wait_final, wait_until
+from conftest import SMALL_JOB, Pace, round_off, wait_final, wait_until
 from sqlalchemy import text
 from sqlalchemy.exc import OperationalError
 from test_routes import assert_problem
@@ -107,20 +106,23 @@ def test_the_sqlite_queue_heals_after_its_file_loses_its_tables(sqlite_backend, 
 
 
 class _StoreFault:
-    """Makes the job store refuse writes for ``seconds``, from another connection."""
+    """Makes the job store refuse writes, from another connection, until ``end()`` (or
+    ``longest_s``, so that a failing test cannot hang on it)."""
 
-    def __init__(self, backend, seconds: float) -> None:
-        self.backend, self.seconds = backend, seconds
+    def __init__(self, backend, longest_s: float = 120.0) -> None:
+        self.backend, self.longest_s = backend, longest_s
         self.started = threading.Event()
         self.ended = threading.Event()
+        self._end = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def start(self) -> None:
         self._thread.start()
         assert self.started.wait(10)
 
-    def join(self) -> None:
-        self._thread.join(timeout=self.seconds + 30)
+    def end(self) -> None:
+        self._end.set()
+        self._thread.join(timeout=30)
 
     def _run(self) -> None:
         settings = self.backend.settings()
@@ -129,7 +131,7 @@ class _StoreFault:
             conn.isolation_level = None
             conn.execute("BEGIN EXCLUSIVE")  # WAL: readers go on, every writer waits
             self.started.set()
-            time.sleep(self.seconds)
+            self._end.wait(self.longest_s)
             conn.execute("ROLLBACK")
             conn.close()
         else:
@@ -141,7 +143,7 @@ class _StoreFault:
                 conn.execute(f'ALTER DATABASE "{dbname}" SET default_transaction_read_only = on')
                 _drop_sessions(conn, dbname)
                 self.started.set()
-                time.sleep(self.seconds)
+                self._end.wait(self.longest_s)
                 conn.execute(f'ALTER DATABASE "{dbname}" SET default_transaction_read_only = off')
                 # sessions opened during the fault stay read-only: only a reconnect heals them
         self.ended.set()
@@ -156,23 +158,31 @@ def _drop_sessions(conn, dbname: str) -> None:
 
 
 FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
+#: 1 Mc (~30 updates): at 0.2 s a paced update, seconds for the fault to start while the job
+#: runs; the pause ends with the fault (``Pace``) and the rest of the run goes at speed
+FAULT_JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_000}}
+#: what the worker logs when a run's progress write fails and it retries (``store.faults``)
+RETRYING = "store: progress write failed ("
 
 
 def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
     backend, procs, make_client
 ):
     client = make_client(backend.settings(**FAULT_SETTINGS))
-    procs.worker(backend, test_update_delay_s=0.2, **FAULT_SETTINGS)
-    reference = client.post("/jobs", json={**SMALL_JOB, "name": "no fault"}).json()["id"]
+    pace = Pace(procs.tmp_path, 0.2, on=False)
+    procs.worker(backend, **pace.settings, **FAULT_SETTINGS)
+    reference = client.post("/jobs", json={**FAULT_JOB, "name": "no fault"}).json()["id"]
     assert wait_final(client, reference)["status"] == "succeeded", procs.logs()
 
-    victim = client.post("/jobs", json={**SMALL_JOB, "name": "fault"}).json()["id"]
+    pace.on()
+    victim = client.post("/jobs", json={**FAULT_JOB, "name": "fault"}).json()["id"]
     wait_until(
         lambda: client.get(f"/jobs/{victim}").json()["progress"]["updates_done"] >= 2,
         120,
         "the job to be part-way through",
     )
-    fault = _StoreFault(backend, seconds=5.0)
+    retries = procs.logs().count(RETRYING)
+    fault = _StoreFault(backend)
     fault.start()
     degraded = wait_until(
         lambda: (r := client.get("/health")).status_code == 503 and r.json(),
@@ -182,7 +192,16 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
     assert degraded["status"] == "degraded" and degraded["store_writable"] is False
     body = assert_problem(client.post("/jobs", json=SMALL_JOB), 503)
     assert "job store" in body["detail"]
-    fault.join()
+    # the fault lasts until the running job's worker has met it and is retrying (a fixed 5 s
+    # did not check that it had: a worker stalled that long saw no fault)
+    wait_until(
+        lambda: procs.logs().count(RETRYING) > retries,
+        60,
+        "the running job's worker to meet the fault and retry",
+    )
+    assert client.get(f"/jobs/{victim}").json()["status"] == "running"
+    fault.end()
+    pace.off()
     assert fault.ended.is_set()
 
     wait_until(lambda: client.get("/health").status_code == 200, 30, "/health to recover")
