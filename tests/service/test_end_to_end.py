@@ -19,6 +19,7 @@ from conftest import (
     FAST_TIMINGS,
     SMALL_JOB,
     Backend,
+    Pace,
     Processes,
     wait_final,
     wait_until,
@@ -40,20 +41,27 @@ def parse_obj(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(verts), np.array(colours), np.array(faces)
 
 
-#: The pace of the shared worker: the cancel test needs a job that cannot finish before its
-#: cancel lands (``test_cancel_a_running_job_stops_it_and_keeps_what_it_computed``).
+#: The pace of the shared worker while the cancel test runs: it needs a job that cannot
+#: finish before its cancel lands (``test_cancel_a_running_job_stops_it_and_keeps_what_it_``
+#: ``computed``); the other tests run at speed.
 UPDATE_DELAY_S = 0.3
 
 
 @pytest.fixture(scope="module")
-def sqlite_service(tmp_path_factory):
+def sqlite_pace(tmp_path_factory) -> Pace:
+    """The shared worker's pause (``Pace``), off but for the cancel test."""
+    return Pace(tmp_path_factory.mktemp("e2e-pace"), UPDATE_DELAY_S, on=False)
+
+
+@pytest.fixture(scope="module")
+def sqlite_service(tmp_path_factory, sqlite_pace):
     """(backend, processes): one SQLite store and one worker (one process, at ``UPDATE_DELAY_S``
-    per update) that the module's SQLite tests share."""
+    per update while ``sqlite_pace`` is on) that the module's SQLite tests share."""
     tmp = tmp_path_factory.mktemp("e2e")
     backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
     processes = Processes(tmp)
     try:
-        processes.worker(backend, test_update_delay_s=UPDATE_DELAY_S)
+        processes.worker(backend, **sqlite_pace.settings)
         yield backend, processes
     finally:
         processes.close()
@@ -152,12 +160,15 @@ def test_a_job_runs_to_succeeded_and_serves_series_result_and_meshes(served, mak
     assert succeeded_in_metrics(client) == succeeded_before + 1
 
 
-def test_cancel_a_running_job_stops_it_and_keeps_what_it_computed(sqlite_service, make_client):
+def test_cancel_a_running_job_stops_it_and_keeps_what_it_computed(
+    sqlite_service, sqlite_pace, make_client
+):
     # 3 Mc at 0.3 s per update: ~70 updates, so the cancel cannot come too late for a job
     # that has done 2 of them, however slow the machine (no window to land in)
     long_job = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 3_000_000}}
     backend, procs = sqlite_service
     client = make_client(backend.settings())
+    sqlite_pace.on()
     job_id = client.post("/jobs", json=long_job).json()["id"]
     queued_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
     wait_until(
@@ -172,6 +183,7 @@ def test_cancel_a_running_job_stops_it_and_keeps_what_it_computed(sqlite_service
     assert resp.status_code == 202 and resp.json()["cancel_requested"]
     assert client.delete(f"/jobs/{queued_id}").json()["status"] == "cancelled"
     job = wait_final(client, job_id)
+    sqlite_pace.off()
     assert job["status"] == "cancelled", procs.logs()
     progress = job["progress"]
     assert 2 <= progress["updates_done"] < progress["updates_total"]
