@@ -21,6 +21,7 @@ from conftest import (
     FAST_TIMINGS,
     SMALL_JOB,
     Backend,
+    Pace,
     Processes,
     expire_lease,
     round_off,
@@ -35,17 +36,20 @@ def _pid_of(worker: str) -> int:
 
 
 class Paced:
-    """A SQLite store and a worker pool (``hipwear worker``, one process, 0.25 s per update)."""
+    """A SQLite store and a worker pool (``hipwear worker``, one process, 0.25 s per update
+    until the test has killed it: ``pace.off()``)."""
 
     def __init__(self, tmp) -> None:
         self.backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
         self.procs = Processes(tmp)
+        self.pace = Pace(tmp, 0.25, on=False)
         self._pool: subprocess.Popen | None = None
 
     def pool(self) -> subprocess.Popen:
-        """The running pool: started where there is none or an earlier test killed it."""
+        """The running pool, paced: started where there is none or an earlier test killed it."""
+        self.pace.on()
         if self._pool is None or self._pool.poll() is not None:
-            self._pool = self.procs.worker(self.backend, test_update_delay_s=0.25)
+            self._pool = self.procs.worker(self.backend, **self.pace.settings)
         return self._pool
 
 
@@ -78,6 +82,7 @@ def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(paced, make_c
     assert job["progress"]["cycles_done"] < 300000
     os.kill(_pid_of(job["worker"]), signal.SIGKILL)
     wait_dead(_pid_of(job["worker"]))
+    paced.pace.off()  # the resume and the reference at speed
     # the killed attempt writes no more and, without a reaper pass, nobody takes the job over
     at_kill = client.get(f"/jobs/{victim}").json()
     assert at_kill["attempts"] == 1 and at_kill["worker"] == job["worker"]
@@ -151,6 +156,7 @@ def test_reaper_cancels_a_stale_job_that_was_asked_to_cancel(paced, make_client)
     os.killpg(pool.pid, signal.SIGKILL)  # the whole pool dies: nobody can stop it
     pool.wait(timeout=30)
     wait_dead(_pid_of(job["worker"]))
+    paced.pace.off()
     client.delete(f"/jobs/{job_id}")
     assert client.get(f"/jobs/{job_id}").json()["status"] == "running"
     expire_lease(client.app.state.store, job_id)
