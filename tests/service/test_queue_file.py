@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import SMALL_JOB, free_port, wait_final, wait_until
+from conftest import SMALL_JOB, Pace, free_port, wait_final, wait_until
 
 from hipwear.service.queue import JobQueue, Reaper, unusable_reason
 
@@ -192,7 +192,8 @@ def test_a_truncated_queue_under_a_running_service_loses_no_job(sqlite_backend, 
     import httpx
 
     port = free_port()
-    env = sqlite_backend.env(queue_reconcile_s=2.0, test_update_delay_s=0.3)
+    pace = Pace(tmp_path, 0.3)  # the first job slow, until it has run through the truncation
+    env = sqlite_backend.env(queue_reconcile_s=2.0, **pace.settings)
     server = procs.start(["serve", "--port", str(port)], env, "serve")
     url = f"http://127.0.0.1:{port}"
     http = httpx.Client(base_url=url, timeout=30)
@@ -204,6 +205,7 @@ def test_a_truncated_queue_under_a_running_service_loses_no_job(sqlite_backend, 
     t0 = time.monotonic()
     for job_id in ids:
         job = wait_final(http, job_id, timeout_s=240)
+        pace.off()  # the other three at speed
         assert job["status"] == "succeeded", procs.logs()
         assert job["attempts"] == 1
     healed_in = time.monotonic() - t0

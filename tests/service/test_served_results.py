@@ -17,7 +17,7 @@ import signal
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, expire_lease, round_off, wait_dead, wait_final, wait_until
+from conftest import SMALL_JOB, Pace, expire_lease, round_off, wait_dead, wait_final, wait_until
 
 SCHEDULE = {"cycles": 300_000, "update_interval_cycles": 100_000, "time_points_per_cycle": 8}
 TABLE_WITH_ABDUCTION = {
@@ -173,7 +173,8 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
     the first worker's next write is refused and it walks away; the thief hands the job back,
     and the job then finishes from the checkpoint with the numbers of an uninterrupted run."""
     client = make_client(sqlite_backend.settings(), reaper=True)
-    procs.worker(sqlite_backend, test_update_delay_s=0.3)
+    pace = Pace(procs.tmp_path, 0.3)  # until the first worker has walked away
+    procs.worker(sqlite_backend, **pace.settings)
     store = client.app.state.store
     job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
     first = wait_until(
@@ -204,6 +205,7 @@ def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
         60,
         "the first worker to walk away from its lost lease",
     )
+    pace.off()  # the resumed run and the reference at speed
     held = client.get(f"/jobs/{job_id}").json()
     assert held["worker"] == "thief:1" and held["status"] == "running"
     assert held["progress"]["updates_done"] >= first["progress"]["updates_done"]
