@@ -21,7 +21,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from conftest import ROOT, SMALL_JOB, free_port, wait_until
+from conftest import ROOT, SMALL_JOB, Pace, free_port, wait_dead, wait_until
 
 SLOW_JOB = {**SMALL_JOB, "name": "slow"}
 
@@ -60,10 +60,16 @@ def _alive(pids: set[int]) -> set[int]:
     return alive
 
 
-def _serve(procs, backend, port: int, *extra: str, **settings):
+def _pace(procs) -> Pace:
+    """The 0.3 s pause per update of the jobs that ``serve`` runs, on until ``off()``: only
+    for a job that must be part-way through when the test stops or kills something."""
+    return Pace(procs.tmp_path, 0.3)
+
+
+def _serve(procs, backend, port: int, pace: Pace, *extra: str, **settings):
     # a lease far longer than any stall of a loaded 2-core machine: every hand-back these tests
     # count must come from the code under test, never from a lease that ran out meanwhile
-    env = backend.env(test_update_delay_s=0.3, **{"lease_s": 20.0, **settings})
+    env = backend.env(**pace.settings, **{"lease_s": 20.0, **settings})
     return procs.start(["serve", "--port", str(port), *extra], env, "serve")
 
 
@@ -79,10 +85,10 @@ def _up(client: httpx.Client) -> bool:
     return bool(health["workers"])
 
 
-def _serve_a_running_job(procs, backend) -> tuple[subprocess.Popen, httpx.Client, str]:
+def _serve_a_running_job(procs, backend, pace) -> tuple[subprocess.Popen, httpx.Client, str]:
     """A ``serve`` with a slow job part-way through: (the serve process, a client, job id)."""
     port = free_port()
-    serve = _serve(procs, backend, port)
+    serve = _serve(procs, backend, port, pace)
     client = _client(port)
     wait_until(lambda: _up(client), 120, "serve and its worker to come up")
     job_id = client.post("/jobs", json=SLOW_JOB).json()["id"]
@@ -97,7 +103,8 @@ def _running(client: httpx.Client, job_id: str, updates: int = 2) -> dict | None
 
 
 def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backend, procs):
-    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend)
+    pace = _pace(procs)
+    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend, pace)
     tree = _children(serve.pid)
     assert len(tree) >= 2  # the worker consumer and its forked worker process
 
@@ -114,7 +121,8 @@ def test_sigterm_to_serve_hands_the_job_back_and_leaves_no_process(sqlite_backen
     assert store.load_checkpoint(job_id) is not None
     store.dispose()
 
-    serve = _serve(procs, sqlite_backend, client.base_url.port)
+    pace.off()  # the resumed run at speed
+    serve = _serve(procs, sqlite_backend, client.base_url.port, pace)
     wait_until(lambda: _up(client), 120, "serve to come up again")
     done = wait_until(
         lambda: (j := client.get(f"/jobs/{job_id}").json())["status"] == "succeeded" and j,
@@ -228,13 +236,18 @@ def test_serve_restarts_a_worker_pool_that_died_and_kill_9_takes_the_new_pool_wi
     killed under a running job is restarted and the job completes; then, with a second job
     part-way through on the restarted pool, kill -9 of ``serve`` takes every process below it
     with it (no orphan keeps taking jobs)."""
-    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend)
+    pace = _pace(procs)
+    serve, client, job_id = _serve_a_running_job(procs, sqlite_backend, pace)
     (pool,) = [
         p
         for p in _children(serve.pid)
         if serve.pid == _ppid(p) and b"worker" in Path(f"/proc/{p}/cmdline").read_bytes()
     ]
+    forked = _children(pool)
     os.kill(pool, signal.SIGKILL)
+    for pid in forked:
+        wait_dead(pid)
+    pace.off()  # the pool's worker is gone: the resumed run at speed
     done = wait_until(
         lambda: (j := client.get(f"/jobs/{job_id}").json())["status"] == "succeeded" and j,
         240,
@@ -244,6 +257,7 @@ def test_serve_restarts_a_worker_pool_that_died_and_kill_9_takes_the_new_pool_wi
     assert pool not in _children(serve.pid)
 
     # kill -9 of serve with a job running on the restarted pool
+    pace.on()
     second = client.post("/jobs", json=SLOW_JOB).json()["id"]
     wait_until(lambda: _running(client, second), 120, "the second job to be part-way through")
     tree = _children(serve.pid)
