@@ -13,6 +13,7 @@ import subprocess
 import sys
 import uuid
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
@@ -144,6 +145,14 @@ def sqlite_backend(tmp_path: Path) -> Backend:
 
 @pytest.fixture
 def redis_pg_backend(tmp_path: Path) -> Iterator[Backend]:
+    with redis_pg_backend_in(tmp_path) as backend:
+        yield backend
+
+
+@contextmanager
+def redis_pg_backend_in(tmp_path: Path) -> Iterator[Backend]:
+    """A Redis queue and a PostgreSQL database of their own (``redis_pg_backend``, for a
+    fixture of a wider scope), removed at the end; the test skips where either is missing."""
     for reason in (_redis_reason(), _pg_reason()):
         if reason:
             pytest.skip(reason)

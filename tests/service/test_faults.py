@@ -9,16 +9,33 @@
   fresh connection pool instead of failing, and finishes with the same numbers as a run that
   saw no fault (rtol 1e-9, the resume tolerance); a submit meanwhile gets 503 + Retry-After.
 - A job's ``error`` never carries SQL, parameters or the lease token.
+
+The lost-messages and store-fault tests of one backend share its store, queue and one worker
+(``shared``): each worker start is ~5-15 CPU-s of imports, Taichi's start and the kernels'
+front end (docs/tests.md). Each reads only the jobs it made; the lost-messages test needs no
+worker until its messages are dropped and requeued, so it stops one an earlier test left.
 """
 
 from __future__ import annotations
 
 import sqlite3
+import subprocess
 import threading
+from contextlib import ExitStack
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, Pace, round_off, wait_final, wait_until
+from conftest import (
+    FAST_TIMINGS,
+    SMALL_JOB,
+    Backend,
+    Pace,
+    Processes,
+    redis_pg_backend_in,
+    round_off,
+    wait_final,
+    wait_until,
+)
 from sqlalchemy import text
 from sqlalchemy.exc import OperationalError
 from test_routes import assert_problem
@@ -44,7 +61,44 @@ def _drop_queue_messages(backend) -> int:
     return n
 
 
-def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, procs, make_client):
+FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
+
+
+class Shared:
+    """A backend and one worker on it (``FAULT_SETTINGS``, paced while ``pace`` is on)."""
+
+    def __init__(self, backend: Backend, tmp) -> None:
+        self.backend = backend
+        self.procs = Processes(tmp)
+        self.pace = Pace(tmp, 0.2, on=False)
+        self._worker: subprocess.Popen | None = None
+
+    def start_worker(self) -> None:
+        """The worker: started where none runs."""
+        if self._worker is None or self._worker.poll() is not None:
+            self._worker = self.procs.worker(self.backend, **self.pace.settings, **FAULT_SETTINGS)
+
+    def stop_worker(self) -> None:
+        if self._worker is not None:
+            self.procs.kill(self._worker)
+
+
+@pytest.fixture(scope="module", params=["sqlite", "redis+postgres"])
+def shared(request, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp(f"faults-{request.param.replace('+', '-')}")
+    with ExitStack() as stack:
+        if request.param == "sqlite":
+            backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
+        else:
+            backend = stack.enter_context(redis_pg_backend_in(tmp))
+        service = Shared(backend, tmp)
+        stack.callback(service.procs.close)  # before the backend is removed
+        yield service
+
+
+def test_lost_queue_messages_are_found_requeued_reported_and_run_once(shared, make_client):
+    backend, procs = shared.backend, shared.procs
+    shared.stop_worker()  # none may take the jobs before their messages are lost
     client = make_client(backend.settings(**RECONCILE))
     ids = [client.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(6)]
     assert client.get("/metrics").text.count("hipwear_queue_depth 6") == 1
@@ -63,7 +117,7 @@ def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, p
 
     # a duplicate message (a generous reaper, or reconciliation racing a dequeue) is harmless
     client.app.state.queue.submit(ids[:3], client.app.state.store)
-    procs.worker(backend, **RECONCILE)
+    shared.start_worker()
     for job_id in ids:
         job = wait_final(client, job_id)
         assert job["status"] == "succeeded", procs.logs()
@@ -157,7 +211,6 @@ def _drop_sessions(conn, dbname: str) -> None:
     )
 
 
-FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
 #: 1 Mc (~30 updates): at 0.2 s a paced update, seconds for the fault to start while the job
 #: runs; the pause ends with the fault (``Pace``) and the rest of the run goes at speed
 FAULT_JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_000}}
@@ -165,12 +218,21 @@ FAULT_JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_
 RETRYING = "store: progress write failed ("
 
 
-def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
-    backend, procs, make_client
-):
+def _retries(procs) -> int:
+    """How often the worker has logged ``RETRYING`` (in its whole log: ``procs.logs()`` is
+    each log's tail)."""
+    return sum(p.read_text(errors="replace").count(RETRYING) for p in procs.tmp_path.glob("*.log"))
+
+
+def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(shared, make_client):
+    backend, procs, pace = shared.backend, shared.procs, shared.pace
+    from hipwear.service.store import _stores
+
+    url = backend.settings().store_url
+    for key in [k for k in _stores if k[1] == url]:  # an earlier test's, with its busy timeout
+        _stores.pop(key).dispose()
     client = make_client(backend.settings(**FAULT_SETTINGS))
-    pace = Pace(procs.tmp_path, 0.2, on=False)
-    procs.worker(backend, **pace.settings, **FAULT_SETTINGS)
+    shared.start_worker()
     reference = client.post("/jobs", json={**FAULT_JOB, "name": "no fault"}).json()["id"]
     assert wait_final(client, reference)["status"] == "succeeded", procs.logs()
 
@@ -181,7 +243,7 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
         120,
         "the job to be part-way through",
     )
-    retries = procs.logs().count(RETRYING)
+    retries = _retries(procs)
     fault = _StoreFault(backend)
     fault.start()
     degraded = wait_until(
@@ -195,7 +257,7 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
     # the fault lasts until the running job's worker has met it and is retrying (a fixed 5 s
     # did not check that it had: a worker stalled that long saw no fault)
     wait_until(
-        lambda: procs.logs().count(RETRYING) > retries,
+        lambda: _retries(procs) > retries,
         60,
         "the running job's worker to meet the fault and retry",
     )
