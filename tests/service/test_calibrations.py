@@ -1,13 +1,21 @@
 """``/calibrations``: the example calibrates through the service (a real worker process), with
 progress, result, plots and the material set; bad data answer 422 naming the row and the
-column before anything is queued; a calibration can be cancelled."""
+column before anything is queued; a calibration can be cancelled.
+
+The two tests that run calibrations share one SQLite store and one worker (``served``: each
+worker start is ~5-15 CPU-s of imports, Taichi's start and the kernels' front end,
+docs/tests.md); each reads only the calibrations it made. The others keep stores of their own
+(they count every job of theirs).
+"""
 
 from __future__ import annotations
 
 import json
+import subprocess
 from pathlib import Path
 
-from conftest import wait_until
+import pytest
+from conftest import FAST_TIMINGS, Backend, Pace, Processes, wait_until
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "calibration"
 COARSE = {"mesh": {"bearing_nodes": 300}, "schedule": {"time_points_per_cycle": 8}}
@@ -33,8 +41,33 @@ def _final(client, cid: str, timeout_s: float = 240.0) -> dict:
     return wait_until(done, timeout_s, f"calibration {cid} to finish")
 
 
-def test_the_example_calibrates_through_the_service(sqlite_backend, procs, make_client):
-    procs.worker(sqlite_backend)
+class Served:
+    """A SQLite store and one worker (paced at 0.5 s a model batch while ``pace`` is on)."""
+
+    def __init__(self, tmp) -> None:
+        self.backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
+        self.procs = Processes(tmp)
+        self.pace = Pace(tmp, 0.5, on=False)
+        self._worker: subprocess.Popen | None = None
+
+    def start_worker(self) -> None:
+        """The worker: started where none runs (its consumer restarts a killed process)."""
+        if self._worker is None or self._worker.poll() is not None:
+            self._worker = self.procs.worker(self.backend, **self.pace.settings)
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    service = Served(tmp_path_factory.mktemp("calibrations"))
+    try:
+        yield service
+    finally:
+        service.procs.close()
+
+
+def test_the_example_calibrates_through_the_service(served, make_client):
+    served.start_worker()
+    procs, sqlite_backend = served.procs, served.backend
     client = make_client(sqlite_backend.settings())
     r = client.post("/calibrations", json=_body())
     assert r.status_code == 202, r.text
@@ -78,9 +111,7 @@ def test_a_queued_calibration_is_cancelled(sqlite_backend, make_client):
     assert client.get("/calibrations/0123456789abcdef0123456789abcdef").status_code == 404
 
 
-def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(
-    sqlite_backend, procs, make_client
-):
+def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(served, make_client):
     """The worker is killed (SIGKILL) after a few model batches; the reaper re-queues the job
     and the next attempt starts from the checkpoint the killed one stored: it runs only the
     model runs that checkpoint lacks (its runs + the checkpoint's = the uninterrupted run's),
@@ -88,13 +119,14 @@ def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(
     import os
     import signal
 
-    from conftest import Pace, expire_lease, wait_dead
+    from conftest import expire_lease, wait_dead
 
     from hipwear.calibration import checkpoint_cache
     from hipwear.service.queue import reap_once
 
-    pace = Pace(procs.tmp_path, 0.5)  # slow until the kill; the resume and reference at speed
-    procs.worker(sqlite_backend, **pace.settings)
+    procs, sqlite_backend, pace = served.procs, served.backend, served.pace
+    pace.on()  # slow until the kill; the resume and the reference at speed
+    served.start_worker()
     settings = sqlite_backend.settings()
     client = make_client(settings, reaper=False)
     store = client.app.state.store
