@@ -61,21 +61,33 @@ FAILING = {
 
 
 @pytest.fixture(scope="module")
-def served(tmp_path_factory, request):
-    """Every spec of SPECS, and FAILING, run by one worker through one API (one worker start
-    for the module, not one per test): name -> (job, result, status code of GET result)."""
+def service(tmp_path_factory):
+    """(backend, processes, pace): the module's SQLite store and its one worker (paced while
+    ``pace`` is on)."""
     from conftest import FAST_TIMINGS, Backend, Processes
-    from fastapi.testclient import TestClient
-
-    from hipwear.service.main import create_app
 
     tmp = tmp_path_factory.mktemp("served")
     backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
     procs = Processes(tmp)
-    client = TestClient(create_app(backend.settings()), base_url="http://127.0.0.1")
-    client.__enter__()
+    pace = Pace(tmp, 0.3, on=False)
     try:
-        procs.worker(backend)
+        procs.worker(backend, **pace.settings)
+        yield backend, procs, pace
+    finally:
+        procs.close()
+
+
+@pytest.fixture(scope="module")
+def served(service):
+    """Every spec of SPECS, and FAILING, run by the module's worker through one API (one
+    worker start for the module, not one per test): name -> (job, result, status code of GET
+    result). The API is closed after (its reaper would run beside a later test's)."""
+    from fastapi.testclient import TestClient
+
+    from hipwear.service.main import create_app
+
+    backend, _, _ = service
+    with TestClient(create_app(backend.settings()), base_url="http://127.0.0.1") as client:
         specs = {**SPECS, "failing": FAILING}
         ids = {name: client.post("/jobs", json=spec).json()["id"] for name, spec in specs.items()}
         out = {}
@@ -83,10 +95,7 @@ def served(tmp_path_factory, request):
             job = wait_final(client, job_id, timeout_s=300)
             got = client.get(f"/jobs/{job_id}/result")
             out[name] = (job, got.json() if got.status_code == 200 else None, got.status_code)
-        yield out
-    finally:
-        client.__exit__(None, None, None)
-        procs.close()
+    return out
 
 
 @pytest.mark.parametrize("name", list(SPECS))
@@ -166,15 +175,14 @@ def test_a_job_whose_worker_keeps_dying_is_failed_after_max_attempts(
     assert job["attempts"] == 2
 
 
-def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(
-    sqlite_backend, procs, make_client
-):
+def test_a_worker_whose_lease_was_taken_over_cannot_write_to_the_job(service, make_client):
     """Fencing: the test takes the lease the way a second worker would (claim after expiry),
     the first worker's next write is refused and it walks away; the thief hands the job back,
-    and the job then finishes from the checkpoint with the numbers of an uninterrupted run."""
+    and the job then finishes from the checkpoint with the numbers of an uninterrupted run.
+    On the module's worker (its log's tail has one walk-away line: this test's)."""
+    sqlite_backend, procs, pace = service
     client = make_client(sqlite_backend.settings(), reaper=True)
-    pace = Pace(procs.tmp_path, 0.3)  # until the first worker has walked away
-    procs.worker(sqlite_backend, **pace.settings)
+    pace.on()  # until the first worker has walked away
     store = client.app.state.store
     job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]
     first = wait_until(
