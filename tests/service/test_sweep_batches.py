@@ -61,14 +61,15 @@ def test_sweep_points_run_in_batches_once_each_a_cancel_stops_one_and_a_kill_res
 
     def cancel_landed():
         """The victim left its batch: its batch mates went 2 updates past it (a batch's points
-        advance together), or it is cancelled already."""
-        jobs = [client.get(f"/jobs/{job_id}").json() for job_id in ids]
-        (cancelled,) = [j for j in jobs if j["id"] == victim]
+        advance together), or it is cancelled already. The victim is read after its mates, so
+        a stall between the reads cannot make the mates look ahead."""
+        mates = [client.get(f"/jobs/{job_id}").json() for job_id in ids if job_id != victim]
+        cancelled = client.get(f"/jobs/{victim}").json()
         done = cancelled["progress"]["updates_done"]
         return cancelled["status"] == "cancelled" or any(
             j["worker"] == running[0]["worker"] and j["progress"]["updates_done"] >= done + 2
-            for j in jobs
-            if j["id"] != victim and j["status"] == "running"
+            for j in mates
+            if j["status"] == "running"
         )
 
     wait_until(cancel_landed, 120, "the cancelled point to leave its batch")
