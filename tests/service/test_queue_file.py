@@ -185,22 +185,68 @@ def test_the_reconciler_outlives_every_fault_and_health_reports_it(sqlite_backen
         reaper.stop()
 
 
-def test_a_truncated_queue_under_a_running_service_loses_no_job(sqlite_backend, procs, tmp_path):
+class DamagedServe:
+    """One ``serve`` started on a queue file of random bytes (its SQLite store and worker; a
+    2 s reconciliation; the jobs paced while ``pace`` is on), shared by the two ``serve``
+    tests of the module: each start is an API, a worker consumer and its forked worker with
+    Taichi's start and the kernels' front end (~10-15 CPU-s, docs/tests.md)."""
+
+    def __init__(self, tmp: Path) -> None:
+        import httpx
+        from conftest import FAST_TIMINGS, Backend, Processes
+
+        self.backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
+        self.procs = Processes(tmp)
+        self.pace = Pace(tmp, 0.3, on=False)
+        self.queue_file = self.backend.settings().queue_file
+        self.queue_file.parent.mkdir(parents=True)
+        self.random_bytes = os.urandom(64)
+        self.queue_file.write_bytes(self.random_bytes)
+        port = free_port()
+        env = self.backend.env(queue_reconcile_s=2.0, **self.pace.settings)
+        self.server = self.procs.start(["serve", "--port", str(port)], env, "serve")
+        self.http = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30)
+        wait_until(lambda: _status(self.http) == 200, 120, "serve to answer")
+
+    def log(self) -> str:
+        """Every line of the processes' logs (``procs.logs()`` is each log's tail)."""
+        return "".join(p.read_text(errors="replace") for p in self.procs.tmp_path.glob("*.log"))
+
+
+@pytest.fixture(scope="module")
+def damaged_serve(tmp_path_factory):
+    service = DamagedServe(tmp_path_factory.mktemp("damaged-serve"))
+    try:
+        yield service
+    finally:
+        service.http.close()
+        service.procs.close()
+
+
+def test_serve_starts_on_a_queue_file_of_random_bytes(damaged_serve):
+    """A restart on a damaged file exited 1 ('file is not a database'); now it heals and runs.
+    (On the module's ``serve``, which a later test's truncation may have healed again: the
+    random file is the one aside with its bytes.)"""
+    http, procs = damaged_serve.http, damaged_serve.procs
+    job = wait_final(http, http.post("/jobs", json=SMALL_JOB).json()["id"], timeout_s=240)
+    assert job["status"] == "succeeded", procs.logs()
+    aside = [p.read_bytes() for p in _aside(damaged_serve.queue_file)]
+    assert aside.count(damaged_serve.random_bytes) == 1, aside  # moved aside, as it was found
+
+
+def test_a_truncated_queue_under_a_running_service_loses_no_job(damaged_serve):
     """The scenario of the issue, end to end: ``serve`` with a job running (slowed by the test
     delay) and three queued; the queue file truncated to 0 bytes. Every job must run once to
-    the end, /health must say what happened, and descriptors on the file stay few."""
-    import httpx
-
-    port = free_port()
-    pace = Pace(tmp_path, 0.3)  # the first job slow, until it has run through the truncation
-    env = sqlite_backend.env(queue_reconcile_s=2.0, **pace.settings)
-    server = procs.start(["serve", "--port", str(port)], env, "serve")
-    url = f"http://127.0.0.1:{port}"
-    http = httpx.Client(base_url=url, timeout=30)
-    wait_until(lambda: _status(http) == 200, 120, "serve to answer")
+    the end, /health must say what happened, and descriptors on the file stay few. (On the
+    module's ``serve``, whose start healed a file of random bytes: the counts are compared with
+    those before the truncation.)"""
+    http, procs, pace = damaged_serve.http, damaged_serve.procs, damaged_serve.pace
+    queue_file = damaged_serve.queue_file
+    drift = http.get("/health").json()["queue_drift"]
+    aside, moved = len(_aside(queue_file)), damaged_serve.log().count("moved aside to")
+    pace.on()  # the first job slow, until it has run through the truncation
     ids = [http.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(4)]
     wait_until(lambda: http.get(f"/jobs/{ids[0]}").json()["status"] == "running", 120, "a run")
-    queue_file = sqlite_backend.settings().queue_file
     os.truncate(queue_file, 0)
     t0 = time.monotonic()
     for job_id in ids:
@@ -211,29 +257,11 @@ def test_a_truncated_queue_under_a_running_service_loses_no_job(sqlite_backend, 
     healed_in = time.monotonic() - t0
     health = http.get("/health").json()
     assert health["status"] == "ok" and health["queue"] is True
-    assert health["queue_drift"]["queue_files_rebuilt"] >= 1
-    assert health["queue_drift"]["requeued_total"] >= 1
-    assert len(_aside(queue_file)) >= 1
-    assert "moved aside to" in procs.logs()
-    assert _fds_on(queue_file, server.pid) <= 4, healed_in
-    http.close()
-
-
-def test_serve_starts_on_a_queue_file_of_random_bytes(sqlite_backend, procs):
-    """A restart on a damaged file exited 1 ('file is not a database'); now it heals and runs."""
-    import httpx
-
-    settings = sqlite_backend.settings()
-    settings.data_dir.mkdir(parents=True)
-    settings.queue_file.write_bytes(os.urandom(64))
-    port = free_port()
-    procs.start(["serve", "--port", str(port)], sqlite_backend.env(), "serve")
-    http = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30)
-    wait_until(lambda: _status(http) == 200, 120, "serve to answer")
-    job = wait_final(http, http.post("/jobs", json=SMALL_JOB).json()["id"], timeout_s=240)
-    assert job["status"] == "succeeded", procs.logs()
-    assert len(_aside(settings.queue_file)) == 1
-    http.close()
+    assert health["queue_drift"]["queue_files_rebuilt"] >= drift["queue_files_rebuilt"] + 1
+    assert health["queue_drift"]["requeued_total"] >= drift["requeued_total"] + 1
+    assert len(_aside(queue_file)) >= aside + 1
+    assert damaged_serve.log().count("moved aside to") >= moved + 1
+    assert _fds_on(queue_file, damaged_serve.server.pid) <= 4, healed_in
 
 
 def _status(http) -> int | None:
