@@ -13,6 +13,7 @@ import subprocess
 import sys
 import uuid
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
@@ -41,6 +42,25 @@ FAST_TIMINGS = {
     "reaper_interval_s": 0.3,
     "worker_poll_s": 0.05,
 }
+
+
+class Pace:
+    """A worker's pause after every update (``test_update_delay_s``) that lasts only while the
+    test needs a slow run (a window to kill or cancel it in): ``settings`` go to the worker,
+    ``off()`` ends the pause for every worker started with them, and the rest of their runs
+    go at full speed (the pause file is gone); ``on()`` starts it again."""
+
+    def __init__(self, tmp_path: Path, delay_s: float, on: bool = True) -> None:
+        self.file = tmp_path / f"paced-{uuid.uuid4().hex[:8]}"
+        self.settings = {"test_update_delay_s": delay_s, "test_update_delay_file": self.file}
+        if on:
+            self.on()
+
+    def on(self) -> None:
+        self.file.touch()
+
+    def off(self) -> None:
+        self.file.unlink(missing_ok=True)
 
 
 def wait_dead(pid: int, timeout_s: float = 30.0) -> None:
@@ -125,6 +145,14 @@ def sqlite_backend(tmp_path: Path) -> Backend:
 
 @pytest.fixture
 def redis_pg_backend(tmp_path: Path) -> Iterator[Backend]:
+    with redis_pg_backend_in(tmp_path) as backend:
+        yield backend
+
+
+@contextmanager
+def redis_pg_backend_in(tmp_path: Path) -> Iterator[Backend]:
+    """A Redis queue and a PostgreSQL database of their own (``redis_pg_backend``, for a
+    fixture of a wider scope), removed at the end; the test skips where either is missing."""
     for reason in (_redis_reason(), _pg_reason()):
         if reason:
             pytest.skip(reason)

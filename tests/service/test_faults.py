@@ -9,17 +9,33 @@
   fresh connection pool instead of failing, and finishes with the same numbers as a run that
   saw no fault (rtol 1e-9, the resume tolerance); a submit meanwhile gets 503 + Retry-After.
 - A job's ``error`` never carries SQL, parameters or the lease token.
+
+The lost-messages and store-fault tests of one backend share its store, queue and one worker
+(``shared``): each worker start is ~5-15 CPU-s of imports, Taichi's start and the kernels'
+front end (docs/tests.md). Each reads only the jobs it made; the lost-messages test needs no
+worker until its messages are dropped and requeued, so it stops one an earlier test left.
 """
 
 from __future__ import annotations
 
 import sqlite3
+import subprocess
 import threading
-import time
+from contextlib import ExitStack
 
 import numpy as np
 import pytest
-from conftest import SMALL_JOB, round_off, wait_final, wait_until
+from conftest import (
+    FAST_TIMINGS,
+    SMALL_JOB,
+    Backend,
+    Pace,
+    Processes,
+    redis_pg_backend_in,
+    round_off,
+    wait_final,
+    wait_until,
+)
 from sqlalchemy import text
 from sqlalchemy.exc import OperationalError
 from test_routes import assert_problem
@@ -45,7 +61,44 @@ def _drop_queue_messages(backend) -> int:
     return n
 
 
-def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, procs, make_client):
+FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
+
+
+class Shared:
+    """A backend and one worker on it (``FAULT_SETTINGS``, paced while ``pace`` is on)."""
+
+    def __init__(self, backend: Backend, tmp) -> None:
+        self.backend = backend
+        self.procs = Processes(tmp)
+        self.pace = Pace(tmp, 0.2, on=False)
+        self._worker: subprocess.Popen | None = None
+
+    def start_worker(self) -> None:
+        """The worker: started where none runs."""
+        if self._worker is None or self._worker.poll() is not None:
+            self._worker = self.procs.worker(self.backend, **self.pace.settings, **FAULT_SETTINGS)
+
+    def stop_worker(self) -> None:
+        if self._worker is not None:
+            self.procs.kill(self._worker)
+
+
+@pytest.fixture(scope="module", params=["sqlite", "redis+postgres"])
+def shared(request, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp(f"faults-{request.param.replace('+', '-')}")
+    with ExitStack() as stack:
+        if request.param == "sqlite":
+            backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
+        else:
+            backend = stack.enter_context(redis_pg_backend_in(tmp))
+        service = Shared(backend, tmp)
+        stack.callback(service.procs.close)  # before the backend is removed
+        yield service
+
+
+def test_lost_queue_messages_are_found_requeued_reported_and_run_once(shared, make_client):
+    backend, procs = shared.backend, shared.procs
+    shared.stop_worker()  # none may take the jobs before their messages are lost
     client = make_client(backend.settings(**RECONCILE))
     ids = [client.post("/jobs", json=SMALL_JOB).json()["id"] for _ in range(6)]
     assert client.get("/metrics").text.count("hipwear_queue_depth 6") == 1
@@ -64,7 +117,7 @@ def test_lost_queue_messages_are_found_requeued_reported_and_run_once(backend, p
 
     # a duplicate message (a generous reaper, or reconciliation racing a dequeue) is harmless
     client.app.state.queue.submit(ids[:3], client.app.state.store)
-    procs.worker(backend, **RECONCILE)
+    shared.start_worker()
     for job_id in ids:
         job = wait_final(client, job_id)
         assert job["status"] == "succeeded", procs.logs()
@@ -107,20 +160,23 @@ def test_the_sqlite_queue_heals_after_its_file_loses_its_tables(sqlite_backend, 
 
 
 class _StoreFault:
-    """Makes the job store refuse writes for ``seconds``, from another connection."""
+    """Makes the job store refuse writes, from another connection, until ``end()`` (or
+    ``longest_s``, so that a failing test cannot hang on it)."""
 
-    def __init__(self, backend, seconds: float) -> None:
-        self.backend, self.seconds = backend, seconds
+    def __init__(self, backend, longest_s: float = 120.0) -> None:
+        self.backend, self.longest_s = backend, longest_s
         self.started = threading.Event()
         self.ended = threading.Event()
+        self._end = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def start(self) -> None:
         self._thread.start()
         assert self.started.wait(10)
 
-    def join(self) -> None:
-        self._thread.join(timeout=self.seconds + 30)
+    def end(self) -> None:
+        self._end.set()
+        self._thread.join(timeout=30)
 
     def _run(self) -> None:
         settings = self.backend.settings()
@@ -129,7 +185,7 @@ class _StoreFault:
             conn.isolation_level = None
             conn.execute("BEGIN EXCLUSIVE")  # WAL: readers go on, every writer waits
             self.started.set()
-            time.sleep(self.seconds)
+            self._end.wait(self.longest_s)
             conn.execute("ROLLBACK")
             conn.close()
         else:
@@ -141,7 +197,7 @@ class _StoreFault:
                 conn.execute(f'ALTER DATABASE "{dbname}" SET default_transaction_read_only = on')
                 _drop_sessions(conn, dbname)
                 self.started.set()
-                time.sleep(self.seconds)
+                self._end.wait(self.longest_s)
                 conn.execute(f'ALTER DATABASE "{dbname}" SET default_transaction_read_only = off')
                 # sessions opened during the fault stay read-only: only a reconnect heals them
         self.ended.set()
@@ -155,24 +211,40 @@ def _drop_sessions(conn, dbname: str) -> None:
     )
 
 
-FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
+#: 1 Mc (~30 updates): at 0.2 s a paced update, seconds for the fault to start while the job
+#: runs; the pause ends with the fault (``Pace``) and the rest of the run goes at speed
+FAULT_JOB = {**SMALL_JOB, "schedule": {**SMALL_JOB["schedule"], "cycles": 1_000_000}}
+#: what the worker logs when a run's progress write fails and it retries (``store.faults``)
+RETRYING = "store: progress write failed ("
 
 
-def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
-    backend, procs, make_client
-):
+def _retries(procs) -> int:
+    """How often the worker has logged ``RETRYING`` (in its whole log: ``procs.logs()`` is
+    each log's tail)."""
+    return sum(p.read_text(errors="replace").count(RETRYING) for p in procs.tmp_path.glob("*.log"))
+
+
+def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(shared, make_client):
+    backend, procs, pace = shared.backend, shared.procs, shared.pace
+    from hipwear.service.store import _stores
+
+    url = backend.settings().store_url
+    for key in [k for k in _stores if k[1] == url]:  # an earlier test's, with its busy timeout
+        _stores.pop(key).dispose()
     client = make_client(backend.settings(**FAULT_SETTINGS))
-    procs.worker(backend, test_update_delay_s=0.2, **FAULT_SETTINGS)
-    reference = client.post("/jobs", json={**SMALL_JOB, "name": "no fault"}).json()["id"]
+    shared.start_worker()
+    reference = client.post("/jobs", json={**FAULT_JOB, "name": "no fault"}).json()["id"]
     assert wait_final(client, reference)["status"] == "succeeded", procs.logs()
 
-    victim = client.post("/jobs", json={**SMALL_JOB, "name": "fault"}).json()["id"]
+    pace.on()
+    victim = client.post("/jobs", json={**FAULT_JOB, "name": "fault"}).json()["id"]
     wait_until(
         lambda: client.get(f"/jobs/{victim}").json()["progress"]["updates_done"] >= 2,
         120,
         "the job to be part-way through",
     )
-    fault = _StoreFault(backend, seconds=5.0)
+    retries = _retries(procs)
+    fault = _StoreFault(backend)
     fault.start()
     degraded = wait_until(
         lambda: (r := client.get("/health")).status_code == 503 and r.json(),
@@ -182,7 +254,16 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(
     assert degraded["status"] == "degraded" and degraded["store_writable"] is False
     body = assert_problem(client.post("/jobs", json=SMALL_JOB), 503)
     assert "job store" in body["detail"]
-    fault.join()
+    # the fault lasts until the running job's worker has met it and is retrying (a fixed 5 s
+    # did not check that it had: a worker stalled that long saw no fault)
+    wait_until(
+        lambda: _retries(procs) > retries,
+        60,
+        "the running job's worker to meet the fault and retry",
+    )
+    assert client.get(f"/jobs/{victim}").json()["status"] == "running"
+    fault.end()
+    pace.off()
     assert fault.ended.is_set()
 
     wait_until(lambda: client.get("/health").status_code == 200, 30, "/health to recover")
