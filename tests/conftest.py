@@ -45,25 +45,28 @@ def pytest_addoption(parser):
 #: many short files fill the gaps at the end. A file missing here only runs later; serial runs
 #: (``-n 0``) keep the plain file order.
 HEAVY_FIRST = (
-    # by the sums of their slowest tests in the fresh-clone run of 2026-12-18 (lead, quiet
-    # machine, two processes: docs/tests.md), heaviest first
+    # by the sums of their tests' times in the fresh-clone run of 2026-12-18 15:40 (lead, quiet
+    # machine, two processes: docs/tests.md), less what the fifth round took off each, heaviest
+    # first
+    "tests/api/test_calibration.py",
     "tests/service/test_lifecycle.py",
-    "tests/service/test_sweep_batches.py",
+    "tests/kernels/fe/test_fe_cup.py",
+    "tests/browser/test_dashboard.py",
+    "tests/kernels/fe/test_plasticity.py",
     "tests/service/test_many_jobs.py",
     "tests/service/test_faults.py",
-    "tests/service/test_served_results.py",
+    "tests/service/test_sweep_batches.py",
     "tests/service/test_queue_file.py",
-    "tests/service/test_end_to_end.py",
-    "tests/api/test_calibration.py",
-    "tests/service/test_crash_resume.py",
-    "tests/kernels/fe/test_plasticity.py",
     "tests/kernels/fe/test_fe_convergence.py",
-    "tests/browser/test_dashboard.py",
+    "tests/service/test_served_results.py",
+    "tests/service/test_crash_resume.py",
+    "tests/service/test_end_to_end.py",
     "tests/browser/test_issue_30_cup.py",
+    "tests/service/test_calibrations.py",
+    "tests/service/test_fatal_signals.py",
     "tests/service/test_progress.py",
     "tests/service/test_store_migrations.py",
     "tests/kernels/fe/test_lame.py",
-    "tests/service/test_fatal_signals.py",
     "tests/service/test_edge_guard.py",
 )
 
