@@ -63,6 +63,17 @@ class Pace:
         self.file.unlink(missing_ok=True)
 
 
+def run_async(coro):
+    """``asyncio.run(coro)`` on a thread of its own: this process may hold the browser tests'
+    session-wide playwright, whose event loop runs on the main thread, where ``asyncio.run``
+    refuses to start a second one (an xdist process runs files of both folders)."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coro).result()
+
+
 def wait_dead(pid: int, timeout_s: float = 30.0) -> None:
     """Wait until process pid has exited (gone, or a zombie: it runs no more code)."""
 

@@ -12,7 +12,7 @@ import io
 import json
 
 import pytest
-from conftest import SMALL_JOB
+from conftest import SMALL_JOB, run_async
 from test_routes import assert_problem
 
 
@@ -107,12 +107,8 @@ def test_a_nul_in_a_string_is_422_naming_the_field_on_every_store(backend, make_
 
 
 def test_a_value_the_database_refuses_is_422_not_an_outage():
-    """The net under the guard: a DataError from any store is the request's fault. The handler
-    runs on a thread of its own: this process may hold the browser tests' session-wide
-    playwright, whose event loop runs on the main thread, where ``asyncio.run`` would refuse."""
-    import asyncio
-    from concurrent.futures import ThreadPoolExecutor
-
+    """The net under the guard: a DataError from any store is the request's fault (the handler
+    runs on a thread of its own: ``conftest.run_async``)."""
     from sqlalchemy.exc import DataError
     from starlette.requests import Request
 
@@ -120,8 +116,7 @@ def test_a_value_the_database_refuses_is_422_not_an_outage():
 
     request = Request({"type": "http", "method": "POST", "path": "/jobs", "headers": []})
     error = DataError("INSERT", {}, Exception("NUL"))
-    with ThreadPoolExecutor(1) as pool:
-        resp = pool.submit(asyncio.run, _on_storage_error(request, error)).result()
+    resp = run_async(_on_storage_error(request, error))
     assert resp.status_code == 422 and "retry-after" not in resp.headers
 
 

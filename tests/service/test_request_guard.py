@@ -9,8 +9,9 @@ limit, which is taken.
 
 from __future__ import annotations
 
-import asyncio
 import json
+
+from conftest import run_async
 
 from hipwear.service.limits import RequestGuard
 
@@ -43,7 +44,7 @@ def _send_chunks(chunks: list[bytes], max_bytes: int) -> tuple[int, bytes | None
     async def send(message):
         sent.append(message)
 
-    asyncio.run(RequestGuard(app, max_bytes=max_bytes)(dict(SCOPE), receive, send))
+    run_async(RequestGuard(app, max_bytes=max_bytes)(dict(SCOPE), receive, send))
     return sent[0]["status"], (got[0] if got else None)
 
 
