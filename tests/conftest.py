@@ -19,6 +19,16 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+#: One BLAS thread per process (docs/tests.md, fifth round). The suite runs two processes on two
+#: cores, each with the solver's Taichi threads and often a service process beside it; OpenBLAS's
+#: own threads (NumPy's and SciPy's: two each on this machine) spin while they wait for work, so
+#: the FE tests' many small dense products cost about three times their single-thread CPU
+#: (the plastic sphere at 0.98 of its limit load: 10.3 CPU-s against 3.2). Set here, before
+#: anything of the tests imports NumPy (the plugins pytest loads first do not), and inherited by
+#: every process a test starts; a value the environment already sets is kept.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 
 def pytest_addoption(parser):
     parser.addoption("--arch", default="cpu", choices=["cpu", "cuda"], help="Taichi arch")
