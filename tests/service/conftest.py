@@ -249,6 +249,40 @@ class Processes:
             self.kill(proc)
 
 
+class SharedWorker:
+    """A backend and one worker process on it, shared by the tests of a module: its
+    ``Processes``, a ``Pace`` (off until a test turns it on) and the worker settings it starts
+    with. ``worker()`` starts the worker where none runs (first use, or a test killed it)."""
+
+    def __init__(self, backend: Backend, tmp: Path, delay_s: float, **settings) -> None:
+        self.backend = backend
+        self.procs = Processes(tmp)
+        self.pace = Pace(tmp, delay_s, on=False)
+        self.settings = settings
+        self._worker: subprocess.Popen | None = None
+
+    def worker(self) -> subprocess.Popen:
+        if self._worker is None or self._worker.poll() is not None:
+            self._worker = self.procs.worker(self.backend, **self.pace.settings, **self.settings)
+        return self._worker
+
+    def stop_worker(self) -> None:
+        if self._worker is not None:
+            self.procs.kill(self._worker)
+
+
+@contextmanager
+def shared_sqlite_worker(tmp: Path, delay_s: float) -> Iterator[SharedWorker]:
+    """A ``SharedWorker`` on a SQLite store in ``tmp`` (``FAST_TIMINGS``); its processes are
+    killed on exit."""
+    service = SharedWorker(Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS}), tmp,
+                           delay_s)  # fmt: skip
+    try:
+        yield service
+    finally:
+        service.procs.close()
+
+
 def _answers(url: str) -> bool:
     try:
         return httpx.get(f"{url}/health", timeout=1.0).status_code == 200

@@ -11,11 +11,10 @@ docs/tests.md); each reads only the calibrations it made. The others keep stores
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import FAST_TIMINGS, Backend, Pace, Processes, wait_until
+from conftest import shared_sqlite_worker, wait_until
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "calibration"
 COARSE = {"mesh": {"bearing_nodes": 300}, "schedule": {"time_points_per_cycle": 8}}
@@ -41,32 +40,15 @@ def _final(client, cid: str, timeout_s: float = 240.0) -> dict:
     return wait_until(done, timeout_s, f"calibration {cid} to finish")
 
 
-class Served:
-    """A SQLite store and one worker (paced at 0.5 s a model batch while ``pace`` is on)."""
-
-    def __init__(self, tmp) -> None:
-        self.backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
-        self.procs = Processes(tmp)
-        self.pace = Pace(tmp, 0.5, on=False)
-        self._worker: subprocess.Popen | None = None
-
-    def start_worker(self) -> None:
-        """The worker: started where none runs (its consumer restarts a killed process)."""
-        if self._worker is None or self._worker.poll() is not None:
-            self._worker = self.procs.worker(self.backend, **self.pace.settings)
-
-
 @pytest.fixture(scope="module")
 def served(tmp_path_factory):
-    service = Served(tmp_path_factory.mktemp("calibrations"))
-    try:
+    """A SQLite store and one worker (paced at 0.5 s a model batch while ``pace`` is on)."""
+    with shared_sqlite_worker(tmp_path_factory.mktemp("calibrations"), 0.5) as service:
         yield service
-    finally:
-        service.procs.close()
 
 
 def test_the_example_calibrates_through_the_service(served, make_client):
-    served.start_worker()
+    served.worker()
     procs, sqlite_backend = served.procs, served.backend
     client = make_client(sqlite_backend.settings())
     r = client.post("/calibrations", json=_body())
@@ -132,7 +114,7 @@ def test_a_killed_calibration_resumes_from_its_checkpoint_to_the_same_result(ser
 
     procs, sqlite_backend, pace = served.procs, served.backend, served.pace
     pace.on()  # slow until the kill; the resume and the reference at speed
-    served.start_worker()
+    served.worker()
     settings = sqlite_backend.settings()
     client = make_client(settings, reaper=False)
     store = client.app.state.store

@@ -13,18 +13,14 @@ from __future__ import annotations
 import io
 import os
 import signal
-import subprocess
 
 import numpy as np
 import pytest
 from conftest import (
-    FAST_TIMINGS,
     SMALL_JOB,
-    Backend,
-    Pace,
-    Processes,
     expire_lease,
     round_off,
+    shared_sqlite_worker,
     wait_dead,
     wait_final,
     wait_until,
@@ -35,31 +31,19 @@ def _pid_of(worker: str) -> int:
     return int(worker.rsplit(":", 1)[1])
 
 
-class Paced:
-    """A SQLite store and a worker pool (``hipwear worker``, one process, 0.25 s per update
-    until the test has killed it: ``pace.off()``)."""
-
-    def __init__(self, tmp) -> None:
-        self.backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
-        self.procs = Processes(tmp)
-        self.pace = Pace(tmp, 0.25, on=False)
-        self._pool: subprocess.Popen | None = None
-
-    def pool(self) -> subprocess.Popen:
-        """The running pool, paced: started where there is none or an earlier test killed it."""
-        self.pace.on()
-        if self._pool is None or self._pool.poll() is not None:
-            self._pool = self.procs.worker(self.backend, **self.pace.settings)
-        return self._pool
-
-
 @pytest.fixture(scope="module")
 def paced(tmp_path_factory):
-    service = Paced(tmp_path_factory.mktemp("paced"))
-    try:
+    """A SQLite store and a worker pool (``hipwear worker``, one process, 0.25 s per update
+    while ``pace`` is on: each kill test turns it on before it starts the pool and off once it
+    has killed it)."""
+    with shared_sqlite_worker(tmp_path_factory.mktemp("paced"), 0.25) as service:
         yield service
-    finally:
-        service.procs.close()
+
+
+def _paced_pool(paced):
+    """The running pool, paced: started where there is none or an earlier test killed it."""
+    paced.pace.on()
+    return paced.worker()
 
 
 def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(paced, make_client):
@@ -67,7 +51,7 @@ def test_kill_9_mid_run_resumes_from_checkpoint_to_the_same_result(paced, make_c
     from the store while nobody can move it: the reaper pass, ``reap_once``, is run by the
     test once the lease is stale), which is the cycle the uninterrupted run reached after the
     same number of updates (cycles, not an update count)."""
-    paced.pool()
+    _paced_pool(paced)
     procs = paced.procs
     settings = paced.backend.settings()
     client = make_client(settings, reaper=False)
@@ -144,7 +128,7 @@ def test_api_restart_keeps_queued_jobs_and_they_run_afterwards(sqlite_backend, p
 
 
 def test_reaper_cancels_a_stale_job_that_was_asked_to_cancel(paced, make_client):
-    pool = paced.pool()
+    pool = _paced_pool(paced)
     settings = paced.backend.settings()
     client = make_client(settings, reaper=False)
     job_id = client.post("/jobs", json=SMALL_JOB).json()["id"]

@@ -19,7 +19,6 @@ worker until its messages are dropped and requeued, so it stops one an earlier t
 from __future__ import annotations
 
 import sqlite3
-import subprocess
 import threading
 from contextlib import ExitStack
 
@@ -29,8 +28,7 @@ from conftest import (
     FAST_TIMINGS,
     SMALL_JOB,
     Backend,
-    Pace,
-    Processes,
+    SharedWorker,
     redis_pg_backend_in,
     round_off,
     wait_final,
@@ -64,25 +62,6 @@ def _drop_queue_messages(backend) -> int:
 FAULT_SETTINGS = {"sqlite_busy_timeout_s": 0.5, "store_retry_s": 120.0, "lease_s": 30.0}
 
 
-class Shared:
-    """A backend and one worker on it (``FAULT_SETTINGS``, paced while ``pace`` is on)."""
-
-    def __init__(self, backend: Backend, tmp) -> None:
-        self.backend = backend
-        self.procs = Processes(tmp)
-        self.pace = Pace(tmp, 0.2, on=False)
-        self._worker: subprocess.Popen | None = None
-
-    def start_worker(self) -> None:
-        """The worker: started where none runs."""
-        if self._worker is None or self._worker.poll() is not None:
-            self._worker = self.procs.worker(self.backend, **self.pace.settings, **FAULT_SETTINGS)
-
-    def stop_worker(self) -> None:
-        if self._worker is not None:
-            self.procs.kill(self._worker)
-
-
 @pytest.fixture(scope="module", params=["sqlite", "redis+postgres"])
 def shared(request, tmp_path_factory):
     tmp = tmp_path_factory.mktemp(f"faults-{request.param.replace('+', '-')}")
@@ -91,7 +70,8 @@ def shared(request, tmp_path_factory):
             backend = Backend("sqlite", {"data_dir": tmp / "data", **FAST_TIMINGS})
         else:
             backend = stack.enter_context(redis_pg_backend_in(tmp))
-        service = Shared(backend, tmp)
+        # a backend and one worker on it (FAULT_SETTINGS, paced while ``pace`` is on)
+        service = SharedWorker(backend, tmp, 0.2, **FAULT_SETTINGS)
         stack.callback(service.procs.close)  # before the backend is removed
         yield service
 
@@ -117,7 +97,7 @@ def test_lost_queue_messages_are_found_requeued_reported_and_run_once(shared, ma
 
     # a duplicate message (a generous reaper, or reconciliation racing a dequeue) is harmless
     client.app.state.queue.submit(ids[:3], client.app.state.store)
-    shared.start_worker()
+    shared.worker()
     for job_id in ids:
         job = wait_final(client, job_id)
         assert job["status"] == "succeeded", procs.logs()
@@ -232,7 +212,7 @@ def test_a_store_that_cannot_be_written_for_a_while_delays_jobs_but_fails_none(s
     for key in [k for k in _stores if k[1] == url]:  # an earlier test's, with its busy timeout
         _stores.pop(key).dispose()
     client = make_client(backend.settings(**FAULT_SETTINGS))
-    shared.start_worker()
+    shared.worker()
     reference = client.post("/jobs", json={**FAULT_JOB, "name": "no fault"}).json()["id"]
     assert wait_final(client, reference)["status"] == "succeeded", procs.logs()
 
