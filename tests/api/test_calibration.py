@@ -199,33 +199,27 @@ def test_parameters_the_data_cannot_separate_are_reported_not_identifiable():
 
 
 # -- the solver ---------------------------------------------------------------------------
-def kernel_data(true: dict[str, float], cycles, rel_sd: float, seed: int, stations: int = 2,
-                base: JobSpec = COARSE):  # fmt: skip
-    km = KernelModel(base, [dict(d) for d in CLEARANCES], list(true), max(cycles))
-    curves = km([(d, tuple(true.values())) for d in range(len(CLEARANCES))])
-    rng = np.random.default_rng(seed)
+def noisy_draw(curves: list[Series], cycles, rel_sd: float, rng,
+               stations: int = 3) -> CalibrationData:  # fmt: skip
+    """``stations`` stations of each design at ``cycles``: the solver's curve times
+    (1 + rel_sd z), z standard normal from ``rng``."""
     rows = []
     for j, (cyc, wear) in enumerate(curves):
         c = CLEARANCES[j]["bearing.radial_clearance_mm"]
         for s in range(stations):
-            for n in cycles:
-                v = float(np.interp(n, cyc, wear))
-                rows.append((f"D{j}S{s}", n, v * (1 + rel_sd * rng.standard_normal()), c))
-    return parse_csv(volume_csv(rows))
-
-
-def noisy_draw(curves: list[Series], cycles, rel_sd: float, rng) -> CalibrationData:
-    """3 stations of each design at ``cycles``, the solver's curve times (1 + rel_sd z)."""
-    rows = []
-    for j, (cyc, wear) in enumerate(curves):
-        c = CLEARANCES[j]["bearing.radial_clearance_mm"]
-        for s in range(3):
             for n in cycles:
                 v = float(np.interp(n, cyc, wear)) * (1 + rel_sd * rng.standard_normal())
                 rows.append((f"D{j}S{s}", n, v, c))
     data = parse_csv(volume_csv(rows))
     assert data.designs() == CLEARANCES  # the design indices of the shared model's
     return data
+
+
+def kernel_data(true: dict[str, float], cycles, rel_sd: float, seed: int, stations: int = 2,
+                base: JobSpec = COARSE):  # fmt: skip
+    km = KernelModel(base, [dict(d) for d in CLEARANCES], list(true), max(cycles))
+    curves = km([(d, tuple(true.values())) for d in range(len(CLEARANCES))])
+    return noisy_draw(curves, cycles, rel_sd, np.random.default_rng(seed), stations)
 
 
 def test_data_made_by_the_default_material_return_the_default():
