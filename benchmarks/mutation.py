@@ -232,8 +232,9 @@ def test_function(where: str) -> str:
 
 
 class Trees:
-    """Copies of the tree, one per mutant running at a time; the whole selection's unmutated
-    run is made once, before the first mutant that needs it."""
+    """Copies of the tree, one per mutant running at a time; each test command a mutant runs
+    after its first tests (the whole selection, an entry's own tests) is run unmutated once,
+    before the first mutant that needs it."""
 
     def __init__(self, tmp: Path, n: int, timeout_s: float, command: list[str]) -> None:
         self.free = []
@@ -245,8 +246,8 @@ class Trees:
         self.lock = threading.Lock()
         self.baseline_lock = threading.Lock()
         self.baseline_s: float | None = None
-        #: the entries' own test lists that passed unmutated in a copy
-        self.own_passed: set[tuple[str, ...]] = set()
+        #: the test commands that passed unmutated in a copy
+        self.passed: set[tuple[str, ...]] = set()
         self.timeout_s = timeout_s
         self.command = command
 
@@ -258,31 +259,26 @@ class Trees:
         with self.lock:
             self.free.append(tree)
 
-    def whole_selection_passes(self, tree: Path) -> None:
+    def unmutated_passes(self, tree: Path, command: list[str]) -> None:
+        """The tests of ``command`` (the whole selection or an entry's own tests) pass unmutated
+        in the copy, checked once per command before the first mutant that runs it: a test that
+        fails there for another reason (a file the copy lacks) would count every slip as
+        killed. The whole selection's time is the report's baseline."""
+        whole = command == self.command
         with self.baseline_lock:
-            if self.baseline_s is None:
-                outcome, where, wall = run_tests(tree, self.timeout_s, self.command)
-                if outcome != "survived":
-                    raise SystemExit(f"the unmutated selection fails in the copy ({where})")
+            if tuple(command) in self.passed:
+                return
+            outcome, where, wall = run_tests(tree, self.timeout_s, command)
+            what = "the selection" if whole else "an entry's own tests"
+            if outcome != "survived":
+                raise SystemExit(f"unmutated in the copy, {what} did not pass ({where})")
+            self.passed.add(tuple(command))
+            if whole:
                 self.baseline_s = wall
-                print(f"unmutated whole selection: passed in {wall:.0f} s", flush=True)
-
-    def own_tests_pass(self, tree: Path, own: list[str]) -> None:
-        """An entry's own tests pass unmutated in the copy (once per list): a test that fails
-        there for another reason (a file the copy lacks) would count every slip as killed."""
-        key = tuple(own)
-        with self.baseline_lock:
-            if key not in self.own_passed:
-                outcome, where, wall = run_tests(tree, self.timeout_s, own)
-                if outcome != "survived":
-                    raise SystemExit(f"unmutated, an entry's own tests fail in the copy ({where})")
-                self.own_passed.add(key)
-                print(f"unmutated own tests: passed in {wall:.0f} s", flush=True)
+            print(f"unmutated, {what}: passed in {wall:.0f} s", flush=True)
 
 
-def run_mutant(
-    m: Mutation, trees: Trees, first: list[str], own: list[str], needs_baseline: bool
-) -> dict:
+def run_mutant(m: Mutation, trees: Trees, first: list[str], own: list[str]) -> dict:
     tree = trees.take()
     target = tree / m.path
     original = target.read_text()
@@ -296,10 +292,7 @@ def run_mutant(
             target.write_text(original)
         if outcome != "killed":
             selection = "own" if m.tests else "whole"
-            if needs_baseline:
-                trees.whole_selection_passes(tree)
-            else:
-                trees.own_tests_pass(tree, own)
+            trees.unmutated_passes(tree, own)
             target.write_text(original.replace(m.original, m.mutated, 1))
             outcome, where, _ = run_tests(tree, trees.timeout_s, own)
     finally:
@@ -375,7 +368,7 @@ def main() -> None:
 
         def one(m: Mutation) -> dict:
             own = PYTEST + list(m.tests) if m.tests and not args.tests else command
-            r = run_mutant(m, trees, firsts[m.id], own, needs_baseline=own is command)
+            r = run_mutant(m, trees, firsts[m.id], own)
             print(
                 f"{m.id:40s} {r['outcome']:9s} {r['wall']:5.0f} s  [{r['selection']}] {r['where']}",
                 flush=True,
