@@ -40,7 +40,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from .base import SpecModel
-from .fields import _models, spec_field_paths, suggestion
+from .fields import models_of, spec_field_paths, suggestion
 from .job import JobSpec
 
 #: The measured quantity a data set gives (after the soak correction of raw weighings).
@@ -639,7 +639,7 @@ def _leaf_annotation(path: str) -> Any:
     *parents, leaf = path.split(".")
     for p in parents:
         models = [s for m in models if p in m.model_fields
-                  for s in _models(m.model_fields[p].annotation)]  # fmt: skip
+                  for s in models_of(m.model_fields[p].annotation)]  # fmt: skip
     return next(m.model_fields[leaf].annotation for m in models if leaf in m.model_fields)
 
 

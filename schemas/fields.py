@@ -20,13 +20,13 @@ from .job import JobSpec
 CUTOFF = 0.75
 
 
-def _models(annotation: object) -> list[type[BaseModel]]:
+def models_of(annotation: object) -> list[type[BaseModel]]:
     """The pydantic models an annotation names (``Bearing``, ``GaitTable | None``, ...)."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]
     origin = typing.get_origin(annotation)
     if origin in (typing.Union, types.UnionType, typing.Annotated):
-        return [m for arg in typing.get_args(annotation) for m in _models(arg)]
+        return [m for arg in typing.get_args(annotation) for m in models_of(arg)]
     return []
 
 
@@ -37,7 +37,7 @@ def spec_field_paths() -> tuple[str, ...]:
 
     def walk(model: type[BaseModel], prefix: str) -> None:
         for name, info in model.model_fields.items():
-            subs = _models(info.annotation)
+            subs = models_of(info.annotation)
             if subs:
                 for sub in subs:
                     walk(sub, f"{prefix}{name}.")
