@@ -126,9 +126,31 @@ def compile_project(root: Path = ROOT) -> int:
     return written
 
 
+def warm_kernel_cache(config) -> None:
+    """Compile the solver's kernels into Taichi's offline cache where it lacks this code's
+    (``hipwear.precompile``, its own process, which ends cleanly so Taichi writes the cache).
+    The service's workers never end cleanly, so on a cold cache each worker, ``serve`` and CLI
+    process a test starts compiled every kernel again: 1,484 CPU-s for the suite against 1,225
+    on a warm cache (docs/tests.md). Once here, ~11 CPU-s; a no-op where the marker exists."""
+    if config.getoption("--arch") != "cpu":
+        return  # the CUDA runs compile their own
+    from hipwear.precompile import marker
+
+    if marker("cpu").exists():
+        return
+    subprocess.run(
+        [sys.executable, "-m", "hipwear.precompile"],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        check=False,  # a failure here only costs time; the tests that run the solver report it
+    )
+
+
 def pytest_configure(config):
     if not hasattr(config, "workerinput"):  # once per run, before any test process starts
         compile_project()
+        warm_kernel_cache(config)
 
 
 def pytest_collection_modifyitems(config, items):
