@@ -21,10 +21,10 @@ from typing import TYPE_CHECKING, Any
 
 from .api import Limits, Result, SpecError, WornMesh, run
 from .calibration import Calibration, calibrate
-from .client import Client, Job, ProblemError
 from .schemas import FIELD_UNITS, SERIES_UNITS, JobSpec, JobStatus
 
 if TYPE_CHECKING:
+    from .client import Client, Job, ProblemError
     from .kernels import Checkpoint, SimulationError, SimulationResult, UpdateReport
 
 __version__ = "0.2.0"
@@ -32,6 +32,9 @@ __version__ = "0.2.0"
 #: Names served from ``hipwear.kernels`` on first use: the API process (``import hipwear``, the
 #: service's app) loads nothing of the solver.
 _SOLVER_NAMES = ("Checkpoint", "SimulationError", "SimulationResult", "UpdateReport")
+#: The service client's names, served from ``hipwear.client`` on first use: a worker or a
+#: ``hipwear run`` does not load httpx (~0.14 CPU-s of each process's start).
+_CLIENT_NAMES = ("Client", "Job", "ProblemError")
 
 
 def __getattr__(name: str) -> Any:
@@ -39,6 +42,10 @@ def __getattr__(name: str) -> Any:
         from . import kernels
 
         return getattr(kernels, name)
+    if name in _CLIENT_NAMES:
+        from . import client
+
+        return getattr(client, name)
     raise AttributeError(f"module 'hipwear' has no attribute {name!r}")
 
 

@@ -11,8 +11,8 @@ from fastapi.responses import JSONResponse
 from .. import __version__
 from .config import Settings, get_settings
 from .deps import CallerDep
-from .errors import install_handlers
 from .limits import RequestGuard
+from .problems import install_handlers
 from .queue import JobQueue, Reaper
 from .routes import calibrations, health, jobs, materials, studies, sweeps, ui
 from .store import get_store

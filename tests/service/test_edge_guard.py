@@ -112,7 +112,7 @@ def test_a_value_the_database_refuses_is_422_not_an_outage():
     from sqlalchemy.exc import DataError
     from starlette.requests import Request
 
-    from hipwear.service.errors import _on_storage_error
+    from hipwear.service.problems import _on_storage_error
 
     request = Request({"type": "http", "method": "POST", "path": "/jobs", "headers": []})
     error = DataError("INSERT", {}, Exception("NUL"))
