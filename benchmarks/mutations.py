@@ -1687,6 +1687,8 @@ NOT_YET_MUTATED: dict[str, str] = {
         path: _PLUMBING
         for path in (
             "hipwear/client.py",
+            "hipwear/precompile.py",  # Taichi's offline cache: what it caches is checked by
+            # tests/test_precompile.py (a later process compiles nothing)
             "kernels/contact.py",  # the ContactModel interface and the factory (issue 27 moved
             # the contact area, and its two slips, to kernels/contact_area.py)
             "kernels/errors.py",
@@ -1705,6 +1707,7 @@ NOT_YET_MUTATED: dict[str, str] = {
             "service/http_protocol.py",
             "service/lifecycle.py",
             "service/main.py",
+            "service/problems.py",
             "service/queue.py",
             "service/routes/health.py",
             "service/routes/materials.py",
