@@ -63,7 +63,7 @@ def main() -> int:
     s, m = loop.state, model
     disp = np.ascontiguousarray(small_vectors_to_numpy(s.head_disp_mm))
     q = b * s.n_t
-    m.prepare_chunks(s)
+    m.prepare_nodes(s)
     bench("Newton evaluation", lambda: m._evaluate(s, disp, np.ones(q, dtype=np.int32)))
     bench(
         "fields + contact area",
@@ -74,7 +74,7 @@ def main() -> int:
         ),
     )  # fmt: skip
     bench("warm start (lost force)", lambda: m.warm_start(s))
-    bench("stiffness and chunk bounds", lambda: m.prepare_chunks(s))
+    bench("stiffness and chunk bounds", lambda: m.prepare_nodes(s))
     bench("rim pressure", loop.rim)
     bench(
         "steps 2-5 (advance_nodes)",

@@ -66,11 +66,19 @@ MUTATIONS: list[Mutation] = [
         "wear and creep close the gap instead of opening it",
     ),
     M(
-        "contact-unworn-thickness",
+        "contact-stiffness-first-design",
         "kernels/foundation.py",
-        "k_i = foundation_stiffness(modulus_mpa[d], thickness_mm[i])",
-        "k_i = foundation_stiffness(modulus_mpa[d], thickness_mm[i] + penetration_mm[i])",
-        "foundation stiffness from the unworn thickness",
+        "k_i = foundation_stiffness(modulus_mpa[i // n], thickness_mm[i])",
+        "k_i = foundation_stiffness(modulus_mpa[0], thickness_mm[i])",
+        "every design of a batch stiffened by the first design's modulus (issue 27's third "
+        "round dropped the penetration from this kernel, and with it the unworn-thickness slip)",
+    ),
+    M(
+        "contact-newton-weight-off-contact",
+        "kernels/foundation.py",
+        "w = ti.select(overlap > 0.0, stiffness_area[i], 0.0)",
+        "w = ti.select(overlap > -1e-3, stiffness_area[i], 0.0)",
+        "the Newton sums count nodes within 1 um of contact as touching",
     ),
     M(
         "contact-area-cut",

@@ -34,7 +34,7 @@ from .errors import ContactSolveError
 from .geometry import offset_contact_gap
 from .material import constrained_modulus_mpa
 from .mesh import BearingMesh
-from .runtime import BLOCK, REAL, VEC3, Scalars, ScalarsKN, Triangles, Vectors
+from .runtime import BLOCK, REAL, Scalars, ScalarsKN, Triangles, Vectors
 from .state import CupState, small_vectors_from_numpy, small_vectors_to_numpy
 
 N_SUMS = 10  # force (3), Hessian (6: xx yy zz xy xz yz), energy (1)
@@ -69,135 +69,77 @@ def foundation_overlap_pressure(
     return overlap, p
 
 
-#: Nodes per chunk of the contact bound (``chunk_bounds``): a chunk whose bound shows no node
-#: in contact is skipped by the Newton evaluation without reading its nodes.
-CHUNK = 16
-
-
-@ti.func
-def chunk_may_touch(
-    e: ti.template(), axis: ti.template(), radius: REAL, clearance_mm: REAL, min_pen_mm: REAL
-) -> ti.i32:
-    """0 when no node of a chunk can overlap at head displacement e: with the chunk's mean
-    normal a and r = max |n_i - a|, e . n_i <= e . a + |e| r, so every overlap
-    e . n_i - c - h_i <= e . a + |e| r - c - min h. The margin (1e-9 of the terms' size, far
-    above the rounding of the overlaps) keeps a chunk whose nodes the evaluation would find
-    at overlap 0 to rounding: a skipped chunk is one whose every node adds nothing."""
-    e_norm = e.norm()
-    bound = e.dot(axis) + e_norm * radius - clearance_mm - min_pen_mm
-    margin = 1e-9 * (e_norm + ti.abs(clearance_mm) + ti.abs(min_pen_mm))
-    return ti.cast(bound > -margin, ti.i32)
-
-
 @ti.func
 def foundation_block_sums(
-    q: ti.i32, b: ti.i32, n_t: ti.i32, n: ti.i32, block: ti.i32, normal: ti.template(),
-    area_mm2: ti.template(), stiffness: ti.template(), stiffness_area: ti.template(),
-    penetration_mm: ti.template(), head_disp_mm: ti.template(), clearance_mm: ti.template(),
-    chunk_axis: ti.template(), chunk_radius: ti.template(), chunk_min_pen: ti.template(),
+    q: ti.i32, b: ti.i32, n_t: ti.i32, n: ti.i32, block: ti.i32, normal_soa: ti.template(),
+    stiffness_area: ti.template(), penetration_mm: ti.template(), head_disp_mm: ti.template(),
+    clearance_mm: ti.template(),
 ):  # fmt: skip
-    """Force, Hessian and energy sums (``N_SUMS``) of node block b of problem q, in node order
-    (``block`` a multiple of ``CHUNK``; chunks that cannot touch skipped, which adds nothing)."""
+    """Force, Hessian and energy sums (``N_SUMS``) of node block b of problem q, in node order.
+
+    Branch-free: a node out of contact adds exact zeros (weight 0), so the sums are those of
+    the contact set; the normals are read per component (``normal_soa``, (3, B n)). With
+    k_a = K_i A_i on the contact set and 0 off it, the force is k_a (-g) n, the Hessian
+    k_a n n^T and the energy k_a g^2 / 2. A branch per node on (B n, 3) normals, with a bound
+    that skipped 16-node chunks out of reach, cost 1.15-1.2x more (docs/benchmarks.md, issue
+    27, third round): the loop without a branch keeps the pipeline full on every node."""
     d = q // n_t
     e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
     c_d = clearance_mm[d]
     acc = ti.Vector.zero(REAL, N_SUMS)
-    chunks_per_design = (n + CHUNK - 1) // CHUNK
-    count = ti.min(block, n - b * block)
-    for h in range((count + CHUNK - 1) // CHUNK):
-        local = b * block + h * CHUNK  # first node of the chunk within the design
-        ch = d * chunks_per_design + local // CHUNK
-        if chunk_may_touch(e, chunk_axis[ch], chunk_radius[ch], c_d, chunk_min_pen[ch]) != 0:
-            for j in range(ti.min(CHUNK, n - local)):
-                i = d * n + local + j
-                nv = normal[i]
-                overlap, p = foundation_overlap_pressure(
-                    e, nv, c_d, penetration_mm[i], stiffness[i]
-                )
-                if overlap > 0.0:
-                    ka = stiffness_area[i]
-                    fa = p * area_mm2[i]
-                    acc += ti.Vector(
-                        [
-                            fa * nv[0],
-                            fa * nv[1],
-                            fa * nv[2],
-                            ka * nv[0] * nv[0],
-                            ka * nv[1] * nv[1],
-                            ka * nv[2] * nv[2],
-                            ka * nv[0] * nv[1],
-                            ka * nv[0] * nv[2],
-                            ka * nv[1] * nv[2],
-                            0.5 * fa * overlap,
-                        ]
-                    )
+    for j in range(ti.min(block, n - b * block)):
+        i = d * n + b * block + j
+        nv = ti.Vector([normal_soa[0, i], normal_soa[1, i], normal_soa[2, i]], dt=REAL)
+        overlap = foundation_overlap(e, nv, c_d, penetration_mm[i])
+        w = ti.select(overlap > 0.0, stiffness_area[i], 0.0)  # k_a on the contact set
+        fa = w * overlap  # p_i A_i = K_i A_i max(0, -g_i)
+        acc += ti.Vector(
+            [
+                fa * nv[0],
+                fa * nv[1],
+                fa * nv[2],
+                w * nv[0] * nv[0],
+                w * nv[1] * nv[1],
+                w * nv[2] * nv[2],
+                w * nv[0] * nv[1],
+                w * nv[0] * nv[2],
+                w * nv[1] * nv[2],
+                0.5 * fa * overlap,
+            ]
+        )
     return acc
 
 
 @ti.kernel
 def prepare_foundation_nodes(
-    penetration_mm: Scalars,
     thickness_mm: Scalars,
     area_mm2: Scalars,
     modulus_mpa: ti.types.ndarray(dtype=REAL, ndim=1),
-    chunk_min_pen: Scalars,
     stiffness: Scalars,
     stiffness_area: Scalars,
 ):
     """What every evaluation of one solve reads of the current geometry, once per solve.
 
-    Reads: penetration_mm, thickness_mm, area_mm2 (B n); modulus_mpa (B) [MPa].
-    Writes: chunk_min_pen (B chunks): the smallest penetration of every chunk of ``CHUNK``
-    nodes [mm]; stiffness (B n): K_i = E_c / d_i [MPa/mm] (``foundation_stiffness``);
+    Reads: thickness_mm, area_mm2 (B n); modulus_mpa (B) [MPa].
+    Writes: stiffness (B n): K_i = E_c / d_i [MPa/mm] (``foundation_stiffness``);
     stiffness_area (B n): K_i A_i [N/mm], the node's Hessian weight. (Each evaluation divided
     by d_i twice per node and time point before; the values are the same.)
     """
-    n_designs = modulus_mpa.shape[0]
-    n = penetration_mm.shape[0] // n_designs
-    per_design = chunk_min_pen.shape[0] // n_designs
-    for ch in range(chunk_min_pen.shape[0]):
-        d = ch // per_design
-        local = (ch - d * per_design) * CHUNK
-        lo = penetration_mm[d * n + local]
-        for j in range(ti.min(CHUNK, n - local)):
-            i = d * n + local + j
-            lo = ti.min(lo, penetration_mm[i])
-            k_i = foundation_stiffness(modulus_mpa[d], thickness_mm[i])
-            stiffness[i] = k_i
-            stiffness_area[i] = k_i * area_mm2[i]
-        chunk_min_pen[ch] = lo
-
-
-def chunk_bounds(normals: np.ndarray, n_designs: int) -> tuple[np.ndarray, np.ndarray]:
-    """(reference normal a (C, 3), max |n_i - a| (C,)) of every chunk of ``CHUNK`` nodes of
-    each design, from the batch's (B n, 3) unit normals; a is the chunk's mean normal (a last,
-    short chunk is padded with its last normal, which leaves the bound valid) and the radius is
-    rounded up by 1e-12."""
-    n = len(normals) // n_designs
-    per = (n + CHUNK - 1) // CHUNK
-    nd = normals.reshape(n_designs, n, 3)
-    pad = per * CHUNK - n
-    if pad:
-        nd = np.concatenate([nd, np.repeat(nd[:, -1:], pad, axis=1)], axis=1)
-    parts = nd.reshape(n_designs * per, CHUNK, 3)
-    axis = parts.mean(axis=1)
-    radius = np.linalg.norm(parts - axis[:, None, :], axis=2).max(axis=1) * (1 + 1e-12) + 1e-12
-    return axis, radius
+    n = thickness_mm.shape[0] // modulus_mpa.shape[0]
+    for i in range(thickness_mm.shape[0]):
+        k_i = foundation_stiffness(modulus_mpa[i // n], thickness_mm[i])
+        stiffness[i] = k_i
+        stiffness_area[i] = k_i * area_mm2[i]
 
 
 @ti.kernel
 def accumulate_foundation_forces(
-    normal: Vectors,
-    area_mm2: Scalars,
-    stiffness: Scalars,
+    normal_soa: ScalarsKN,
     stiffness_area: Scalars,
     penetration_mm: Scalars,
     head_disp_mm: ti.types.ndarray(dtype=REAL, ndim=2),
     active: ti.types.ndarray(dtype=ti.i32, ndim=1),
     clearance_mm: ti.types.ndarray(dtype=REAL, ndim=1),
-    chunk_axis: Vectors,
-    chunk_radius: Scalars,
-    chunk_min_pen: Scalars,
     block: ti.i32,
     partials: ti.types.ndarray(dtype=REAL, ndim=3),
     sums: ti.types.ndarray(dtype=REAL, ndim=2),
@@ -211,24 +153,23 @@ def accumulate_foundation_forces(
     the blocks of each problem in block order. No atomic adds: the sums are the same bits
     whatever the thread count and scheduling (issue 23).
 
-    Reads: normal, area_mm2, stiffness, stiffness_area, penetration_mm (B n); head_disp_mm
-    (B n_t, 3) [mm]; active (B n_t): problems still iterating (the others are skipped and get
-    zero sums); clearance_mm (B) [mm]: each design's own; chunk_axis, chunk_radius
-    (``chunk_bounds``) and chunk_min_pen per chunk of ``CHUNK`` nodes, which skip the chunks
-    that cannot touch (stiffness, stiffness_area and chunk_min_pen: ``prepare_foundation_nodes``).
+    Reads: normal_soa (3, B n), the unit normals per component; stiffness_area, penetration_mm
+    (B n); head_disp_mm (B n_t, 3) [mm]; active (B n_t): problems still iterating (the others
+    are skipped and get zero sums); clearance_mm (B) [mm]: each design's own (stiffness_area:
+    ``prepare_foundation_nodes``).
     Writes: partials (B n_t, blocks, 10), scratch; sums (B n_t, 10) = force [N], Hessian sum
     K A n n^T [N/mm], strain energy [N mm].
     The NumPy arrays are passed as ndarray arguments, so a Newton step costs one launch and no
     field copies.
     """
     n_t = sums.shape[0] // clearance_mm.shape[0]
-    n = normal.shape[0] // clearance_mm.shape[0]  # nodes per design
+    n = normal_soa.shape[1] // clearance_mm.shape[0]  # nodes per design
     n_blocks = partials.shape[1]
     for q, b in ti.ndrange(sums.shape[0], n_blocks):
         if active[q] != 0:
             acc = foundation_block_sums(
-                q, b, n_t, n, block, normal, area_mm2, stiffness, stiffness_area, penetration_mm,
-                head_disp_mm, clearance_mm, chunk_axis, chunk_radius, chunk_min_pen,
+                q, b, n_t, n, block, normal_soa, stiffness_area, penetration_mm, head_disp_mm,
+                clearance_mm,
             )  # fmt: skip
             for c in ti.static(range(N_SUMS)):
                 partials[q, b, c] = acc[c]
@@ -381,9 +322,6 @@ def accumulate_penetration_change(
             sums[q, c] = total[c]
 
 
-assert BLOCK % CHUNK == 0, "a node block is whole chunks"
-
-
 def n_blocks(n: int, block: int = BLOCK) -> int:
     """Node blocks of one design in the blocked sums."""
     return (n + block - 1) // block
@@ -430,13 +368,11 @@ class ElasticFoundationContact:
         self._previous_mm: Any = None  # penetration at the last solve (for the warm start)
         self._hessian: np.ndarray | None = None  # Hessian of the last solve, (B n_t, 3, 3)
         self._mesh_means: tuple[np.ndarray, np.ndarray] | None = None  # ``initial_guess``
-        # the contact bound of every chunk of CHUNK nodes, and the nodes' stiffness K_i and
-        # K_i A_i of the current geometry (``prepare_chunks``)
-        self._chunk_axis: Any = None
-        self._chunk_radius: Any = None
-        self._chunk_min_pen: Any = None
+        # the nodes' unit normals per component (3, B n), and their stiffness K_i and K_i A_i
+        # of the current geometry (``prepare_nodes``)
         self._stiffness: Any = None
         self._stiffness_area: Any = None
+        self._normal_soa: Any = None
 
     couples_creep = False
     batches = True  # a kernels.contact.BatchContactModel: ``meshes`` and ``select``
@@ -483,23 +419,18 @@ class ElasticFoundationContact:
     def restore_plastic_state(self, arrays: dict[str, np.ndarray]) -> None:
         """Nothing to restore: no plastic state."""
 
-    def prepare_chunks(self, state: CupState) -> None:
-        """The chunks' mean normals and radii (once: the unworn normals of the state), and
-        their smallest penetration and the nodes' stiffness (every solve: the geometry
-        changes between solves; ``prepare_foundation_nodes``)."""
-        chunks = state.n_designs * ((state.n_nodes + CHUNK - 1) // CHUNK)
-        if self._chunk_axis is None or self._chunk_axis.shape[0] != chunks:
-            axis, radius = chunk_bounds(state.normal.to_numpy(), state.n_designs)
-            self._chunk_axis = ti.ndarray(VEC3, shape=chunks)
-            self._chunk_axis.from_numpy(axis)
-            self._chunk_radius = ti.ndarray(REAL, shape=chunks)
-            self._chunk_radius.from_numpy(radius)
-            self._chunk_min_pen = ti.ndarray(REAL, shape=chunks)
+    def prepare_nodes(self, state: CupState) -> None:
+        """The nodes' normals per component (once: the unworn normals of the state), and their
+        stiffness (every solve: the geometry changes between solves;
+        ``prepare_foundation_nodes``)."""
+        if self._normal_soa is None or self._normal_soa.shape[1] != state.normal.shape[0]:
+            self._normal_soa = ti.ndarray(REAL, shape=(3, state.normal.shape[0]))
+            self._normal_soa.from_numpy(np.ascontiguousarray(state.normal.to_numpy().T))
             self._stiffness = ti.ndarray(REAL, shape=state.normal.shape[0])
             self._stiffness_area = ti.ndarray(REAL, shape=state.normal.shape[0])
         prepare_foundation_nodes(
-            self._gap(state), state.thickness_mm, state.area_mm2, self.modulus_mpa,
-            self._chunk_min_pen, self._stiffness, self._stiffness_area,
+            state.thickness_mm, state.area_mm2, self.modulus_mpa, self._stiffness,
+            self._stiffness_area,
         )  # fmt: skip
 
     def _evaluate(self, state: CupState, disp: np.ndarray, active: np.ndarray) -> np.ndarray:
@@ -509,17 +440,12 @@ class ElasticFoundationContact:
         sums = np.empty((q, N_SUMS))
         partials = np.empty((q, n_blocks(state.n_nodes), N_SUMS))
         accumulate_foundation_forces(
-            state.normal,
-            state.area_mm2,
-            self._stiffness,
+            self._normal_soa,
             self._stiffness_area,
             self._gap(state),
             disp,
             active,
             self.clearance_mm,
-            self._chunk_axis,
-            self._chunk_radius,
-            self._chunk_min_pen,
             BLOCK,
             partials,
             sums,
@@ -585,7 +511,7 @@ class ElasticFoundationContact:
         mag = np.linalg.norm(load, axis=1)
         loaded = mag > 0.0
         tolerance = self._per_problem(state, self.tolerance)
-        self.prepare_chunks(state)
+        self.prepare_nodes(state)
         warm = self.warm_start(state)
         # the initial guess (a copy of the penetration) only when a problem needs it: a cold
         # start, or a Newton step with no node in contact
