@@ -43,6 +43,10 @@ RUN --mount=type=secret,id=ca set -eux; \
 
 RUN useradd --create-home --uid 10001 hipwear && mkdir -p /data && chown hipwear /data
 USER hipwear
+# The solver's kernels compiled into Taichi's offline cache of this user at build time: a
+# worker never ends cleanly, so without it every container's workers compile them at each
+# start (hipwear/precompile.py; docs/tests.md, sixth round)
+RUN python -m hipwear.precompile
 # Any Host name: the container is reached by whatever name its operator gives it, and with
 # HOST=0.0.0.0 serve refuses to start without AUTH_TOKENS, so DNS rebinding finds no open API.
 ENV HIPWEAR_DATA_DIR=/data HIPWEAR_HOST=0.0.0.0 HIPWEAR_PORT=8000 HIPWEAR_ALLOWED_HOSTS=* \

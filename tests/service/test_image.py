@@ -20,7 +20,8 @@ from conftest import ROOT, SMALL_JOB
 
 BUILD_IMAGE = Path(os.environ.get("HIPWEAR_BUILD_IMAGE", ROOT.parent / "shared/tools/build-image"))
 
-SMOKE = """HIPWEAR_AUTH_TOKENS=ci-token hipwear serve >/tmp/serve.log 2>&1 &
+SMOKE = """python3 -m hipwear.precompile
+HIPWEAR_AUTH_TOKENS=ci-token hipwear serve >/tmp/serve.log 2>&1 &
 python3 - <<'PY'
 import json, time, urllib.request as u
 B = "http://127.0.0.1:8000"
@@ -80,3 +81,5 @@ def test_image_builds_serves_health_and_completes_a_short_job(pytestconfig):
     assert health["workers"][0]["name"] is None  # auth on: /health names no host
     job = json.loads(out.split("JOB ", 1)[1].splitlines()[0])
     assert job == {"status": "succeeded", "cycles": SMALL_JOB["schedule"]["cycles"]}
+    # the build compiled the kernels into the image's cache (the Dockerfile's precompile step)
+    assert "hipwear.precompile: up to date" in out, out[-3000:]
