@@ -777,6 +777,13 @@ MUTATIONS: list[Mutation] = [
         "code = key[:, 0] + key[:, 1]",
         "edges told apart by the sum of their nodes: inner edges counted as boundary (rim band)",
     ),
+    M(
+        "cup-rim-distance-unscaled",
+        "kernels/cup.py",
+        "rim = radius_mm * _unit_rim_distance(n_target)",
+        "rim = _unit_rim_distance(n_target)",
+        "the hemisphere's rim distances those of the unit sphere, not scaled by its radius",
+    ),
     # -- kernels/wear_laws/* and schemas/material*.py (issue 25) ------------------------------
     M(
         "wearlaw-archard-csr-no-factor",

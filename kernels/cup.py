@@ -36,7 +36,14 @@ import numpy as np
 from hipwear.schemas.cup import cup_profile, cup_rings
 from hipwear.schemas.kernel_inputs import CupInputs, KernelInputs
 
-from .mesh import BearingMesh, _zip_rings, build_hemisphere_mesh, nodal_areas, orient_outward
+from .mesh import (
+    BearingMesh,
+    _hemisphere_layout,
+    _zip_rings,
+    build_hemisphere_mesh,
+    nodal_areas,
+    orient_outward,
+)
 
 #: Width of the band along the rim edge whose contact the rim measures report [mm]: "contact
 #: within 1 mm of the rim edge" is the definition of issue #24.
@@ -284,15 +291,29 @@ def rim_distance_mm(
     return out
 
 
+@functools.lru_cache(maxsize=16)
+def _unit_rim_distance(n_target: int) -> np.ndarray:
+    """Every node's distance to the rim edge on the unit hemisphere of about ``n_target``
+    nodes (``rim_distance_mm`` on ``_hemisphere_layout``), once per node count: a hemisphere of
+    radius R is the unit one scaled by R, rim and nodes alike, so its distances are R times
+    these. Measured on each radius's own mesh, the band's nodes against every rim segment cost
+    ~7 ms of CPU per 5k-node design, 7% of a design's batched run (docs/benchmarks.md, issue
+    27). Read-only."""
+    unit, triangles = _hemisphere_layout(n_target)
+    dist = rim_distance_mm(unit, orient_outward(unit, triangles))  # the mesh's own orientation
+    dist.flags.writeable = False
+    return dist
+
+
 @functools.lru_cache(maxsize=32)
 def _hemisphere(radius_mm: float, n_target: int, thickness_mm: float) -> BearingMesh:
-    """``build_hemisphere_mesh`` with its rim band's distances, built once per process for
+    """``build_hemisphere_mesh`` with every node's rim distance, built once per process for
     each (radius, nodes, thickness): a calibration or a sweep asks for the same few meshes in
     every batch, and building one (rings, triangles, the rim's distances) cost as much as a
     quarter of a batch's run (docs/benchmarks.md, "Calibration"). Its arrays are read-only, so
     no caller can change the copy the others share."""
     mesh = build_hemisphere_mesh(radius_mm, n_target, thickness_mm)
-    rim = rim_distance_mm(mesh.points_mm, mesh.triangles, RIM_BAND_MM)
+    rim = radius_mm * _unit_rim_distance(n_target)
     mesh = replace(mesh, rim_distance_mm=rim)
     for array in (mesh.points_mm, mesh.normals, mesh.triangles, mesh.node_area_mm2,
                   mesh.thickness_mm, rim):  # fmt: skip
