@@ -517,6 +517,13 @@ MUTATIONS: list[Mutation] = [
         "thickness_mm=np.full(len(points), 1.05 * float(thickness_mm)),",
         "polyethylene thickness 5% too large",
     ),
+    M(
+        "mesh-area-scaled-by-radius",
+        "kernels/mesh.py",
+        "node_area_mm2=radius_mm**2 * _unit_nodal_areas(n_target),",
+        "node_area_mm2=radius_mm * _unit_nodal_areas(n_target),",
+        "the hemisphere's nodal areas scaled by R, not R^2, from the unit layout",
+    ),
     # -- kernels/fe/elasticity.py ------------------------------------------------------------
     M(
         "fe-lame-mu",

@@ -120,10 +120,11 @@ def _zip_rings(a_idx: np.ndarray, a_phi: np.ndarray, b_idx: np.ndarray, b_phi: n
 
 @functools.lru_cache(maxsize=16)
 def _hemisphere_layout(n_target: int) -> tuple[np.ndarray, np.ndarray]:
-    """(unit (n, 3) node directions, triangles (m, 3) before orientation) of the hemisphere of
-    about ``n_target`` nodes: both depend on the ring layout only, not on the radius or the
-    thickness, so a sweep or a study over cup radii zips the rings once per node count
-    (4,000 ring pairs cost ~10 ms of CPU per 5k-node design). Read-only arrays."""
+    """(unit (n, 3) node directions, outward triangles (m, 3)) of the hemisphere of about
+    ``n_target`` nodes: both depend on the ring layout only, not on the radius or the
+    thickness, so a sweep or a study over cup radii zips and orients the rings once per node
+    count (4,000 ring pairs cost ~10 ms of CPU per 5k-node design, the orientation ~2 ms).
+    Read-only arrays."""
     n_rings, counts = _layout(n_target)
     theta = np.linspace(0.0, 0.5 * np.pi, n_rings + 1)
     golden = np.pi * (3.0 - np.sqrt(5.0))
@@ -146,9 +147,21 @@ def _hemisphere_layout(n_target: int) -> tuple[np.ndarray, np.ndarray]:
         & (triangles[:, 1] != triangles[:, 2])
         & (triangles[:, 0] != triangles[:, 2])
     ]
+    # outward: the orientation test's sign is the same at any radius (it scales as R^3)
+    triangles = orient_outward(unit, triangles)
     unit.flags.writeable = False
     triangles.flags.writeable = False
     return unit, triangles
+
+
+@functools.lru_cache(maxsize=16)
+def _unit_nodal_areas(n_target: int) -> np.ndarray:
+    """``nodal_areas`` of the unit hemisphere of about ``n_target`` nodes, once per node count:
+    a hemisphere of radius R has R^2 times these (to rounding). Read-only."""
+    unit, triangles = _hemisphere_layout(n_target)
+    area = nodal_areas(unit, triangles)
+    area.flags.writeable = False
+    return area
 
 
 def build_hemisphere_mesh(radius_mm: float, n_target: int, thickness_mm: float) -> BearingMesh:
@@ -164,12 +177,11 @@ def build_hemisphere_mesh(radius_mm: float, n_target: int, thickness_mm: float) 
     """
     unit, triangles = _hemisphere_layout(n_target)
     points = radius_mm * unit
-    triangles = orient_outward(points, triangles)
     return BearingMesh(
         points_mm=points,
         normals=unit.copy(),
-        triangles=triangles,
-        node_area_mm2=nodal_areas(points, triangles),
+        triangles=triangles.copy(),
+        node_area_mm2=radius_mm**2 * _unit_nodal_areas(n_target),
         thickness_mm=np.full(len(points), float(thickness_mm)),
         radius_mm=float(radius_mm),
     )
