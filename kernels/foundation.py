@@ -208,11 +208,13 @@ def foundation_block_area(
         tri = triangles[g]
         l0, l1, l2 = pressure_mpa[k, tri[0]], pressure_mpa[k, tri[1]], pressure_mpa[k, tri[2]]
         n_pos = ti.cast(l0 > 0.0, ti.i32) + ti.cast(l1 > 0.0, ti.i32) + ti.cast(l2 > 0.0, ti.i32)
+        frac = ti.select(n_pos == 3, 1.0, 0.0)  # ``positive_fraction``'s, wholly in or out
         if n_pos == 1 or n_pos == 2:
             l0 = foundation_overlap(e, normal[tri[0]], clearance_mm, penetration_mm[tri[0]])
             l1 = foundation_overlap(e, normal[tri[1]], clearance_mm, penetration_mm[tri[1]])
             l2 = foundation_overlap(e, normal[tri[2]], clearance_mm, penetration_mm[tri[2]])
-        acc += triangle_area_mm2[g] * positive_fraction(l0, l1, l2)
+            frac = positive_fraction(l0, l1, l2)
+        acc += triangle_area_mm2[g] * frac
     return acc
 
 
