@@ -102,6 +102,13 @@ MUTATIONS: list[Mutation] = [
         "the foundation's contact area cuts a triangle with a neighbour's normal at a corner "
         "(the level it recomputes on the contact edge)",
     ),
+    M(
+        "contact-area-foundation-full-triangle",
+        "kernels/foundation.py",
+        "frac = ti.select(n_pos == 3, 1.0, 0.0)",
+        "frac = ti.select(n_pos == 3, 0.95, 0.0)",
+        "the foundation's contact area counts a triangle wholly in contact at 95%",
+    ),
     # -- kernels/wear.py --------------------------------------------------------------------
     M(
         "wear-coefficient-exponent",
