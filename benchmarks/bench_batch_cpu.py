@@ -5,11 +5,12 @@
 The designs are ``bench_throughput.py``'s (head 28/32/36 mm, clearance 0.02-0.10 mm,
 inclination 30-42 deg, 5 Mc), run by ``kernels.batch.run_designs`` as one batch after a
 two-design warm-up (compilation), or as batches of at most CHUNK designs (a study or a sweep
-of B designs runs as batches the memory budget sizes: at most 253 at 5k nodes). Prints the wall time, the process CPU time (both threads),
-the designs per second that CPU time allows on two idle cores (2 B / CPU), and the growth of
-the peak RSS over the batch (VmHWM reset before). Run it in another checkout's directory with
-that tree first on ``sys.path`` to measure that tree (``bench_throughput.py`` alternates two
-trees, which a 1000-design batch makes long).
+of B designs runs in the batches its memory budget sizes: at most 253 at 5k nodes). Prints
+the wall time, the process CPU time (both threads), the designs per second that CPU time
+allows on two idle cores (2 B / CPU), and the growth of the peak RSS over the batch (VmHWM
+reset before). Run it in another checkout's directory with that tree first on ``sys.path`` to
+measure that tree (``bench_throughput.py`` alternates two trees, which a 1000-design batch
+makes long).
 """
 
 import os
@@ -53,7 +54,8 @@ def main() -> int:
     assert all(not isinstance(r.outcome, BaseException) for r in runs)
     grow = peak_mb() - before
     print(
-        f"B={b} in batches of {chunk}: wall {wall:.1f} s ({b / wall:.2f} designs/s), CPU {cpu:.1f} s "
+        f"B={b} in batches of {chunk}: wall {wall:.1f} s ({b / wall:.2f} designs/s), "
+        f"CPU {cpu:.1f} s "
         f"({cpu / b * 1e3:.1f} ms/design; 2 idle cores: {2 * b / cpu:.1f} designs/s), "
         f"peak +{grow:.0f} MB ({grow / b:.2f} MB/design), "
         f"wear0 {runs[0].outcome.summary['wear_volume_mm3']!r}; load after {os.getloadavg()}",
