@@ -70,6 +70,28 @@ def foundation_overlap_pressure(
 
 
 @ti.func
+def node_sums(fa: REAL, w: REAL, nv: ti.template(), overlap: REAL):
+    """One node's terms of the Newton sums (``N_SUMS``): its force fa n (fa = p A [N]), its
+    Hessian weight w n n^T (xx yy zz xy xz yz; w = K A [N/mm]) and its strain energy
+    fa overlap / 2 [N mm]. The translated head's sums (``kernels.translation``) start with the
+    same ten terms, along its own contact direction."""
+    return ti.Vector(
+        [
+            fa * nv[0],
+            fa * nv[1],
+            fa * nv[2],
+            w * nv[0] * nv[0],
+            w * nv[1] * nv[1],
+            w * nv[2] * nv[2],
+            w * nv[0] * nv[1],
+            w * nv[0] * nv[2],
+            w * nv[1] * nv[2],
+            0.5 * fa * overlap,
+        ]
+    )
+
+
+@ti.func
 def foundation_block_sums(
     q: ti.i32, b: ti.i32, n_t: ti.i32, n: ti.i32, block: ti.i32, normal_soa: ti.template(),
     stiffness_area: ti.template(), penetration_mm: ti.template(), head_disp_mm: ti.template(),
@@ -92,21 +114,7 @@ def foundation_block_sums(
         nv = ti.Vector([normal_soa[0, i], normal_soa[1, i], normal_soa[2, i]], dt=REAL)
         overlap = foundation_overlap(e, nv, c_d, penetration_mm[i])
         w = ti.select(overlap > 0.0, stiffness_area[i], 0.0)  # k_a on the contact set
-        fa = w * overlap  # p_i A_i = K_i A_i max(0, -g_i)
-        acc += ti.Vector(
-            [
-                fa * nv[0],
-                fa * nv[1],
-                fa * nv[2],
-                w * nv[0] * nv[0],
-                w * nv[1] * nv[1],
-                w * nv[2] * nv[2],
-                w * nv[0] * nv[1],
-                w * nv[0] * nv[2],
-                w * nv[1] * nv[2],
-                0.5 * fa * overlap,
-            ]
-        )
+        acc += node_sums(w * overlap, w, nv, overlap)  # w * overlap: p_i A_i
     return acc
 
 

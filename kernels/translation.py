@@ -44,7 +44,8 @@ from hipwear.schemas.translation import LATERAL
 
 from .contact_area import compute_contact_area
 from .errors import ContactSolveError
-from .foundation import ElasticFoundationContact
+from .foundation import N_SUMS as N_FOUNDATION_SUMS
+from .foundation import ElasticFoundationContact, node_sums
 from .gait import _waveforms, periodic_linear, rot_y, rot_z
 from .mesh import BearingMesh
 from .runtime import BLOCK, REAL, Scalars, ScalarsKN, Vectors
@@ -95,7 +96,8 @@ def accumulate_translated_forces(
         if active[q] != 0:
             d = q // n_t
             e = ti.Vector([head_disp_mm[q, 0], head_disp_mm[q, 1], head_disp_mm[q, 2]], dt=REAL)
-            acc = ti.Vector.zero(REAL, N_SUMS)
+            acc = ti.Vector.zero(REAL, N_FOUNDATION_SUMS)  # force, Gauss-Newton, energy
+            curv = ti.Vector.zero(REAL, N_SUMS - N_FOUNDATION_SUMS)  # the curvature part
             for j in range(block):
                 i = d * n + b * block + j
                 if b * block + j < n:
@@ -104,18 +106,9 @@ def accumulate_translated_forces(
                         ka = modulus_mpa[d] / thickness_mm[i] * area_mm2[i]
                         fa = ka * overlap
                         cu = fa / (head_radius_mm[d] - overlap)
-                        acc += ti.Vector(
+                        acc += node_sums(fa, ka, m, overlap)
+                        curv += ti.Vector(
                             [
-                                fa * m[0],
-                                fa * m[1],
-                                fa * m[2],
-                                ka * m[0] * m[0],
-                                ka * m[1] * m[1],
-                                ka * m[2] * m[2],
-                                ka * m[0] * m[1],
-                                ka * m[0] * m[2],
-                                ka * m[1] * m[2],
-                                0.5 * fa * overlap,
                                 cu * (1.0 - m[0] * m[0]),
                                 cu * (1.0 - m[1] * m[1]),
                                 cu * (1.0 - m[2] * m[2]),
@@ -124,8 +117,10 @@ def accumulate_translated_forces(
                                 -cu * m[1] * m[2],
                             ]
                         )
-            for c in ti.static(range(N_SUMS)):
+            for c in ti.static(range(N_FOUNDATION_SUMS)):
                 sums[q, c] += acc[c]  # atomic: one add per block
+            for c in ti.static(range(N_SUMS - N_FOUNDATION_SUMS)):
+                sums[q, N_FOUNDATION_SUMS + c] += curv[c]
 
 
 @ti.kernel
