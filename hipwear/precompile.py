@@ -39,31 +39,31 @@ _TINY = {
         "time_points_per_cycle": 4,
     },
 }
-_FE_TINY = {"fe": {"element_size_mm": 3.0, "layers": 2}}
+_FE_TINY = {"element_size_mm": 3.0, "layers": 2}
+#: Each path as dotted-path overrides of ``_TINY`` (``hipwear.api.load_spec``'s).
 PATHS: dict[str, dict] = {
     "foundation, explicit creep": {},
-    "foundation, implicit creep": {"schedule": {"creep_update": "implicit"}},
+    "foundation, implicit creep": {"schedule.creep_update": "implicit"},
     "foundation, no creep, Archard": {
-        "schedule": {"creep": False},
+        "schedule.creep": False,
         "wear_law": {"kind": "archard", "archard_factor_mm3_per_nm": 1.066e-6},
     },
-    "sub-hemispherical cup": {"cup": {"coverage_deg": 165}},
+    "sub-hemispherical cup": {"cup.coverage_deg": 165},
     "edge loading": {
-        "bearing": {"inclination_deg": 65.0},
-        "gait": {
-            "preset": "iso14242_4",
-            "translation": {
-                "kind": "spring",
-                "direction": [-1.0, 0.0, 0.0],
-                "stiffness_n_per_mm": 100.0,
-                "preload_n": 400.0,
-            },
+        "bearing.inclination_deg": 65.0,
+        "gait.preset": "iso14242_4",
+        "gait.translation": {
+            "kind": "spring",
+            "direction": [-1.0, 0.0, 0.0],
+            "stiffness_n_per_mm": 100.0,
+            "preload_n": 400.0,
         },
     },
-    "finite element": {"contact": {"model": "finite_element", **_FE_TINY}},
+    "finite element": {"contact.model": "finite_element", "contact.fe": _FE_TINY},
     "finite element, plastic": {
-        "contact": {"model": "finite_element", **_FE_TINY},
-        "material": {"yield_stress_mpa": 10.8},
+        "contact.model": "finite_element",
+        "contact.fe": _FE_TINY,
+        "material.yield_stress_mpa": 10.8,
     },
 }
 
@@ -87,13 +87,6 @@ def marker(arch: str = "cpu") -> Path:
     return cache_dir() / f"hipwear-{digest(arch)}.compiled"
 
 
-def _merge(base: dict, extra: dict) -> dict:
-    out = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
-    for k, v in extra.items():
-        out[k] = {**out.get(k, {}), **v} if isinstance(v, dict) else v
-    return out
-
-
 def compile_kernels(arch: str = "cpu") -> list[str]:
     """Run every path of ``PATHS``, then a batch of two designs, in this process; returns their
     names. Taichi writes what they compiled when its program ends (``ti.reset()`` or a clean
@@ -103,11 +96,11 @@ def compile_kernels(arch: str = "cpu") -> list[str]:
     from hipwear.kernels.batch import run_designs
 
     done = []
-    for name, extra in PATHS.items():
-        hipwear.run(_merge(_TINY, extra), arch=arch, progress=False, limits=False)
+    for name, overrides in PATHS.items():
+        hipwear.run(load_spec(_TINY, overrides), arch=arch, progress=False, limits=False)
         done.append(name)
     pair = [
-        load_spec(_merge(_TINY, {"bearing": {"radial_clearance_mm": c}})).to_kernel_inputs()
+        load_spec(_TINY, {"bearing.radial_clearance_mm": c}).to_kernel_inputs()
         for c in (0.04, 0.06)
     ]
     run_designs(pair, batch_size=2)

@@ -40,8 +40,9 @@ def test_precompile_fills_a_cold_cache_that_a_later_process_only_reads(tmp_path)
     assert mark[0].read_text() == "foundation, explicit creep\na batch of two designs\n"
 
     # the same path in a new process that ends cleanly: every kernel came from the cache
-    spec = precompile._merge(precompile._TINY, {})
-    ran = _python(f"import hipwear; hipwear.run({spec!r}, progress=False, limits=False)", cache)
+    ran = _python(
+        f"import hipwear; hipwear.run({precompile._TINY!r}, progress=False, limits=False)", cache
+    )
     assert ran.returncode == 0, ran.stderr
     assert {p.name for p in cache.glob("*.tic")} == compiled
 
