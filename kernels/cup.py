@@ -300,7 +300,7 @@ def _unit_rim_distance(n_target: int) -> np.ndarray:
     ~7 ms of CPU per 5k-node design, 7% of a design's batched run (docs/benchmarks.md, issue
     27). Read-only."""
     unit, triangles = _hemisphere_layout(n_target)
-    dist = rim_distance_mm(unit, orient_outward(unit, triangles))  # the mesh's own orientation
+    dist = rim_distance_mm(unit, triangles)  # the layout's triangles are the mesh's, outward
     dist.flags.writeable = False
     return dist
 
